@@ -1,0 +1,161 @@
+"""The daemon's configuration: typed dataclasses, loaded from YAML and validated at start.
+
+Defaults are the values a user gets with an empty file; ``config/default.yaml`` spells them out.
+The Panda's limits are Franka's published ones (joint space and Cartesian).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Literal
+
+import yaml
+
+from service.config_schema import ConfigError, bounded, build
+
+Vector3 = list[float]
+
+
+@dataclass
+class ZenohConfig:
+    mode: Literal["peer", "client"] = "peer"
+    listen: list[str] = field(default_factory=list)
+    connect: list[str] = field(default_factory=list)
+    multicast_scouting: bool = False
+    key_prefix: str = "npst"
+
+
+@dataclass
+class CartesianLimits:
+    max_velocity: float = bounded(1.7, min=1e-3, max=1.7)
+    max_acceleration: float = bounded(13.0, min=1e-3, max=13.0)
+    max_jerk: float = bounded(6500.0, min=1e-3, max=6500.0)
+
+
+@dataclass
+class Workspace:
+    """Axis-aligned box in the robot base frame that the end effector never leaves (metres)."""
+
+    min: Vector3 = bounded(default_factory=lambda: [0.25, -0.45, 0.15], length=3, min=-2.0, max=2.0)
+    max: Vector3 = bounded(default_factory=lambda: [0.75, 0.45, 0.75], length=3, min=-2.0, max=2.0)
+
+
+@dataclass
+class JointLimits:
+    lower: list[float] = field(default_factory=lambda: [-2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973])
+    upper: list[float] = field(default_factory=lambda: [2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973])
+    max_velocity: list[float] = field(default_factory=lambda: [2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61])
+    max_acceleration: list[float] = field(default_factory=lambda: [15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0])
+    margin: float = bounded(0.05, min=0.0, max=0.5)
+    """Radians kept clear of each position limit by the IK."""
+
+
+@dataclass
+class IkConfig:
+    damping: float = bounded(0.05, min=1e-6, max=10.0)
+    position_gain: float = bounded(1.0, min=0.0, max=1.0)
+    orientation_weight: float = bounded(0.3, min=0.0, max=10.0)
+    posture_gain: float = bounded(0.5, min=0.0, max=100.0)
+    velocity_scale: float = bounded(0.9, min=0.05, max=1.0)
+    """Fraction of each joint's velocity and acceleration limit the IK may command."""
+
+
+@dataclass
+class ActuatorConfig:
+    stiffness: float = bounded(4000.0, min=1.0, max=1e6)
+    damping: float = bounded(400.0, min=0.0, max=1e5)
+
+
+@dataclass
+class RobotConfig:
+    name: str = "panda"
+    model: Literal["panda"] = "panda"
+    home: list[float] = field(default_factory=lambda: [0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785])
+    joints: JointLimits = field(default_factory=JointLimits)
+    cartesian: CartesianLimits = field(default_factory=CartesianLimits)
+    workspace: Workspace = field(default_factory=Workspace)
+    ik: IkConfig = field(default_factory=IkConfig)
+    actuators: ActuatorConfig = field(default_factory=ActuatorConfig)
+    use_menagerie: bool = False
+
+
+@dataclass
+class CommandConfig:
+    max_payload_bytes: int = bounded(4096, min=64, max=1 << 20)
+    out_of_workspace: Literal["clamp", "reject"] = "clamp"
+    max_target_speed: float = bounded(1.5, min=0.0, max=1.7)
+    """Operator velocity hints are clipped to this (m/s) before Ruckig sees them."""
+    velocity_filter: float = bounded(0.3, min=0.0, max=1.0)
+    """Smoothing factor of the target-velocity estimate from consecutive commands (1 = no smoothing)."""
+
+
+@dataclass
+class ControlConfig:
+    physics_rate_hz: int = bounded(1000, min=100, max=2000)
+    state_rate_hz: float = bounded(100.0, min=1.0, max=1000.0)
+    watchdog_timeout_s: float = bounded(0.1, min=0.005, max=10.0)
+    require_operator: bool = False
+    tick_stats_window: int = bounded(5000, min=10, max=1_000_000)
+
+
+@dataclass
+class PolicyConfig:
+    style: str = "none"
+    strength: float = bounded(1.0, min=0.0, max=1.0)
+    rate_hz: float = bounded(10.0, min=1.0, max=100.0)
+    window_s: float = bounded(5.0, min=0.5, max=60.0)
+    weights_dir: str = "policies/weights"
+    styles: list[str] = field(default_factory=lambda: ["angry", "happy", "calm", "sad"])
+
+
+@dataclass
+class RecordingConfig:
+    directory: str = "recordings"
+    enabled: bool = True
+    rate_hz: float = bounded(50.0, min=1.0, max=1000.0)
+    trail_length: int = bounded(200, min=2, max=100_000)
+    flush_interval_s: float = bounded(1.0, min=0.05, max=60.0)
+    """Time between flushes of Rerun's batcher: larger chunks keep the file's index small."""
+    rotate_after_s: float = bounded(1800.0, min=10.0, max=86_400.0)
+    """A long run starts a new segment file after this long so the footer index stays bounded."""
+
+
+@dataclass
+class DaemonConfig:
+    zenoh: ZenohConfig = field(default_factory=ZenohConfig)
+    robot: RobotConfig = field(default_factory=RobotConfig)
+    command: CommandConfig = field(default_factory=CommandConfig)
+    control: ControlConfig = field(default_factory=ControlConfig)
+    policy: PolicyConfig = field(default_factory=PolicyConfig)
+    recording: RecordingConfig = field(default_factory=RecordingConfig)
+
+    def __post_init__(self) -> None:
+        box = self.robot.workspace
+        if any(lo >= hi for lo, hi in zip(box.min, box.max)):
+            raise ConfigError("config key 'robot.workspace' needs min < max on every axis")
+        joints = self.robot.joints
+        for key in ("lower", "upper", "max_velocity", "max_acceleration"):
+            if len(getattr(joints, key)) != len(self.robot.home):
+                raise ConfigError(f"config key 'robot.joints.{key}' must have {len(self.robot.home)} elements")
+        if any(v <= 0 for v in joints.max_velocity + joints.max_acceleration):
+            raise ConfigError("config key 'robot.joints' velocity and acceleration limits must be positive")
+        if any(lo >= hi for lo, hi in zip(joints.lower, joints.upper)):
+            raise ConfigError("config key 'robot.joints' needs lower < upper for every joint")
+        for i, (q, lo, hi) in enumerate(zip(self.robot.home, joints.lower, joints.upper)):
+            if not lo <= q <= hi:
+                raise ConfigError(f"config key 'robot.home[{i}]' = {q} is outside the joint limits [{lo}, {hi}]")
+
+
+def load_config(path: str | Path | None) -> DaemonConfig:
+    """Read and validate a YAML config file; ``None`` gives the defaults."""
+    if path is None:
+        return DaemonConfig()
+    path = Path(path)
+    try:
+        data = yaml.safe_load(path.read_text())
+    except FileNotFoundError:
+        raise ConfigError(f"config file {path} does not exist") from None
+    except yaml.YAMLError as error:
+        raise ConfigError(f"config file {path} is not valid YAML: {error}") from None
+    return build(DaemonConfig, data)
