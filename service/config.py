@@ -20,7 +20,7 @@ Vector3 = list[float]
 @dataclass
 class ZenohConfig:
     mode: Literal["peer", "client"] = "peer"
-    listen: list[str] = field(default_factory=list)
+    listen: list[str] = field(default_factory=lambda: ["tcp/127.0.0.1:7447"])
     connect: list[str] = field(default_factory=list)
     multicast_scouting: bool = False
     key_prefix: str = "npst"

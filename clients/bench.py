@@ -1,0 +1,149 @@
+"""Benchmarks: ``npst bench latency`` and ``npst bench loop`` (numbers printed, never asserted)."""
+
+from __future__ import annotations
+
+import threading
+import time
+
+import msgpack
+import numpy as np
+import zenoh
+
+from clients.api import client_config, free_local_endpoint
+from clients.daemon_process import DaemonProcess
+from clients.teleop import ShapeSpec, shape_trajectory
+from service.config import ConfigError, DaemonConfig, load_config
+
+
+def _percentiles(values: list[float], scale: float = 1e3) -> dict[str, float]:
+    array = np.asarray(values) * scale
+    return {"p50": float(np.percentile(array, 50)), "p99": float(np.percentile(array, 99)),
+            "max": float(array.max()), "n": len(array)}
+
+
+def _format(name: str, stats: dict[str, float], unit: str) -> str:
+    return f"  {name:<34} p50 {stats['p50']:8.3f}  p99 {stats['p99']:8.3f}  max {stats['max']:8.3f} {unit}  (n={stats['n']})"
+
+
+# --- latency ------------------------------------------------------------------------------
+def raw_zenoh_latency(seconds: float, rate_hz: float = 100.0) -> list[float]:
+    """Put-to-callback latency between two sessions on loopback, same payload shape as a command."""
+    endpoint = free_local_endpoint()
+    latencies: list[float] = []
+    with zenoh.open(client_config([], [endpoint])) as receiver, zenoh.open(client_config([endpoint])) as sender:
+        subscriber = receiver.declare_subscriber(
+            "bench/raw", lambda s: latencies.append(time.time() - msgpack.unpackb(s.payload.to_bytes())["stamp"]))
+        time.sleep(0.5)
+        publisher = sender.declare_publisher("bench/raw")
+        deadline = time.monotonic() + seconds
+        while time.monotonic() < deadline:
+            publisher.put(msgpack.packb({"pos": [0.5, 0.0, 0.4], "seq": len(latencies), "stamp": time.time()}))
+            time.sleep(1.0 / rate_hz)
+        time.sleep(0.2)
+        publisher.undeclare()
+        subscriber.undeclare()
+    return latencies
+
+
+def daemon_latency(seconds: float, config: str | None, rate_hz: float = 100.0) -> list[float]:
+    """Command stamp to the control tick that first tracks it, read back from the daemon's state."""
+    with DaemonProcess(config=config) as daemon, daemon.client() as client:
+        client.become_operator("bench")
+        trajectory = shape_trajectory("circle", ShapeSpec(speed=0.1))
+        by_seq: dict[int, float] = {}
+        client.state(timeout=5.0)
+        start = time.monotonic()
+        while time.monotonic() - start < seconds:
+            client.send(trajectory(time.monotonic() - start))
+            time.sleep(1.0 / rate_hz)
+            state = client.state()
+            if state.get("last_seq") is not None and state.get("last_latency") is not None:
+                by_seq[state["last_seq"]] = state["last_latency"]
+        return list(by_seq.values())
+
+
+def bench_latency(seconds: float, config: str | None) -> int:
+    control_period = 1.0 / (load_config(config).control.physics_rate_hz if config else DaemonConfig().control.physics_rate_hz)
+    print(f"npst bench latency: {seconds:.0f} s per phase, commands at 100 Hz over Zenoh on loopback")
+    raw = _percentiles(raw_zenoh_latency(seconds))
+    daemon_values = daemon_latency(seconds, config)
+    if not daemon_values:
+        print("  the daemon reported no latencies")
+        return 1
+    daemon = _percentiles(daemon_values)
+    print(_format("raw Zenoh put -> callback", raw, "ms"))
+    print(_format("daemon command -> set-point", daemon, "ms"))
+    added = daemon["p99"] - raw["p99"]
+    print(f"  ratio daemon/raw: p50 {daemon['p50'] / raw['p50']:.2f}x, p99 {daemon['p99'] / raw['p99']:.2f}x")
+    verdict = "meets" if added <= control_period * 1e3 else "MISSES"
+    print(f"  added at p99: {added:.3f} ms vs one control period {control_period * 1e3:.3f} ms -> {verdict} the target")
+    return 0
+
+
+# --- loop ---------------------------------------------------------------------------------
+def _feed_commands(inbox, stop: threading.Event, rate_hz: float = 100.0) -> None:
+    trajectory = shape_trajectory("figure8", ShapeSpec(speed=0.15))
+    start = time.monotonic()
+    seq = 0
+    while not stop.wait(1.0 / rate_hz):
+        seq += 1
+        t = time.monotonic() - start
+        payload = msgpack.packb({"pos": trajectory(t).tolist(), "seq": seq, "stamp": time.time()})
+        inbox.offer(payload, "application/msgpack")
+
+
+def _measure_phase(daemon, seconds: float) -> dict:
+    loop = daemon.loop
+    loop.statistics = type(loop.statistics)(max(1000, int(seconds * 1.2 / loop.dt)))
+    overruns_before, steps_before = loop.overruns, daemon.stage.steps
+    time.sleep(seconds)
+    stats = loop.statistics.summary_us()
+    stats.update(overruns=loop.overruns - overruns_before, policy_steps=daemon.stage.steps - steps_before,
+                 rtf=loop.real_time_factor)
+    return stats
+
+
+def bench_loop(seconds: float, config_path: str | None) -> int:
+    from service.daemon import Daemon
+
+    config = load_config(config_path) if config_path else DaemonConfig()
+    config.zenoh.listen = [free_local_endpoint()]
+    config.recording.enabled = False
+    daemon = Daemon(config)
+    daemon.start()
+    stop = threading.Event()
+    feeder = threading.Thread(target=_feed_commands, args=(daemon.inbox, stop), daemon=True)
+    feeder.start()
+    try:
+        time.sleep(1.0)
+        phases = {"policy idle (style none)": _measure_phase(daemon, seconds)}
+        styles = [s for s in daemon.stage.state.available if s != "none"]
+        if styles:
+            daemon.stage.request(styles[0], 1.0)
+            time.sleep(0.5)
+            phases[f"policy busy (style {styles[0]})"] = _measure_phase(daemon, seconds)
+    finally:
+        stop.set()
+        daemon.stop()
+    print(f"npst bench loop: {seconds:.0f} s per phase at {config.control.physics_rate_hz} Hz, commands at 100 Hz")
+    for name, s in phases.items():
+        print(f"  {name:<28} tick compute p50 {s['p50']:6.1f}  p99 {s['p99']:6.1f}  max {s['max']:7.1f} us; "
+              f"overruns {s['overruns']}; real-time factor {s['rtf']:.3f}; policy steps {s['policy_steps']}")
+    if not styles:
+        print("  policy busy phase skipped: no style weights loaded from", config.policy.weights_dir)
+    idle = phases["policy idle (style none)"]
+    print(f"  target p99 <= 300 us: {'met' if idle['p99'] <= 300 else 'MISSED'} (idle)")
+    if styles:
+        busy = list(phases.values())[1]
+        print(f"  busy/idle p99 ratio {busy['p99'] / idle['p99']:.2f}x; overruns idle {idle['overruns']} busy {busy['overruns']}")
+    return 0
+
+
+def run(args) -> int:
+    try:
+        if args.target == "latency":
+            return bench_latency(args.seconds, args.config)
+        return bench_loop(args.seconds, args.config)
+    except ConfigError as error:
+        print(f"npst bench: {error}")
+        return 2

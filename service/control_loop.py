@@ -1,0 +1,190 @@
+"""The real-time control loop: operator target -> policy stage -> Ruckig -> IK -> joint actuators.
+
+One ``tick`` is one physics step. ``run`` paces ticks against the wall clock and keeps the
+statistics the daemon reports (tick compute time, overruns, real-time factor).
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+
+import numpy as np
+
+from service.config import DaemonConfig
+from service.inbox import CommandInbox
+from service.policy_stage import PolicyStage
+from service.robots.base import RobotBackend
+from service.robots.ik import DifferentialIK
+from service.smoothing import CartesianSmoother
+from service.state import EventQueue, Snapshot, Status
+
+
+class TickStatistics:
+    """Ring buffer of tick compute times (seconds)."""
+
+    def __init__(self, size: int) -> None:
+        self._times = np.zeros(size)
+        self._count = 0
+
+    def add(self, seconds: float) -> None:
+        self._times[self._count % len(self._times)] = seconds
+        self._count += 1
+
+    def summary_us(self) -> dict[str, float]:
+        times = self._times[: min(self._count, len(self._times))] * 1e6
+        if len(times) == 0:
+            return {"p50": 0.0, "p99": 0.0, "max": 0.0, "count": 0}
+        p50, p99 = np.percentile(times, [50, 99])
+        return {"p50": float(p50), "p99": float(p99), "max": float(times.max()), "count": self._count}
+
+
+class ControlLoop:
+    def __init__(self, config: DaemonConfig, robot: RobotBackend, ik: DifferentialIK, inbox: CommandInbox,
+                 stage: PolicyStage, events: EventQueue, mode: str = "teleop") -> None:
+        self.config = config
+        self.robot = robot
+        self.ik = ik
+        self.inbox = inbox
+        self.stage = stage
+        self.events = events
+        self.mode = mode
+        self.dt = robot.timestep
+        self.smoother = CartesianSmoother(config.robot.cartesian, config.robot.workspace, self.dt)
+        self.statistics = TickStatistics(config.control.tick_stats_window)
+        self.latencies: list[float] = []
+        self.status = Status.IDLE
+        self.sim_time = 0.0
+        self.ticks = 0
+        self.overruns = 0
+        self.real_time_factor = 0.0
+        self.latest_snapshot: Snapshot | None = None
+        self._snapshot_every = max(1, round(1.0 / (config.control.state_rate_hz * self.dt)))
+        self._command = None
+        self._operator_velocity = np.zeros(3)
+        self._last_latency: float | None = None
+        self._last_compute = 0.0
+        self.reset()
+
+    def reset(self) -> None:
+        home = np.asarray(self.config.robot.home, dtype=float)
+        self.robot.reset(home)
+        self.ik.reset(home)
+        start = self.robot.tool_position()
+        self.smoother.reset(start)
+        self.operator_target = self.smoother.position.copy()
+        self.policy_target = self.operator_target.copy()
+        self._take_snapshot()
+
+    # --- one physics step -----------------------------------------------------------------
+    def tick(self, wall_now: float) -> None:
+        started = time.perf_counter()
+        command = self.inbox.latest
+        if command is not None and command is not self._command:
+            self._accept(command, wall_now)
+        self._update_status(wall_now)
+        if self.status == Status.TRACKING:
+            position, velocity = self.stage.target(self.operator_target, self._operator_velocity)
+            if position is not self.policy_target or self.smoother.stopping:
+                # Re-plan only when the target changed: Ruckig's input is costly to rewrite.
+                self.policy_target = position
+                self.smoother.track(position, velocity)
+        elif not self.smoother.stopping:
+            self.smoother.hold()
+        setpoint = self.smoother.step()
+        self.robot.command(self.ik.step(setpoint))
+        self.robot.step()
+        self.sim_time += self.dt
+        self.ticks += 1
+        if self.ticks % self._snapshot_every == 0:
+            self._take_snapshot()
+        self._last_compute = time.perf_counter() - started
+        self.statistics.add(self._last_compute)
+
+    def _accept(self, command, wall_now: float) -> None:
+        previous = self._command
+        if command.velocity is not None:
+            velocity = command.velocity
+        elif previous is not None and command.received > previous.received:
+            estimate = (command.position - previous.position) / (command.received - previous.received)
+            alpha = self.config.command.velocity_filter
+            velocity = alpha * estimate + (1.0 - alpha) * self._operator_velocity
+        else:
+            velocity = np.zeros(3)
+        speed = float(np.linalg.norm(velocity))
+        limit = self.config.command.max_target_speed
+        self._operator_velocity = velocity * (limit / speed) if speed > limit else velocity
+        self._command = command
+        self.operator_target = command.position
+        sent = command.stamp if command.stamp is not None else command.received
+        self._last_latency = wall_now - sent
+        if len(self.latencies) < 100_000:
+            self.latencies.append(self._last_latency)
+
+    def _update_status(self, wall_now: float) -> None:
+        command = self._command
+        if self.status == Status.FAULT:
+            return
+        if command is None:
+            status = Status.IDLE
+        elif self.config.control.require_operator and self.inbox.operator_count == 0:
+            status = Status.NO_OPERATOR
+        elif wall_now - command.received > self.config.control.watchdog_timeout_s:
+            status = Status.STALE
+        else:
+            status = Status.TRACKING
+        if status != self.status:
+            if status == Status.STALE:
+                self.events.put("watchdog", f"no command for {wall_now - command.received:.3f} s: stopping",
+                                age=wall_now - command.received)
+            self.events.put("status", f"{self.status.name.lower()} -> {status.name.lower()}",
+                            previous=self.status.name.lower(), status=status.name.lower(), code=int(status))
+            self.status = status
+
+    def _take_snapshot(self) -> None:
+        style = self.stage.state
+        command = self._command
+        self.latest_snapshot = Snapshot(
+            sim_time=self.sim_time,
+            wall_time=time.time(),
+            joint_positions=self.robot.joint_positions().tolist(),
+            joint_velocities=self.robot.joint_velocities().tolist(),
+            ee_position=self.robot.tool_position().tolist(),
+            operator_target=self.operator_target.tolist(),
+            policy_target=np.asarray(self.policy_target).tolist(),
+            setpoint=self.smoother.position.tolist(),
+            style=style.style,
+            strength=style.strength,
+            mode=self.mode,
+            status=self.status,
+            command_age=(time.time() - command.received) if command is not None else float("inf"),
+            accepted=self.inbox.accepted,
+            rejected=self.inbox.rejected,
+            last_seq=command.seq if command is not None else None,
+            last_latency=self._last_latency,
+            tick_compute_us=self._last_compute * 1e6,
+            real_time_factor=self.real_time_factor,
+            overruns=self.overruns,
+            link_frames=self.robot.link_frames(),
+        )
+
+    # --- real-time pacing -------------------------------------------------------------------
+    def run(self, stop: threading.Event) -> None:
+        """Tick at the physics rate until ``stop`` is set; late ticks are counted, never skipped."""
+        start = time.monotonic()
+        deadline = start
+        while not stop.is_set():
+            now = time.monotonic()
+            if now < deadline:
+                time.sleep(deadline - now)
+            elif now - deadline > self.dt:
+                self.overruns += 1
+                if now - deadline > 0.1:  # far behind (machine stalled): resynchronise, don't sprint
+                    deadline = now
+            self.tick(time.time())
+            deadline += self.dt
+            elapsed = time.monotonic() - start
+            if elapsed > 0:
+                self.real_time_factor = self.ticks * self.dt / elapsed
+        self.status = Status.STOPPED
+        self._take_snapshot()

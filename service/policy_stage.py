@@ -1,0 +1,219 @@
+"""The policy stage: what sits between the operator's target and Ruckig.
+
+At style ``none`` or strength 0 the operator's target passes straight through at command rate.
+Otherwise a style policy, running at its own rate in a separate process (so inference can never
+hold the control thread), proposes a styled target; the stage blends it with the operator's by
+``strength``. The control thread only ever reads the latest proposal: ``target`` costs microseconds.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import threading
+import time
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from service.config import PolicyConfig
+from service.state import EventQueue, Snapshot, Status
+
+NO_STYLE = "none"
+
+
+class StyleError(ValueError):
+    """A style request that cannot be honoured; nothing was changed."""
+
+
+@dataclass(frozen=True)
+class StyleState:
+    style: str
+    strength: float
+    available: list[str]
+
+    def to_message(self) -> dict:
+        return {"style": self.style, "strength": self.strength, "available": self.available}
+
+
+@dataclass(frozen=True)
+class PolicyStep:
+    """One step of the style policy, kept for the recording."""
+
+    sim_time: float
+    style: str
+    target: np.ndarray
+    losses: dict[str, float]
+    content_window: np.ndarray
+    generated_window: np.ndarray
+    compute_ms: float
+
+
+class PolicyStage:
+    """Pass-through by default; style policies when a worker process has loaded them."""
+
+    def __init__(self, config: PolicyConfig, events: EventQueue) -> None:
+        self._config = config
+        self._events = events
+        self._available: list[str] = [NO_STYLE]
+        self._style = NO_STYLE
+        self._strength = config.strength
+        self._lock = threading.Lock()
+        self._styled: tuple[np.ndarray, np.ndarray] | None = None
+        self._blend_key: tuple | None = None
+        self._blend: tuple[np.ndarray, np.ndarray] | None = None
+        self.latest_step: PolicyStep | None = None
+        self.steps = 0
+        self._worker: _PolicyWorker | None = None
+
+    # --- control thread -------------------------------------------------------------------
+    def target(self, operator_position: np.ndarray, operator_velocity: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        styled = self._styled
+        strength = self._strength
+        if styled is None or strength <= 0.0:
+            return operator_position, operator_velocity
+        key = (id(operator_position), id(styled), strength)
+        if key != self._blend_key:  # blend once per new input, so the caller can tell nothing changed
+            position, velocity = styled
+            self._blend = (operator_position + strength * (position - operator_position),
+                           operator_velocity + strength * (velocity - operator_velocity))
+            self._blend_key = key
+        return self._blend
+
+    # --- style requests (any thread) ------------------------------------------------------
+    @property
+    def state(self) -> StyleState:
+        return StyleState(self._style, self._strength, list(self._available))
+
+    def request(self, style: str | None = None, strength: float | None = None) -> StyleState:
+        """Validate and apply a style/strength change; it takes effect at the next policy step."""
+        if style is not None and (not isinstance(style, str) or style not in self._available):
+            raise StyleError(f"unknown style {style!r}; available: {', '.join(self._available)}")
+        if strength is not None:
+            if isinstance(strength, bool) or not isinstance(strength, (int, float)) or not 0.0 <= strength <= 1.0:
+                raise StyleError(f"strength must be a number in [0, 1], got {strength!r}")
+        with self._lock:
+            before = (self._style, self._strength)
+            if style is not None:
+                self._style = style
+            if strength is not None:
+                self._strength = float(strength)
+            if self._style == NO_STYLE:
+                self._styled = None
+            after = (self._style, self._strength)
+        if after != before:
+            self._events.put("style", f"style {after[0]} at strength {after[1]:.2f}",
+                             style=after[0], strength=after[1], previous_style=before[0], previous_strength=before[1])
+        return self.state
+
+    # --- lifecycle ------------------------------------------------------------------------
+    def start(self, snapshot_source: Callable[[], Snapshot | None]) -> None:
+        """Load the configured style policies in a worker process and start stepping them."""
+        wanted = [s for s in self._config.styles if s != NO_STYLE]
+        if not wanted:
+            return
+        worker = _PolicyWorker(self._config)
+        loaded, problems = worker.start(wanted)
+        for problem in problems:
+            self._events.put("error", problem)
+        if not loaded:
+            worker.stop()
+            return
+        self._worker = worker
+        self._available = [NO_STYLE, *loaded]
+        if self._config.style != NO_STYLE:
+            try:
+                self.request(self._config.style)
+            except StyleError as error:
+                self._events.put("error", f"configured style unavailable: {error}")
+        self._thread = threading.Thread(target=self._run, args=(snapshot_source,), name="policy", daemon=True)
+        self._stop = threading.Event()
+        self._thread.start()
+
+    def stop(self) -> None:
+        if self._worker is None:
+            return
+        self._stop.set()
+        self._thread.join(timeout=5.0)
+        self._worker.stop()
+        self._worker = None
+
+    def _run(self, snapshot_source: Callable[[], Snapshot | None]) -> None:
+        period = 1.0 / self._config.rate_hz
+        deadline = time.monotonic()
+        window_style: str | None = None
+        previous: np.ndarray | None = None
+        while not self._stop.is_set():
+            deadline += period
+            self._stop.wait(max(0.0, deadline - time.monotonic()))
+            deadline = max(deadline, time.monotonic() - period)
+            snapshot = snapshot_source()
+            style = self._style
+            if snapshot is None or snapshot.status != Status.TRACKING or style == NO_STYLE or self._strength <= 0.0:
+                window_style, previous, self._styled = None, None, None
+                continue
+            started = time.perf_counter()
+            fresh = style != window_style
+            reply = self._worker.step(style, snapshot.operator_target, snapshot.ee_position, fresh)
+            if reply is None:
+                self._events.put("error", "style policy did not answer; passing operator targets through")
+                window_style, previous, self._styled = None, None, None
+                continue
+            target = reply["target"]
+            velocity = np.zeros(3) if previous is None else (target - previous) / period
+            previous, window_style = target, style
+            if self._style == style:
+                self._styled = (target, velocity)
+            self.steps += 1
+            self.latest_step = PolicyStep(snapshot.sim_time, style, target, reply["losses"], reply["content"],
+                                          reply["generated"], (time.perf_counter() - started) * 1e3)
+
+
+class _PolicyWorker:
+    """A child process that owns torch and the style networks; talks over a pipe."""
+
+    def __init__(self, config: PolicyConfig) -> None:
+        self._config = config
+        self._context = multiprocessing.get_context("spawn")
+        self._conn = None
+        self._process = None
+
+    def start(self, styles: list[str], timeout: float = 120.0) -> tuple[list[str], list[str]]:
+        from service.policy_worker import serve
+
+        parent, child = self._context.Pipe()
+        self._process = self._context.Process(
+            target=serve, args=(child, self._config.weights_dir, styles, self._config), name="npst-policy", daemon=True)
+        self._process.start()
+        child.close()
+        self._conn = parent
+        if not parent.poll(timeout):
+            return [], [f"style policy worker did not start within {timeout:.0f} s"]
+        try:
+            kind, loaded, problems = parent.recv()
+        except EOFError:
+            return [], ["style policy worker exited while loading"]
+        return list(loaded), list(problems)
+
+    def step(self, style: str, operator: list[float], robot: list[float], fresh: bool,
+             timeout: float = 1.0) -> dict | None:
+        try:
+            self._conn.send(("step", style, np.asarray(operator), np.asarray(robot), fresh))
+            if not self._conn.poll(timeout):
+                return None
+            kind, payload = self._conn.recv()
+        except (EOFError, OSError, BrokenPipeError):
+            return None
+        return payload if kind == "ok" else None
+
+    def stop(self) -> None:
+        if self._conn is not None:
+            try:
+                self._conn.send(("stop",))
+            except (OSError, BrokenPipeError):
+                pass
+            self._conn.close()
+        if self._process is not None:
+            self._process.join(timeout=5.0)
+            if self._process.is_alive():
+                self._process.terminate()
