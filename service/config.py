@@ -117,7 +117,7 @@ class RecordingConfig:
     trail_length: int = bounded(200, min=2, max=100_000)
     flush_interval_s: float = bounded(1.0, min=0.05, max=60.0)
     """Time between flushes of Rerun's batcher: larger chunks keep the file's index small."""
-    rotate_after_s: float = bounded(1800.0, min=10.0, max=86_400.0)
+    rotate_after_s: float = bounded(1800.0, min=1.0, max=86_400.0)
     """A long run starts a new segment file after this long so the footer index stays bounded."""
 
 

@@ -12,6 +12,7 @@ import multiprocessing
 import threading
 import time
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Callable
 
 import numpy as np
@@ -109,7 +110,15 @@ class PolicyStage:
     # --- lifecycle ------------------------------------------------------------------------
     def start(self, snapshot_source: Callable[[], Snapshot | None]) -> None:
         """Load the configured style policies in a worker process and start stepping them."""
-        wanted = [s for s in self._config.styles if s != NO_STYLE]
+        wanted = []
+        for style in self._config.styles:
+            weights = Path(self._config.weights_dir) / f"{style}.pt"
+            if style == NO_STYLE:
+                continue
+            if weights.exists():
+                wanted.append(style)
+            else:
+                self._events.put("error", f"style {style!r} not loaded: no weights file {weights}")
         if not wanted:
             return
         worker = _PolicyWorker(self._config)

@@ -1,0 +1,92 @@
+import json
+import math
+
+import msgpack
+import numpy as np
+import pytest
+
+from service.commands import CommandRejected, decode_payload, parse_command
+from service.config import CommandConfig, Workspace
+from service.inbox import CommandInbox
+from service.state import EventQueue
+
+WORKSPACE = Workspace()
+CONFIG = CommandConfig()
+
+
+def command(message, config=CONFIG):
+    return parse_command(message, 0.0, WORKSPACE, config)
+
+
+@pytest.mark.parametrize("encoding", ["application/msgpack", "application/json", "zenoh/bytes", ""])
+def test_both_encodings_and_none_decode(encoding):
+    message = {"pos": [0.5, 0.0, 0.4], "seq": 3}
+    payload = json.dumps(message).encode() if "json" in encoding else msgpack.packb(message)
+    if encoding in ("zenoh/bytes", ""):
+        for candidate in (json.dumps(message).encode(), msgpack.packb(message)):
+            assert decode_payload(candidate, encoding, 4096) == message
+    else:
+        assert decode_payload(payload, encoding, 4096) == message
+
+
+def test_json_encoding_is_not_tried_as_msgpack():
+    with pytest.raises(CommandRejected) as error:
+        decode_payload(msgpack.packb({"pos": [0, 0, 0]}), "application/json", 4096)
+    assert error.value.reason == "undecodable"
+
+
+@pytest.mark.parametrize("payload, reason", [
+    (b"\xc1\xff\x00garbage", "undecodable"),
+    (b"x" * 5000, "oversize"),
+])
+def test_undecodable_and_oversize(payload, reason):
+    with pytest.raises(CommandRejected) as error:
+        decode_payload(payload, "", 4096)
+    assert error.value.reason == reason
+
+
+@pytest.mark.parametrize("message, reason", [
+    ([0.5, 0, 0.4], "not_a_map"),
+    ({"seq": 1}, "missing_pos"),
+    ({"pos": "here"}, "bad_pos"),
+    ({"pos": [0.5, 0.0]}, "bad_pos"),
+    ({"pos": [0.5, 0.0, 0.4, 1.0]}, "bad_pos"),
+    ({"pos": [0.5, "a", 0.4]}, "bad_pos"),
+    ({"pos": [0.5, math.nan, 0.4]}, "bad_pos"),
+    ({"pos": [0.5, math.inf, 0.4]}, "bad_pos"),
+    ({"pos": [0.5, True, 0.4]}, "bad_pos"),
+    ({"pos": [0.5, 10**400, 0.4]}, "bad_pos"),
+    ({"pos": [0.5, 0.0, 0.4], "vel": [0, 0]}, "bad_vel"),
+    ({"pos": [0.5, 0.0, 0.4], "seq": 1.5}, "bad_seq"),
+    ({"pos": [0.5, 0.0, 0.4], "stamp": "now"}, "bad_stamp"),
+])
+def test_malformed_commands_are_rejected_with_a_reason(message, reason):
+    with pytest.raises(CommandRejected) as error:
+        command(message)
+    assert error.value.reason == reason
+
+
+def test_out_of_workspace_is_clamped_or_rejected():
+    clamped = command({"pos": [5.0, -5.0, 0.4]})
+    assert clamped.clamped
+    assert np.allclose(clamped.position, [WORKSPACE.max[0], WORKSPACE.min[1], 0.4])
+    with pytest.raises(CommandRejected) as error:
+        command({"pos": [5.0, 0.0, 0.4]}, CommandConfig(out_of_workspace="reject"))
+    assert error.value.reason == "out_of_workspace"
+
+
+def test_velocity_hint_is_limited():
+    fast = command({"pos": [0.5, 0.0, 0.4], "vel": [100.0, 0.0, 0.0]})
+    assert np.linalg.norm(fast.velocity) == pytest.approx(CONFIG.max_target_speed)
+
+
+def test_inbox_counts_and_reports():
+    events = EventQueue()
+    inbox = CommandInbox(WORKSPACE, CONFIG, events)
+    assert inbox.offer(msgpack.packb({"pos": [0.5, 0.0, 0.4]}), "") is not None
+    assert inbox.offer(b"{not json", "application/json") is None
+    assert inbox.offer(msgpack.packb({"pos": [0.5, None, 0.4]}), "") is None
+    assert (inbox.accepted, inbox.rejected) == (1, 2)
+    reasons = [e.data["reason"] for e in events.drain() if e.kind == "rejected"]
+    assert reasons == ["undecodable", "bad_pos"]
+    assert np.allclose(inbox.latest.position, [0.5, 0.0, 0.4])

@@ -1,0 +1,91 @@
+import numpy as np
+
+from service.config import DaemonConfig
+from service.state import Status
+from tests.helpers import build_loop, packed
+
+
+def drive(loop, wall, seconds, target=None):
+    """Tick for ``seconds`` of simulated time with wall time advancing alongside; returns the new wall time."""
+    for _ in range(round(seconds / loop.dt)):
+        if target is not None:
+            loop.inbox.offer(packed(target(wall)), "", received=wall)
+        loop.tick(wall)
+        wall += loop.dt
+    return wall
+
+
+def test_tracks_a_command_then_watchdog_stops_and_a_fresh_command_resumes():
+    loop = build_loop()
+    assert loop.status == Status.IDLE
+    goal = np.array([0.55, 0.1, 0.45])
+    wall = drive(loop, 1000.0, 1.5, target=lambda _: goal)
+    assert loop.status == Status.TRACKING
+    assert np.linalg.norm(loop.robot.tool_position() - goal) < 0.003
+
+    moving = lambda w: np.array([0.5, 0.2 * np.sin(3 * (w - 1000.0)), 0.45])
+    wall = drive(loop, wall, 0.5, target=moving)
+    wall = drive(loop, wall, 0.6)  # operator goes silent
+    assert loop.status == Status.STALE
+    assert loop.smoother.at_rest
+    kinds = [e.kind for e in loop.events.drain()]
+    assert "watchdog" in kinds
+    wall = drive(loop, wall, 0.3)
+    resting = loop.robot.tool_position().copy()
+    assert np.linalg.norm(resting - loop.smoother.position) < 0.003
+    wall = drive(loop, wall, 0.3)
+    assert np.linalg.norm(loop.robot.tool_position() - resting) < 5e-4
+
+    wall = drive(loop, wall, 1.0, target=lambda _: goal)
+    assert loop.status == Status.TRACKING
+    assert np.linalg.norm(loop.robot.tool_position() - goal) < 0.003
+
+
+def test_adversarial_targets_never_break_joint_or_workspace_limits():
+    config = DaemonConfig()
+    loop = build_loop(config)
+    rng = np.random.default_rng(7)
+    joints = config.robot.joints
+    lower, upper = np.array(joints.lower), np.array(joints.upper)
+    vmax = np.array(joints.max_velocity)
+    box_low, box_high = np.array(config.robot.workspace.min), np.array(config.robot.workspace.max)
+    wall = 0.0
+    worst_ee_excursion = 0.0
+    for step in range(4000):
+        if step % 3 == 0:  # extremes, far outside the box, random velocities
+            target = rng.choice([-5.0, 5.0], 3) if rng.random() < 0.5 else rng.uniform(-1, 1.5, 3)
+            loop.inbox.offer(packed(target.tolist(), vel=rng.uniform(-9, 9, 3).tolist()), "", received=wall)
+        loop.tick(wall)
+        wall += loop.dt
+        q, dq = loop.robot.joint_positions(), loop.robot.joint_velocities()
+        assert np.all(q >= lower) and np.all(q <= upper), f"joint limit broken at step {step}: {q}"
+        assert np.all(np.abs(dq) <= vmax), f"velocity limit broken at step {step}: {dq}"
+        ee = loop.robot.tool_position()
+        excursion = max(float(np.max(box_low - ee)), float(np.max(ee - box_high)), 0.0)
+        worst_ee_excursion = max(worst_ee_excursion, excursion)
+        assert np.all(loop.smoother.position >= box_low) and np.all(loop.smoother.position <= box_high)
+    assert worst_ee_excursion < 0.01, f"end effector left the workspace by {worst_ee_excursion * 1000:.1f} mm"
+
+
+def test_required_operator_halts_without_a_token():
+    config = DaemonConfig()
+    config.control.require_operator = True
+    loop = build_loop(config)
+    goal = [0.55, 0.1, 0.45]
+    drive(loop, 0.0, 0.2, target=lambda _: goal)
+    assert loop.status == Status.NO_OPERATOR
+    loop.inbox.operator_joined("npst/panda/operator/a")
+    drive(loop, 0.2, 0.2, target=lambda _: goal)
+    assert loop.status == Status.TRACKING
+    loop.inbox.operator_left("npst/panda/operator/a")
+    drive(loop, 0.4, 0.05, target=lambda _: goal)
+    assert loop.status == Status.NO_OPERATOR
+
+
+def test_latency_is_measured_from_the_command_stamp():
+    loop = build_loop()
+    loop.inbox.offer(packed([0.5, 0.0, 0.4], stamp=99.995, seq=1), "", received=99.999)
+    loop.tick(100.0)
+    assert abs(loop.latencies[-1] - 0.005) < 1e-9
+    loop.tick(100.001)
+    assert len(loop.latencies) == 1

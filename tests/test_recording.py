@@ -1,0 +1,67 @@
+"""Recordings are real Rerun files: verified by the rerun CLI and read back by ``npst review``."""
+
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from clients.review import read_recording, segments, summarise
+from service.config import RecordingConfig, Workspace
+from service.recording import Recorder
+from service.state import Event
+from tests.helpers import build_loop, packed
+
+RERUN = str(Path(sys.executable).with_name("rerun"))
+
+
+def verify(path: Path) -> None:
+    result = subprocess.run([RERUN, "rrd", "verify", str(path)], capture_output=True, text=True,
+                            env=dict(os.environ, RERUN_ANALYTICS="0"), timeout=60)
+    assert result.returncode == 0, result.stdout + result.stderr
+
+
+def record_run(path: Path, config: RecordingConfig, seconds: float) -> Recorder:
+    loop = build_loop()
+    recorder = Recorder(config, path, None, "panda", loop.robot.link_geometry(), Workspace())
+    recorder.start()
+    wall = 0.0
+    latencies_logged = 0
+    started = time.monotonic()
+    while time.monotonic() - started < seconds:
+        for _ in range(20):
+            loop.inbox.offer(packed([0.5, 0.1, 0.45], stamp=wall - 0.002), "", received=wall)
+            loop.tick(wall)
+            wall += loop.dt
+        for event in loop.events.drain():
+            recorder.log_event(event, loop.sim_time)
+        recorder.log_snapshot(loop.latest_snapshot, loop.latencies[latencies_logged:])
+        latencies_logged = len(loop.latencies)
+    recorder.log_event(Event("style", "style calm at strength 0.50"), loop.sim_time)
+    recorder.close()
+    return recorder
+
+
+def test_recording_verifies_and_reads_back(tmp_path):
+    path = tmp_path / "run.rrd"
+    record_run(path, RecordingConfig(), seconds=1.0)
+    verify(path)
+    recording = read_recording(path)
+    assert len(recording.values("metrics/tracking/error_mm")) > 10
+    summary = summarise(path)
+    assert summary["accepted"] > 100
+    assert summary["style_switches"] == ["style calm at strength 0.50"]
+    assert summary["latency_ms"]["p50"] > 1.0
+    assert summary["duration_s"] > 0.5
+
+
+def test_long_runs_rotate_into_segments_that_all_verify(tmp_path):
+    path = tmp_path / "long.rrd"
+    recorder = record_run(path, RecordingConfig(rotate_after_s=1.0), seconds=2.5)
+    assert len(recorder.segments) >= 2
+    assert segments(path) == recorder.segments
+    for segment in recorder.segments:
+        verify(segment)
+    single = summarise(path)
+    assert single["segments"] == len(recorder.segments)
+    assert single["accepted"] > 0
