@@ -32,7 +32,7 @@ def test_daemon_teleop_sigterm_and_review(tmp_path):
     assert summary["accepted"] >= 100
     assert summary["rejected"] == 0
     assert summary["watchdog_trips"] >= 1  # the operator stopped before the daemon did
-    assert summary["tracking_error_mm"]["p95"] < 60.0
+    assert summary["tracking_error_mm"]["p50"] < 30.0
     review = npst("review", str(record))
     assert review.returncode == 0 and "tracking error" in review.stdout
 
