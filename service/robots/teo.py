@@ -219,7 +219,8 @@ class TeoMentalSimulator:
 
     ``tool_path(q_from, q_to)`` is where the brush tip passes when the searched joints move along the
     straight joint-space line from ``q_from`` to ``q_to`` (the path a phase-synchronised Ruckig motion
-    takes), sampled so that the tip moves at most ``path_resolution`` between samples.
+    takes), sampled so that the tip moves at most ``path_resolution`` between samples (bounded by each
+    joint's lever arm times its change).
     """
 
     def __init__(self, config: TeoConfig | None = None, model: mujoco.MjModel | None = None) -> None:
@@ -228,7 +229,12 @@ class TeoMentalSimulator:
         self.data = mujoco.MjData(self.model)
         self._qadr = np.array([self.model.joint(name).qposadr[0] for name in self.config.search_joints])
         self._site = self.model.site("r_tool").id
-        self._reach = self.config.geometry.upper_arm + self.config.geometry.forearm + self.config.geometry.brush
+        g = self.config.geometry
+        # Largest distance from each searched joint's axis to the tool: the tool moves at most
+        # sum(lever_i * |dq_i|) for a joint change dq, which bounds the spacing of the path's samples.
+        beyond = {"shoulder": g.upper_arm + g.forearm + g.brush, "elbow": g.forearm + g.brush, "wrist": g.brush,
+                  "trunk": g.shoulder_above_trunk + g.shoulder_half_width + g.upper_arm + g.forearm + g.brush}
+        self._levers = np.array([next(v for k, v in beyond.items() if k in name) for name in self.config.search_joints])
         self.lower, self.upper = self.config.search_box()
         self.kinematics_calls = 0
 
@@ -246,8 +252,8 @@ class TeoMentalSimulator:
     def tool_path(self, q_from: np.ndarray, q_to: np.ndarray) -> np.ndarray:
         q_from = np.asarray(q_from, dtype=float)
         q_to = np.asarray(q_to, dtype=float)
-        change = float(np.max(np.abs(q_to - q_from))) if q_from.size else 0.0
-        samples = max(1, int(math.ceil(change * self._reach / self.config.path_resolution)))
+        travel = float(np.abs(q_to - q_from) @ self._levers)
+        samples = max(1, int(math.ceil(travel / self.config.path_resolution)))
         model, data, qadr, site = self.model, self.data, self._qadr, self._site
         points = np.empty((samples, 3))
         qpos = data.qpos

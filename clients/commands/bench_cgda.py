@@ -1,0 +1,324 @@
+"""`npst bench cgda`: reproduce the CGDA/OET thesis tables on the TEO sim, thesis numbers beside ours.
+
+The ``bench`` parent command belongs elsewhere; it wires this target with :func:`add_arguments` and
+:func:`run`. Every episode plans with mental executions on their own MuJoCo data and then executes on a
+separate, physically simulated TEO (Ruckig-smoothed, 1 kHz), whose real tool path paints the wall.
+
+Tables (thesis values as the issue quotes them; "-" where it quotes none):
+- Table 4, paint, IET with SST / PSO / AFFG-PSO / FI-PSO: evaluations, discrepancy, painted %;
+- Table 3, wax (x, y, z on a 30 cm circle), IET with the four optimisers;
+- Tables 7 and 8, Table 4 again with the spatial (dilated box) and the velocity (joint step) constraint;
+- Table 9, paint, FTE / IE / IET / OET: evaluations, discrepancy, RIT (planning + motion), painted %;
+- a collaborative OET run (a simulated person paints random cells between waypoints);
+- with ``--data``, the generalization of the real demonstrations (D_time, n) and OET against it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from policies.cgda.collaborator import SimulatedCollaborator
+from policies.cgda.config import CgdaConfig, CollaboratorConfig, GeneralizationConfig, StopConfig
+from policies.cgda.constraints import build_constraints
+from policies.cgda.demonstrations import DemonstrationsMissing, load_demonstrations
+from policies.cgda.experiments import EpisodeResult, run_oet, run_offline
+from policies.cgda.generalization import GeneralizedAction, generalize
+from policies.cgda.mental import MentalExecutor
+from policies.cgda.motion import JointMotion, MotionLimits
+from policies.cgda.oet import OetPlanner
+from policies.cgda.optimizers import OPTIMIZERS, make_optimizer
+from policies.cgda.paint import PaintWall
+from policies.cgda.wax import WaxCircle
+from policies.cgda.world import ExecutedWorld
+from service.robots.teo import TeoBackend, TeoConfig, TeoMentalSimulator
+
+DEFAULT_DATA = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "cgda-icra2018"
+
+THESIS = {
+    "table4_sst": {"evaluations": 539, "discrepancy": 7.25, "painted": 94.4},
+    "table3_sst": {"evaluations": 9679},
+    "table9_oet": {"evaluations": 1603, "discrepancy": 40.19, "rit": 4.0, "painted": 89.58},
+    "paint_demos": {"d_time": 130.2, "t_min": 10.0, "n": 13},
+    "iron_demos": {"d_time": 28.1, "t_min": 3.0, "n": 9},
+}
+OPTIMIZER_LABELS = {"sst": "SST", "pso": "PSO", "affg_pso": "AFFG-PSO", "fi_pso": "FI-PSO"}
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--quick", action="store_true", help="fewer repetitions (about a minute)")
+    parser.add_argument("--data", type=Path, default=DEFAULT_DATA,
+                        help="folder of the cgda-icra2018 demonstrations (skipped when absent)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the first repetition")
+    parser.add_argument("--repetitions", type=int, default=0, help="override the repetition count of every table")
+    parser.add_argument("--tables", default="4,3,7,8,9,collab,data",
+                        help="comma-separated subset of: 4, 3, 7, 8, 9, collab, data")
+
+
+# -- set-up ------------------------------------------------------------------------------------------
+
+
+@dataclass
+class Teo:
+    config: TeoConfig
+    simulator: TeoMentalSimulator
+
+    @classmethod
+    def build(cls, config: TeoConfig | None = None) -> Teo:
+        config = config or TeoConfig()
+        return cls(config, TeoMentalSimulator(config))
+
+    def world(self, task, wall_cells: np.ndarray | None = None) -> ExecutedWorld:
+        robot = TeoBackend(self.config, wall_cells)
+        indices = self.config.search_indices()
+        limits = self.config.limits
+        motion = JointMotion(robot, indices, MotionLimits(np.array(limits.max_velocity)[indices],
+                                                          np.array(limits.max_acceleration)[indices],
+                                                          np.array(limits.max_jerk)[indices]))
+        return ExecutedWorld(motion, task)
+
+
+@dataclass
+class Row:
+    label: str
+    results: list[EpisodeResult]
+    seconds: float
+
+
+def _stats(values: list[float], digits: int = 1) -> str:
+    values = [v for v in values if v is not None and math.isfinite(v)]
+    if not values:
+        return "-"
+    if len(values) == 1:
+        return f"{values[0]:.{digits}f}"
+    return f"{np.mean(values):.{digits}f} ± {np.std(values):.{digits}f}"
+
+
+def _thesis(value: float | None, digits: int = 1) -> str:
+    return "-" if value is None else f"{value:.{digits}f}"
+
+
+def _print_table(title: str, header: list[str], rows: list[list[str]]) -> None:
+    widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(header)]
+    print(f"\n{title}")
+    print("  " + "  ".join(h.ljust(w) for h, w in zip(header, widths)))
+    print("  " + "  ".join("-" * w for w in widths))
+    for r in rows:
+        print("  " + "  ".join(c.ljust(w) for c, w in zip(r, widths)))
+
+
+# -- episodes ----------------------------------------------------------------------------------------
+
+
+def offline_episodes(teo: Teo, task, action: GeneralizedAction, config: CgdaConfig, strategy: str, optimizer: str,
+                     stop: StopConfig, repetitions: int, seed: int, wall_cells: np.ndarray | None = None) -> Row:
+    began = time.perf_counter()
+    results = []
+    constraints = build_constraints(config.constraints, task.bounds())
+    for rep in range(repetitions):
+        rng = np.random.default_rng(seed + rep)
+        executor = MentalExecutor(teo.simulator, task, replace(constraints, rejected=0))
+        world = teo.world(task, wall_cells)
+        results.append(run_offline(strategy, executor, action, make_optimizer(config.optimizer, optimizer), stop,
+                                   rng, world, config.strategy.seeding))
+    return Row(optimizer, results, time.perf_counter() - began)
+
+
+def oet_episodes(teo: Teo, wall: PaintWall, action: GeneralizedAction, config: CgdaConfig, repetitions: int,
+                 seed: int, collaborator: CollaboratorConfig | None = None, stop: StopConfig | None = None) -> Row:
+    began = time.perf_counter()
+    results = []
+    constraints = build_constraints(config.constraints, wall.bounds())
+    for rep in range(repetitions):
+        rng = np.random.default_rng(seed + rep)
+        planner = OetPlanner(MentalExecutor(teo.simulator, wall, replace(constraints, rejected=0)), action,
+                             make_optimizer(config.optimizer), stop or config.optimizer.stop, config.oet, rng)
+        person = SimulatedCollaborator(collaborator, np.random.default_rng(10_000 + seed + rep)) if collaborator else None
+        results.append(run_oet(planner, teo.world(wall, wall.centres), person, wall))
+    return Row("oet", results, time.perf_counter() - began)
+
+
+def _painted(results: list[EpisodeResult]) -> list[float]:
+    return [float(r.final[0]) for r in results]
+
+
+def _paint_rows(rows: list[Row], thesis: dict | None) -> list[list[str]]:
+    out = []
+    for row in rows:
+        t = (thesis or {}).get(row.label, {})
+        out.append([OPTIMIZER_LABELS.get(row.label, row.label),
+                    _stats([r.evaluations for r in row.results], 0), _thesis(t.get("evaluations"), 0),
+                    _stats([r.discrepancy for r in row.results], 2), _thesis(t.get("discrepancy"), 2),
+                    _stats(_painted(row.results), 1), _thesis(t.get("painted"), 1),
+                    f"{row.seconds / max(1, len(row.results)):.2f}"])
+    return out
+
+
+PAINT_HEADER = ["optimizer", "evaluations", "thesis", "discrepancy [%]", "thesis", "painted [%]", "thesis", "s/run"]
+
+
+def table_paint(teo: Teo, config: CgdaConfig, reps: int, seed: int, title: str, thesis: dict | None) -> None:
+    wall = PaintWall(config.paint)
+    rows = [offline_episodes(teo, wall, wall.action(), config, "iet", name, config.optimizer.stop, reps, seed,
+                             wall.centres) for name in OPTIMIZERS]
+    _print_table(title, PAINT_HEADER, _paint_rows(rows, thesis))
+
+
+def table_wax(teo: Teo, config: CgdaConfig, reps: int, seed: int) -> None:
+    wax = WaxCircle(config.wax)
+    stop = replace(config.optimizer.stop, tolerance=config.wax.tolerance, max_generations=config.wax.max_generations)
+    rows = []
+    for name in OPTIMIZERS:
+        row = offline_episodes(teo, wax, wax.action(), config, "iet", name, stop, reps, seed)
+        errors = [float(np.max(np.linalg.norm(r.features - wax.action().goals, axis=1))) * 100 for r in row.results]
+        thesis = THESIS["table3_sst"] if name == "sst" else {}
+        rows.append([OPTIMIZER_LABELS[name], _stats([r.evaluations for r in row.results], 0),
+                     _thesis(thesis.get("evaluations"), 0), _stats([r.discrepancy * 100 for r in row.results], 2),
+                     _stats(errors, 2), f"{row.seconds / reps:.2f}"])
+    _print_table(f"Table 3 - wax, IET, {wax.config.goals} goals on a {wax.config.diameter * 100:.0f} cm circle "
+                 f"(executed; {reps} repetitions)",
+                 ["optimizer", "evaluations", "thesis", "discrepancy [cm]", "worst goal error [cm]", "s/run"], rows)
+
+
+def table_strategies(teo: Teo, config: CgdaConfig, reps: int, seed: int) -> list[Row]:
+    wall = PaintWall(config.paint)
+    action = wall.action()
+    fte_stop = replace(config.optimizer.stop, max_generations=config.strategy.fte_max_generations)
+    rows = [replace(offline_episodes(teo, wall, action, config, "fte", "sst", fte_stop, reps, seed, wall.centres),
+                    label="FTE"),
+            replace(offline_episodes(teo, wall, action, config, "ie", "sst", config.optimizer.stop, reps, seed,
+                                     wall.centres), label="IE (extra)"),
+            replace(offline_episodes(teo, wall, action, config, "iet", "sst", config.optimizer.stop, reps, seed,
+                                     wall.centres), label="IET"),
+            replace(oet_episodes(teo, wall, action, config, reps, seed), label="OET")]
+    out = []
+    for row in rows:
+        t = THESIS["table9_oet"] if row.label == "OET" else {}
+        planning = [p for r in row.results for p in r.planning_s]
+        motion = [m for r in row.results for m in r.motion_s]
+        if row.label == "OET":
+            rit = f"{np.median(planning) * 1e3:.1f} ms + {np.mean(motion):.2f} s"
+        else:  # offline: the whole plan first, then the motions back to back
+            rit = f"{np.mean(planning):.2f} s once + {np.mean(motion):.2f} s"
+        out.append([row.label, _stats([r.evaluations for r in row.results], 0), _thesis(t.get("evaluations"), 0),
+                    _stats([r.discrepancy for r in row.results], 2), _thesis(t.get("discrepancy"), 2), rit,
+                    _thesis(t.get("rit"), 1) + (" s" if t.get("rit") else ""),
+                    _stats(_painted(row.results), 1), _thesis(t.get("painted"), 2),
+                    _stats([r.waypoints for r in row.results], 1)])
+    _print_table(f"Table 9 - paint strategies with SST (executed; {reps} repetitions). RIT = planning (median per "
+                 "waypoint for OET) + motion (mean per waypoint, simulated seconds)",
+                 ["strategy", "evaluations", "thesis", "discrepancy [%]", "thesis", "RIT", "thesis", "painted [%]",
+                  "thesis", "waypoints"], out)
+    oet = rows[-1]
+    planning = np.array([p for r in oet.results for p in r.planning_s]) * 1e3
+    print(f"  OET planning per waypoint: median {np.median(planning):.1f} ms, p90 {np.percentile(planning, 90):.1f} ms,"
+          f" max {planning.max():.1f} ms; targets: painted >= 94 % (mean "
+          f"{np.mean(_painted(oet.results)):.1f} %), median planning <= 20 ms")
+    return rows
+
+
+def table_collaboration(teo: Teo, config: CgdaConfig, reps: int, seed: int, collaborator: CollaboratorConfig) -> None:
+    wall = PaintWall(config.paint)
+    row = oet_episodes(teo, wall, wall.action(), config, reps, seed, collaborator)
+    rows = []
+    for i, r in enumerate(row.results):
+        rows.append([str(seed + i), f"{r.final[0]:.1f}", str(r.collaborator_cells), str(r.waypoints), str(r.wasted),
+                     str(r.evaluations), f"{np.median(r.planning_s) * 1e3:.1f} ms",
+                     f"{np.mean(r.motion_s):.2f} s" if r.motion_s else "-", r.reason])
+    finished = sum(r.final[0] >= 100.0 - 1e-9 for r in row.results)
+    _print_table(f"Collaborative paint, OET + a simulated collaborator (p = {collaborator.probability} per waypoint, "
+                 f"1-{collaborator.max_cells} cells, from waypoint {collaborator.first_step})",
+                 ["seed", "painted [%]", "by collaborator", "robot waypoints", "wasted", "evaluations",
+                  "median planning", "mean motion", "end"], rows)
+    print(f"  wall finished {finished}/{len(row.results)} times (target: every time); wasted waypoints in total "
+          f"{sum(r.wasted for r in row.results)}")
+
+
+def table_data(teo: Teo, config: CgdaConfig, data: Path, reps: int, seed: int) -> None:
+    try:
+        paint = load_demonstrations(data, "paint")
+        iron = load_demonstrations(data, "iron", "jr3")
+    except (DemonstrationsMissing, OSError) as error:
+        print(f"\nDemonstrations: skipped ({error}); pass --data DIR to the cgda-icra2018 folder")
+        return
+    paint_action = generalize(paint, config.generalization)
+    iron_action = generalize(iron, GeneralizationConfig(t_min_s=THESIS["iron_demos"]["t_min"]))
+    rows = [["paint", str(len(paint)), f"{paint_action.d_time:.1f}", _thesis(THESIS["paint_demos"]["d_time"]),
+             f"{config.generalization.t_min_s:g}", str(paint_action.n), str(THESIS["paint_demos"]["n"])],
+            ["iron (jr3)", str(len(iron)), f"{iron_action.d_time:.1f}", _thesis(THESIS["iron_demos"]["d_time"]),
+             f"{THESIS['iron_demos']['t_min']:g}", str(iron_action.n), str(THESIS["iron_demos"]["n"])]]
+    _print_table(f"Generalization of the real demonstrations ({data})",
+                 ["action", "demos", "D_time [s]", "thesis", "T_min [s]", "n", "thesis"], rows)
+    wall = PaintWall(config.paint)
+    half_cell = 100.0 / wall.cell_count / 2
+    oet = replace(config.oet, goal_tolerance=half_cell)
+    row = oet_episodes(teo, wall, paint_action, replace(config, oet=oet), reps, seed,
+                       stop=replace(config.optimizer.stop, tolerance=half_cell))
+    planning = [p for r in row.results for p in r.planning_s]
+    print(f"  OET against the demonstrations' generalized paint trajectory (n = {paint_action.n}; a goal counts as met "
+          f"within half a cell): painted {_stats(_painted(row.results))} %, evaluations "
+          f"{_stats([r.evaluations for r in row.results], 0)}, discrepancy {_stats([r.discrepancy for r in row.results], 2)},"
+          f" waypoints {_stats([r.waypoints for r in row.results])}, median planning {np.median(planning) * 1e3:.1f} ms")
+
+
+def reachability(teo: Teo, config: CgdaConfig) -> None:
+    wall = PaintWall(config.paint)
+    points, _ = teo.simulator.workspace_samples(5.0)
+    distance = np.linalg.norm(points[:, None, :] - wall.centres[None], axis=2).min(axis=0)
+    unreachable = wall.unreachable(points)
+    print(f"Reachability (searched box [{teo.config.search_lower_deg:g}, {teo.config.search_upper_deg:g}] deg, "
+          f"5 deg grid): closest tool approach per cell [m] {np.array2string(distance, precision=3)}; "
+          f"threshold {wall.config.threshold} m; "
+          + ("every cell is paintable" if not unreachable else f"NOT paintable: cells {unreachable}"))
+
+
+def run(args: argparse.Namespace) -> int:
+    config = CgdaConfig()
+    teo = Teo.build()
+    quick = bool(args.quick)
+    reps = args.repetitions or (2 if quick else 10)
+    heavy = args.repetitions or (1 if quick else 10)  # wax, constraints and FTE take longest
+    tables = {t.strip() for t in str(args.tables).split(",") if t.strip()}
+    seed = int(args.seed)
+    began = time.perf_counter()
+    print(f"npst bench cgda: {'quick' if quick else 'full'} run, seed {seed}; episodes plan on mental executions, then "
+          "execute on the physically simulated TEO (Ruckig, 1 kHz)")
+    reachability(teo, config)
+    if "4" in tables:
+        table_paint(teo, config, reps, seed, f"Table 4 - paint, IET (executed; {reps} repetitions)",
+                    {"sst": THESIS["table4_sst"]})
+    if "3" in tables:
+        table_wax(teo, config, heavy, seed)
+    if "7" in tables:
+        spatial = replace(config.constraints, spatial=replace(config.constraints.spatial, enabled=True))
+        table_paint(teo, replace(config, constraints=spatial), heavy, seed,
+                    f"Table 7 - paint, IET with the spatial constraint (box of the wall dilated by "
+                    f"{spatial.spatial.dilation} m at each waypoint; {heavy} repetitions)", None)
+    if "8" in tables:
+        velocity = replace(config.constraints, velocity=replace(config.constraints.velocity, enabled=True))
+        table_paint(teo, replace(config, constraints=velocity), heavy, seed,
+                    f"Table 8 - paint, IET with the velocity constraint (at most {velocity.velocity.max_step_deg:g} deg "
+                    f"per joint per waypoint; {heavy} repetitions)", None)
+    if "9" in tables:
+        table_strategies(teo, config, heavy if quick else reps, seed)
+    if "collab" in tables:
+        table_collaboration(teo, config, 3 if quick and not args.repetitions else reps, seed, CollaboratorConfig())
+    if "data" in tables:
+        table_data(teo, config, Path(args.data), 1 if quick and not args.repetitions else reps, seed)
+    print(f"\ndone in {time.perf_counter() - began:.1f} s")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="npst bench cgda", description=__doc__.splitlines()[0])
+    add_arguments(parser)
+    return run(parser.parse_args(argv))
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,201 @@
+"""Every CGDA parameter, as dataclasses with the thesis' values as defaults.
+
+Fields carry the same ``min``/``max``/``length`` metadata as :func:`service.config_schema.bounded`, so
+``service.config_schema.build(CgdaConfig, yaml_mapping)`` validates a YAML section into these classes
+(this module does not import the service, to keep the library free of it).
+
+Values the issue quotes from the thesis: T_min = 10 s; SST population 10, tournament 3, mutation
+probability 0.6; PSO c1 = c2 = 2 with one random factor per particle; AFFG-PSO at most 3 granules;
+FI-PSO inherits 55 %; the wall (4 x 4 cells of 0.23 x 0.13 m at x = 0.6 m, painted within 0.13 m);
+the wax circle of 30 cm; the searched joints' box [-15 deg, 100 deg]. Values the issue does not quote
+are marked "(ours)" and chosen as documented next to them.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+
+def bounded(default: Any = dataclasses.MISSING, *, min: float | None = None, max: float | None = None,
+            length: int | None = None, default_factory: Any = dataclasses.MISSING) -> Any:
+    """A dataclass field with the validation metadata ``service.config_schema.build`` reads."""
+    metadata = {"min": min, "max": max, "length": length, "choices": None}
+    if default_factory is not dataclasses.MISSING:
+        return field(default_factory=default_factory, metadata=metadata)
+    return field(default=default, metadata=metadata)
+
+
+OptimizerName = Literal["sst", "pso", "affg_pso", "fi_pso"]
+
+
+@dataclass
+class GeneralizationConfig:
+    t_min_s: float = bounded(10.0, min=1e-3, max=1e4)
+    """Shortest interval between two intermediate goals; n = floor(D_time / T_min)."""
+    rbf_kernel: Literal["multiquadric", "gaussian", "linear", "cubic", "thin_plate"] = "multiquadric"
+    rbf_epsilon: float = bounded(0.0, min=0.0, max=1e6)
+    """RBF shape parameter; 0 means the mean spacing of the nodes (ours, as scipy's ``Rbf``)."""
+
+
+@dataclass
+class StopConfig:
+    """When one evolution stops: a fitness at or below ``target`` (set per goal), or a budget."""
+
+    max_generations: int = bounded(20, min=1, max=1_000_000)
+    """(ours) Per evolution; a generation is one population's worth of evaluations."""
+    max_evaluations: int = bounded(0, min=0, max=100_000_000)
+    """0 means no evaluation budget beyond ``max_generations``."""
+    tolerance: float = bounded(1e-6, min=0.0, max=1e9)
+    """A goal is met when its fitness is within this of the goal's target fitness."""
+
+
+@dataclass
+class SstConfig:
+    population: int = bounded(10, min=3, max=100_000)
+    tournament: int = bounded(3, min=3, max=100)
+    mutation_probability: float = bounded(0.6, min=0.0, max=1.0)
+    crossover_alpha: float = bounded(1.0, min=0.0, max=5.0)
+    """(ours) BLX-alpha crossover: each child gene uniform in the parents' interval widened by alpha times
+    its length on both sides, then clipped to the box. 1.0 measured best on paint (the wall's hardest
+    cells are reached on the box's faces, which the clipping makes likely)."""
+    mutation: Literal["uniform_gene", "gaussian"] = "uniform_gene"
+    """(ours) Redraw one gene uniformly in its range (ECF's simple mutation), or add Gaussian noise to it."""
+    mutation_sigma: float = bounded(0.1, min=1e-6, max=10.0)
+    """(ours) Gaussian mutation's standard deviation, as a fraction of the gene's range."""
+
+
+@dataclass
+class PsoConfig:
+    swarm: int = bounded(10, min=2, max=100_000)
+    """(ours) The same population as SST."""
+    inertia: float = bounded(0.8, min=0.0, max=2.0)
+    """(ours) Constant inertia weight."""
+    c1: float = bounded(2.0, min=0.0, max=10.0)
+    c2: float = bounded(2.0, min=0.0, max=10.0)
+    velocity_clamp: float = bounded(0.2, min=1e-6, max=10.0)
+    """(ours) Largest velocity per dimension, as a fraction of that dimension's range."""
+
+
+@dataclass
+class AffgConfig:
+    """Adaptive fuzzy fitness granulation: a particle close to a granule takes the granule's fitness."""
+
+    max_granules: int = bounded(3, min=1, max=10_000)
+    similarity_threshold: float = bounded(0.9, min=0.0, max=1.0)
+    """(ours) Gaussian similarity above which the granule's fitness is inherited."""
+    width: float = bounded(0.05, min=1e-9, max=10.0)
+    """(ours) Gaussian width, as a fraction of the box diagonal."""
+
+
+@dataclass
+class FiConfig:
+    inherited_share: float = bounded(0.55, min=0.0, max=1.0)
+    """Share of the swarm whose fitness is inherited (not evaluated) in each iteration."""
+
+
+@dataclass
+class OptimizerConfig:
+    name: OptimizerName = "sst"
+    sst: SstConfig = field(default_factory=SstConfig)
+    pso: PsoConfig = field(default_factory=PsoConfig)
+    affg: AffgConfig = field(default_factory=AffgConfig)
+    fi: FiConfig = field(default_factory=FiConfig)
+    stop: StopConfig = field(default_factory=StopConfig)
+
+
+@dataclass
+class StrategyConfig:
+    seeding: Literal["none", "population", "waypoints"] = "none"
+    """(ours) How IET seeds each goal's first population: at random, with the previous goal's final
+    population, or with the waypoints found so far (most recent first)."""
+    fte_max_generations: int = bounded(100, min=1, max=1_000_000)
+    """(ours) FTE evolves all the waypoints at once, in one evolution of this many generations."""
+
+
+@dataclass
+class SpatialConstraintConfig:
+    enabled: bool = False
+    dilation: float = bounded(0.1, min=0.0, max=10.0)
+    """(ours) Metres added on every side of the task's bounding box."""
+    check: Literal["waypoint", "path"] = "waypoint"
+    """Whether the waypoint's tool position, or every point of its tool path, must stay in the box."""
+
+
+@dataclass
+class VelocityConstraintConfig:
+    enabled: bool = False
+    max_step_deg: float = bounded(75.0, min=0.1, max=360.0)
+    """(ours) Largest change of any searched joint between two consecutive waypoints."""
+
+
+@dataclass
+class ConstraintConfig:
+    spatial: SpatialConstraintConfig = field(default_factory=SpatialConstraintConfig)
+    velocity: VelocityConstraintConfig = field(default_factory=VelocityConstraintConfig)
+    death_penalty: float = bounded(1e9, min=0.0, max=1e300)
+    """Fitness of a candidate that breaks a constraint (it is not executed)."""
+
+
+@dataclass
+class PaintConfig:
+    """The wall: a grid of cells in the plane x = ``plane_x``; indices are row-major from the top left
+    as the robot sees it (row 0 highest, column 0 nearest the robot's mid-plane)."""
+
+    plane_x: float = bounded(0.6, min=-10.0, max=10.0)
+    centres_y: list[float] = field(default_factory=lambda: [-0.11, -0.34, -0.57, -0.8])
+    centres_z: list[float] = field(default_factory=lambda: [0.71, 0.58, 0.45, 0.32])
+    cell_width: float = bounded(0.23, min=1e-3, max=10.0)
+    cell_height: float = bounded(0.13, min=1e-3, max=10.0)
+    threshold: float = bounded(0.13, min=1e-4, max=10.0)
+    """A cell is painted when the tool comes within this distance of its centre."""
+    along_path: bool = True
+    """Paint every cell the tool passes near while moving (True), or only at each waypoint."""
+
+
+@dataclass
+class WaxConfig:
+    centre: list[float] = bounded(default_factory=lambda: [0.55, -0.40, 0.55], length=3, min=-10.0, max=10.0)
+    """(ours) Centre of the circle, in a vertical plane facing the robot."""
+    diameter: float = bounded(0.30, min=1e-3, max=10.0)
+    goals: int = bounded(12, min=2, max=10_000)
+    """(ours) Intermediate goals on the one revolution."""
+    tolerance: float = bounded(0.01, min=0.0, max=10.0)
+    """(ours) Metres of DTW discrepancy a goal may add before its evolution stops."""
+    max_generations: int = bounded(50, min=1, max=1_000_000)
+    """(ours) Per goal."""
+
+
+@dataclass
+class OetConfig:
+    max_steps_factor: float = bounded(3.0, min=1.0, max=1000.0)
+    """(ours) The loop stops after ceil(factor * n) executed waypoints if the goal is not reached."""
+    goal_tolerance: float = bounded(1e-6, min=0.0, max=1e9)
+    """The final goal is reached when the perceived features are this close to it."""
+    localization_window: int = bounded(0, min=0, max=1_000_000)
+    """0: localize over every goal at or after the last one reached; k > 0: only the next k."""
+    retries_without_change: int = bounded(2, min=0, max=1000)
+    """(ours) When the best waypoint of an evolution is predicted to change no feature (it would be a
+    wasted waypoint), evolve again from a fresh population, up to this many more times."""
+
+
+@dataclass
+class CgdaConfig:
+    generalization: GeneralizationConfig = field(default_factory=GeneralizationConfig)
+    optimizer: OptimizerConfig = field(default_factory=OptimizerConfig)
+    strategy: StrategyConfig = field(default_factory=StrategyConfig)
+    constraints: ConstraintConfig = field(default_factory=ConstraintConfig)
+    paint: PaintConfig = field(default_factory=PaintConfig)
+    wax: WaxConfig = field(default_factory=WaxConfig)
+    oet: OetConfig = field(default_factory=OetConfig)
+
+
+@dataclass
+class CollaboratorConfig:
+    """The simulated collaborator of the benchmark: between two robot waypoints, from ``first_step``
+    on, with ``probability`` it paints 1 to ``max_cells`` random unpainted cells (ours)."""
+
+    probability: float = bounded(0.3, min=0.0, max=1.0)
+    max_cells: int = bounded(2, min=1, max=1000)
+    first_step: int = bounded(2, min=0, max=1_000_000)

@@ -1,0 +1,174 @@
+"""Online Evolved Trajectories (OET): plan one waypoint at a time against what is perceived now.
+
+Each step: perception (the caller reads P_t and the task's state, e.g. the wall with the cells the
+collaborator painted, and the robot's searched joints), localization (j = the goal nearest P_t at or
+after the last one reached), evolution of the next waypoint U_{j+1} with mental executions from the
+perceived state against X_{j+1} (fitness: the Euclidean distance between the features after the
+candidate and X_{j+1}; an evolution whose best waypoint would change nothing is run again, up to
+``retries_without_change`` times), and execution by the caller. The loop ends when the perceived features reach
+X_n (within ``goal_tolerance``), when localized at X_n no candidate gets any closer to it, or after
+ceil(max_steps_factor * n) waypoints. Goals after j that P_t already meets within ``goal_tolerance`` are
+skipped (generalized goals can be closer together than the features can move).
+
+:class:`OetPlanner` keeps the loop's state explicit so that a daemon can drive it step by step: it
+perceives, calls :meth:`OetPlanner.plan_next`, executes the waypoint its own way (e.g. smoothed by
+Ruckig) and reports the motion's duration with :meth:`OetPlanner.record_motion`. RIT (the time between
+two real executions) is kept in its two parts: planning (perception to the chosen waypoint) and motion.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from policies.cgda.config import OetConfig, StopConfig
+from policies.cgda.generalization import GeneralizedAction
+from policies.cgda.localization import localize, next_target
+from policies.cgda.mental import MentalExecutor, WorldState
+from policies.cgda.optimizers import Box, Optimizer
+
+
+@dataclass(frozen=True)
+class PerceivedState:
+    """One perception: the features P_t, the searched joints and the task's state (e.g. the wall)."""
+
+    features: np.ndarray
+    joints: np.ndarray
+    task: Any
+    perceived_at: float | None = None
+    """``time.perf_counter()`` when perception began (planning time is counted from it)."""
+
+
+@dataclass
+class OetStep:
+    index: int
+    localized: int
+    """j: the goal the perceived features were nearest to."""
+    target: int
+    """j + 1: the goal the waypoint was evolved for."""
+    waypoint: np.ndarray
+    fitness: float
+    predicted: np.ndarray
+    """The features the mental execution predicted after the waypoint."""
+    evaluations: int
+    planning_s: float
+    motion_s: float | None = None
+
+    @property
+    def rit_s(self) -> float | None:
+        return None if self.motion_s is None else self.planning_s + self.motion_s
+
+
+@dataclass
+class OetStatus:
+    goal_index: int = 0
+    """The last goal localized (0 is the start, n the final goal)."""
+    evaluations: int = 0
+    steps: int = 0
+    done: bool = False
+    reason: str = ""
+    last_planning_s: float = 0.0
+    last_motion_s: float = 0.0
+
+    @property
+    def last_rit_s(self) -> float:
+        return self.last_planning_s + self.last_motion_s
+
+
+class OetPlanner:
+    def __init__(self, executor: MentalExecutor, action: GeneralizedAction, optimizer: Optimizer,
+                 stop: StopConfig | None = None, config: OetConfig | None = None,
+                 rng: np.random.Generator | None = None) -> None:
+        self.executor = executor
+        self.action = action
+        self.optimizer = optimizer
+        self.stop = stop or StopConfig()
+        self.config = config or OetConfig()
+        self.rng = rng or np.random.default_rng()
+        self.box = Box(executor.simulator.lower, executor.simulator.upper)
+        self.goals = action.with_start()
+        self.status = OetStatus()
+        self.history: list[OetStep] = []
+
+    @property
+    def n(self) -> int:
+        return self.action.n
+
+    @property
+    def max_steps(self) -> int:
+        return int(math.ceil(self.config.max_steps_factor * self.n))
+
+    def reset(self) -> None:
+        """Start again (e.g. a fresh wall)."""
+        self.status = OetStatus()
+        self.history = []
+
+    def localize(self, features: np.ndarray) -> int:
+        return localize(features, self.goals, self.status.goal_index, self.config.localization_window)
+
+    def goal_reached(self, features: np.ndarray) -> bool:
+        return bool(np.linalg.norm(np.asarray(features, dtype=float) - self.goals[-1]) <= self.config.goal_tolerance)
+
+    def plan_next(self, perceived: PerceivedState) -> np.ndarray | None:
+        """The next waypoint (searched joint positions), or None when the loop is over."""
+        began = perceived.perceived_at if perceived.perceived_at is not None else time.perf_counter()
+        status = self.status
+        if status.done:
+            return None
+        j = self.localize(perceived.features)
+        status.goal_index = j
+        if self.goal_reached(perceived.features):
+            status.done, status.reason = True, "goal reached"
+            return None
+        if status.steps >= self.max_steps:
+            status.done, status.reason = True, "step limit"
+            return None
+        target_index = next_target(perceived.features, self.goals, j, self.config.goal_tolerance)
+        target = self.goals[target_index]
+        current = float(np.linalg.norm(np.asarray(perceived.features, dtype=float) - target))
+        start = WorldState(np.asarray(perceived.joints, dtype=float), perceived.task)
+        executor, penalty = self.executor, self.executor.penalty
+
+        def fitness(q: np.ndarray) -> float:
+            after = executor.execute(start, q)
+            if after is None:
+                return penalty
+            return float(np.linalg.norm(executor.features(after) - target))
+
+        now = np.asarray(perceived.features, dtype=float)
+        evaluations = 0
+        for _attempt in range(1 + self.config.retries_without_change):
+            result = self.optimizer.minimize(fitness, self.box, self.rng, self.stop, target=self.stop.tolerance)
+            evaluations += result.evaluations
+            after = executor.execute(start, result.x)
+            predicted = executor.features(after) if after is not None else now
+            if not np.allclose(predicted, now):
+                break
+        status.evaluations += evaluations
+        if j == self.n and result.fitness >= current - 1e-12:
+            status.done, status.reason = True, "final goal, as close as reachable"
+            status.last_planning_s = time.perf_counter() - began
+            return None
+        planning = time.perf_counter() - began
+        status.steps += 1
+        status.last_planning_s = planning
+        self.history.append(OetStep(index=status.steps, localized=j, target=target_index, waypoint=result.x,
+                                    fitness=result.fitness, predicted=predicted, evaluations=evaluations,
+                                    planning_s=planning))
+        return result.x
+
+    def record_motion(self, seconds: float) -> None:
+        """The executed motion of the last waypoint took ``seconds``."""
+        self.status.last_motion_s = float(seconds)
+        if self.history:
+            self.history[-1].motion_s = float(seconds)
+
+    def planning_times(self) -> np.ndarray:
+        return np.array([s.planning_s for s in self.history])
+
+    def motion_times(self) -> np.ndarray:
+        return np.array([s.motion_s for s in self.history if s.motion_s is not None])

@@ -1,0 +1,117 @@
+"""The one small interface every optimiser implements: minimise f over a box, counting evaluations."""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from policies.cgda.config import StopConfig
+
+Objective = Callable[[np.ndarray], float]
+
+
+@dataclass(frozen=True)
+class Box:
+    lower: np.ndarray
+    upper: np.ndarray
+
+    def __post_init__(self) -> None:
+        lower = np.asarray(self.lower, dtype=float).reshape(-1)
+        upper = np.asarray(self.upper, dtype=float).reshape(-1)
+        if lower.shape != upper.shape or np.any(lower >= upper):
+            raise ValueError("a box needs lower < upper in every dimension")
+        object.__setattr__(self, "lower", lower)
+        object.__setattr__(self, "upper", upper)
+
+    @property
+    def dim(self) -> int:
+        return len(self.lower)
+
+    @property
+    def width(self) -> np.ndarray:
+        return self.upper - self.lower
+
+    def sample(self, rng: np.random.Generator, count: int) -> np.ndarray:
+        return self.lower + rng.random((count, self.dim)) * self.width
+
+    def clip(self, x: np.ndarray) -> np.ndarray:
+        return np.clip(x, self.lower, self.upper)
+
+    def tiled(self, times: int) -> Box:
+        """The box repeated ``times`` times (a whole trajectory of waypoints at once)."""
+        return Box(np.tile(self.lower, times), np.tile(self.upper, times))
+
+
+@dataclass
+class OptimizationResult:
+    x: np.ndarray
+    fitness: float
+    evaluations: int
+    generations: int
+    reached_target: bool
+    history: list[float] = field(default_factory=list)
+    """Best evaluated fitness after the initial population and after each generation."""
+    population: np.ndarray | None = None
+    """The final population (or the swarm's personal bests), best first, to seed a next evolution."""
+
+
+class CountingObjective:
+    """Wraps f: counts calls and remembers the best point actually evaluated."""
+
+    def __init__(self, objective: Objective) -> None:
+        self.objective = objective
+        self.evaluations = 0
+        self.best_x: np.ndarray | None = None
+        self.best_fitness = float("inf")
+
+    def __call__(self, x: np.ndarray) -> float:
+        value = float(self.objective(x))
+        self.evaluations += 1
+        if value < self.best_fitness or self.best_x is None:
+            self.best_fitness, self.best_x = value, np.array(x, dtype=float)
+        return value
+
+
+class Budget:
+    """Tracks the stop criteria of one evolution."""
+
+    def __init__(self, counter: CountingObjective, stop: StopConfig, target: float) -> None:
+        self.counter, self.stop, self.target = counter, stop, target
+
+    def reached_target(self) -> bool:
+        return self.counter.best_fitness <= self.target
+
+    def exhausted(self) -> bool:
+        limit = self.stop.max_evaluations
+        return self.reached_target() or (limit > 0 and self.counter.evaluations >= limit)
+
+
+class Optimizer(ABC):
+    name: str
+
+    @abstractmethod
+    def minimize(self, objective: Objective, box: Box, rng: np.random.Generator, stop: StopConfig,
+                 target: float = float("-inf"), initial: np.ndarray | None = None) -> OptimizationResult:
+        """Minimise ``objective`` over ``box`` until the best fitness is at most ``target`` or the
+        ``stop`` budget runs out. ``initial`` (k, dim) seeds the first population."""
+
+
+def initial_population(box: Box, rng: np.random.Generator, size: int, initial: np.ndarray | None) -> np.ndarray:
+    population = box.sample(rng, size)
+    if initial is not None and len(initial):
+        seeds = box.clip(np.atleast_2d(np.asarray(initial, dtype=float)))[:size]
+        population[: len(seeds)] = seeds
+    return population
+
+
+def result_of(counter: CountingObjective, budget: Budget, generations: int, history: list[float],
+              population: np.ndarray | None = None, fitness: np.ndarray | None = None) -> OptimizationResult:
+    assert counter.best_x is not None
+    if population is not None and fitness is not None:
+        population = population[np.argsort(fitness, kind="stable")].copy()
+    return OptimizationResult(x=counter.best_x, fitness=counter.best_fitness, evaluations=counter.evaluations,
+                              generations=generations, reached_target=budget.reached_target(), history=history,
+                              population=population)

@@ -1,0 +1,65 @@
+"""Steady-state tournament (SST) genetic algorithm, as in the thesis (ECF's SteadyStateTournament).
+
+Each iteration picks ``tournament`` individuals at random, replaces the worst of them by the
+crossover of the two best of the others, mutated with ``mutation_probability``, and evaluates it; a
+generation is ``population`` iterations. Crossover is BLX-alpha per gene; mutation redraws one random
+gene uniformly in its range (ECF's simple floating-point mutation).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from policies.cgda.config import SstConfig, StopConfig
+from policies.cgda.optimizers.base import (Box, Budget, CountingObjective, Objective, OptimizationResult, Optimizer,
+                                           initial_population, result_of)
+
+
+class SteadyStateTournament(Optimizer):
+    name = "sst"
+
+    def __init__(self, config: SstConfig | None = None) -> None:
+        self.config = config or SstConfig()
+
+    def crossover(self, a: np.ndarray, b: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        low, high = np.minimum(a, b), np.maximum(a, b)
+        spread = (high - low) * self.config.crossover_alpha
+        return low - spread + rng.random(a.shape) * (high - low + 2 * spread)
+
+    def mutate(self, x: np.ndarray, box: Box, rng: np.random.Generator) -> None:
+        gene = int(rng.integers(box.dim))
+        if self.config.mutation == "gaussian":
+            x[gene] += rng.normal() * self.config.mutation_sigma * box.width[gene]
+        else:
+            x[gene] = box.lower[gene] + rng.random() * box.width[gene]
+
+    def minimize(self, objective: Objective, box: Box, rng: np.random.Generator, stop: StopConfig,
+                 target: float = float("-inf"), initial: np.ndarray | None = None) -> OptimizationResult:
+        cfg = self.config
+        size = cfg.population
+        counter = CountingObjective(objective)
+        budget = Budget(counter, stop, target)
+        population = initial_population(box, rng, size, initial)
+        fitness = np.full(size, np.inf)
+        for i in range(size):
+            fitness[i] = counter(population[i])
+            if budget.exhausted():
+                return result_of(counter, budget, 0, [counter.best_fitness], population, fitness)
+        history = [counter.best_fitness]
+        k = min(cfg.tournament, size)
+        for generation in range(1, stop.max_generations + 1):
+            for _ in range(size):
+                chosen = rng.choice(size, size=k, replace=False)
+                order = chosen[np.argsort(fitness[chosen], kind="stable")]
+                worst, first, second = order[-1], order[0], order[1]
+                child = self.crossover(population[first], population[second], rng)
+                if rng.random() < cfg.mutation_probability:
+                    self.mutate(child, box, rng)
+                child = box.clip(child)
+                population[worst] = child
+                fitness[worst] = counter(child)
+                if budget.exhausted():
+                    history.append(counter.best_fitness)
+                    return result_of(counter, budget, generation, history, population, fitness)
+            history.append(counter.best_fitness)
+        return result_of(counter, budget, stop.max_generations, history, population, fitness)

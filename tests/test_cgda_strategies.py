@@ -1,0 +1,47 @@
+import numpy as np
+import pytest
+
+from policies.cgda.config import StopConfig
+from policies.cgda.dtw import dtw
+from policies.cgda.mental import MentalExecutor
+from policies.cgda.optimizers import make_optimizer
+from policies.cgda.paint import PaintWall
+from policies.cgda.strategies import plan
+from service.robots.teo import TeoMentalSimulator
+
+
+@pytest.fixture(scope="module")
+def executor():
+    return MentalExecutor(TeoMentalSimulator(), PaintWall())
+
+
+def test_iet_with_sst_paints_the_wall_one_cell_per_goal(executor):
+    action = executor.task.action()
+    result = plan("iet", executor, action, make_optimizer(), StopConfig(), np.random.default_rng(0),
+                  executor.initial(np.zeros(3)))
+    assert result.waypoints.shape == (16, 3)
+    assert result.features[-1, 0] >= 87.5
+    assert result.evaluations >= 16 * 10  # at least one population per goal
+    assert result.discrepancy(action.goals) == pytest.approx(dtw(result.features, action.goals))
+    # replaying the plan from the start gives the planned features (the replay cache is exact)
+    states, allowed = executor.execute_all(executor.initial(np.zeros(3)), result.waypoints)
+    assert allowed and np.allclose([executor.features(s) for s in states], result.features)
+
+
+@pytest.mark.parametrize("strategy", ["fte", "ie"])
+def test_fte_and_ie_give_a_whole_trajectory(executor, strategy):
+    action = executor.task.action()
+    result = plan(strategy, executor, action, make_optimizer(), StopConfig(max_generations=2),
+                  np.random.default_rng(1), executor.initial(np.zeros(3)))
+    assert result.waypoints.shape == (16, 3) and result.features.shape == (16, 1)
+    expected = 10 + 2 * 10 if strategy == "fte" else None
+    if expected is not None:
+        assert result.evaluations == expected
+    else:
+        assert result.evaluations <= 16 * 30
+
+
+def test_unknown_strategy_is_rejected(executor):
+    with pytest.raises(ValueError, match="unknown strategy"):
+        plan("xyz", executor, executor.task.action(), make_optimizer(), StopConfig(), np.random.default_rng(0),
+             executor.initial(np.zeros(3)))
