@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import threading
 import time
 
@@ -139,10 +140,61 @@ def bench_loop(seconds: float, config_path: str | None) -> int:
     return 0
 
 
+# --- recording ----------------------------------------------------------------------------
+def _rss_mb() -> float:
+    with open("/proc/self/statm") as handle:
+        return int(handle.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
+
+
+def bench_recording(sim_seconds: float, config_path: str | None) -> int:
+    """Record ``sim_seconds`` of snapshots as fast as possible and watch memory and file sizes."""
+    import dataclasses
+    import tempfile
+    from pathlib import Path
+
+    from service.control_loop import build_panda_loop
+    from service.recording import Recorder
+    from service.state import EventQueue
+
+    config = load_config(config_path) if config_path else DaemonConfig()
+    loop = build_panda_loop(config, EventQueue())
+    template = loop.latest_snapshot
+    rate = config.recording.rate_hz
+    frames = int(sim_seconds * rate)
+    trajectory = shape_trajectory("figure8", ShapeSpec())
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "bench.rrd"
+        recorder = Recorder(config.recording, path, None, "panda", loop.robot.link_geometry(), config.robot.workspace)
+        recorder.start()
+        samples = []
+        started = time.monotonic()
+        for frame in range(frames):
+            t = frame / rate
+            target = trajectory(t).tolist()
+            snapshot = dataclasses.replace(template, sim_time=t, wall_time=started + t, operator_target=target,
+                                           ee_position=target, setpoint=target)
+            recorder.log_snapshot(snapshot, [0.001])
+            if frame % max(1, frames // 10) == 0:
+                samples.append((t, _rss_mb()))
+        recorder.close()
+        elapsed = time.monotonic() - started
+        sizes = [p.stat().st_size / 2**20 for p in recorder.segments]
+    print(f"npst bench recording: {sim_seconds / 60:.0f} min of {rate:.0f} Hz snapshots recorded in {elapsed:.0f} s "
+          f"(rotation every {config.recording.rotate_after_s:.0f} s)")
+    for t, rss in samples:
+        print(f"  sim {t / 60:6.1f} min  RSS {rss:7.1f} MB")
+    first = samples[min(1, len(samples) - 1)][1]
+    print(f"  RSS growth from 10% to the end: {samples[-1][1] / first:.2f}x; "
+          f"segments {len(sizes)}: {', '.join(f'{s:.1f} MB' for s in sizes)}")
+    return 0
+
+
 def run(args) -> int:
     try:
         if args.target == "latency":
             return bench_latency(args.seconds, args.config)
+        if args.target == "recording":
+            return bench_recording(args.seconds, args.config)
         return bench_loop(args.seconds, args.config)
     except ConfigError as error:
         print(f"npst bench: {error}")

@@ -120,6 +120,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
         return module.run(args)
     from clients import bench
 
+    if args.seconds is None:
+        args.seconds = 3600.0 if args.target == "recording" else 10.0
     return bench.run(args)
 
 
@@ -170,9 +172,10 @@ def build_parser() -> argparse.ArgumentParser:
     review.add_argument("--open", action="store_true", help="also open it in the Rerun viewer")
     review.set_defaults(handler=cmd_review)
 
-    bench = sub.add_parser("bench", help="benchmarks: latency, loop, cgda")
-    bench.add_argument("target", choices=("latency", "loop", "cgda"))
-    bench.add_argument("--seconds", type=float, default=10.0, help="length of each measured phase")
+    bench = sub.add_parser("bench", help="benchmarks: latency, loop, recording, cgda")
+    bench.add_argument("target", choices=("latency", "loop", "recording", "cgda"))
+    bench.add_argument("--seconds", type=float, default=None,
+                       help="length of each measured phase (default 10; recording: simulated seconds, default 3600)")
     bench.add_argument("--config", help="YAML config for the daemon under test")
     try:
         importlib.import_module("clients.commands.bench_cgda").add_arguments(bench)

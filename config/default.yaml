@@ -61,6 +61,6 @@ recording:
   enabled: true
   directory: recordings
   rate_hz: 50.0
-  trail_length: 200
+  trail_seconds: 5.0                # history shown in the Trails view
   flush_interval_s: 1.0
-  rotate_after_s: 1800.0
+  rotate_after_s: 600.0             # new segment file every 10 min of sim time: bounded index and memory

@@ -114,10 +114,11 @@ class RecordingConfig:
     directory: str = "recordings"
     enabled: bool = True
     rate_hz: float = bounded(50.0, min=1.0, max=1000.0)
-    trail_length: int = bounded(200, min=2, max=100_000)
+    trail_seconds: float = bounded(5.0, min=0.1, max=600.0)
+    """How much history of the targets and the end effector the Trails view shows."""
     flush_interval_s: float = bounded(1.0, min=0.05, max=60.0)
     """Time between flushes of Rerun's batcher: larger chunks keep the file's index small."""
-    rotate_after_s: float = bounded(1800.0, min=1.0, max=86_400.0)
+    rotate_after_s: float = bounded(600.0, min=1.0, max=86_400.0)
     """A long run starts a new segment file after this long so the footer index stays bounded."""
 
 

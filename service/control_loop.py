@@ -16,6 +16,7 @@ from service.inbox import CommandInbox
 from service.policy_stage import PolicyStage
 from service.robots.base import RobotBackend
 from service.robots.ik import DifferentialIK
+from service.robots.panda import MujocoPanda
 from service.smoothing import CartesianSmoother
 from service.state import EventQueue, Snapshot, Status
 
@@ -188,3 +189,12 @@ class ControlLoop:
                 self.real_time_factor = self.ticks * self.dt / elapsed
         self.status = Status.STOPPED
         self._take_snapshot()
+
+
+def build_panda_loop(config: DaemonConfig, events: EventQueue) -> ControlLoop:
+    """The Panda pipeline: MuJoCo backend, its IK, an inbox and a policy stage, wired into a loop."""
+    dt = 1.0 / config.control.physics_rate_hz
+    robot = MujocoPanda(config.robot, dt)
+    ik = DifferentialIK(robot.model, robot.tcp_site_id, config.robot.joints, config.robot.ik, dt, config.robot.home)
+    inbox = CommandInbox(config.robot.workspace, config.command, events)
+    return ControlLoop(config, robot, ik, inbox, PolicyStage(config.policy, events), events)

@@ -17,12 +17,9 @@ from pathlib import Path
 from service.bus import Bus
 from service.commands import CommandRejected, decode_payload
 from service.config import DaemonConfig
-from service.control_loop import ControlLoop
-from service.inbox import CommandInbox
-from service.policy_stage import PolicyStage, StyleError
+from service.control_loop import build_panda_loop
+from service.policy_stage import StyleError
 from service.recording import Recorder
-from service.robots.ik import DifferentialIK
-from service.robots.panda import MujocoPanda
 from service.state import EventQueue
 
 # The control thread must get the interpreter back quickly when it wakes for its next tick.
@@ -39,13 +36,8 @@ class Daemon:
         self.config = config
         self.robot_name = config.robot.name
         self.events = EventQueue()
-        self.inbox = CommandInbox(config.robot.workspace, config.command, self.events)
-        self.stage = PolicyStage(config.policy, self.events)
-        dt = 1.0 / config.control.physics_rate_hz
-        self.robot = MujocoPanda(config.robot, dt)
-        ik = DifferentialIK(self.robot.model, self.robot.tcp_site_id, config.robot.joints, config.robot.ik, dt,
-                            config.robot.home)
-        self.loop = ControlLoop(config, self.robot, ik, self.inbox, self.stage, self.events)
+        self.loop = build_panda_loop(config, self.events)
+        self.inbox, self.stage, self.robot = self.loop.inbox, self.loop.stage, self.loop.robot
         self.bus = Bus(config.zenoh, self.robot_name)
         if record_path is None and config.recording.enabled:
             record_path = default_recording_path(config.recording.directory, self.robot_name)

@@ -1,16 +1,15 @@
 """Recording with Rerun: the robot in 3D, targets and trails, time series, events, a blueprint.
 
 The recorder runs on the daemon's I/O thread, never on the control thread. A long run is split
-into segment files (``<name>.rrd``, ``<name>.part2.rrd``, ...) that share one recording id, so each
-file's footer index stays bounded and the viewer still shows one recording.
+into segment files (``<name>.rrd``, ``<name>.part2.rrd``, ...) every ``rotate_after_s`` of simulated
+time; they share one recording id, so each file's footer index stays bounded and the viewer still
+shows one recording.
 """
 
 from __future__ import annotations
 
 import os
-import time
 import uuid
-from collections import deque
 from pathlib import Path
 
 os.environ.setdefault("RERUN_ANALYTICS", "0")
@@ -27,10 +26,26 @@ SIM_TIMELINE = "sim_time"
 EVENT_LEVELS = {"error": "ERROR", "rejected": "WARN", "watchdog": "WARN", "clamped": "DEBUG"}
 
 
-def blueprint() -> rrb.Blueprint:
+POINT_STYLES = {  # entity: (radius m, colour)
+    "world/operator/target": (0.012, (255, 140, 0)),
+    "world/ee/position": (0.01, (40, 160, 255)),
+    "world/setpoint": (0.006, (80, 220, 80)),
+    "world/policy_target": (0.006, (220, 60, 200)),
+}
+
+
+def blueprint(trail_seconds: float) -> rrb.Blueprint:
+    trail = rrb.VisibleTimeRange(SIM_TIMELINE, start=rrb.TimeRangeBoundary.cursor_relative(seconds=-trail_seconds),
+                                 end=rrb.TimeRangeBoundary.cursor_relative())
     return rrb.Blueprint(
         rrb.Horizontal(
-            rrb.Spatial3DView(name="Robot", origin="/world"),
+            rrb.Vertical(
+                rrb.Spatial3DView(name="Robot", origin="/world"),
+                rrb.Spatial3DView(name=f"Trails (last {trail_seconds:g} s)", origin="/world",
+                                  contents=["/world/operator/**", "/world/ee/**", "/world/setpoint", "/world/workspace"],
+                                  time_ranges=trail),
+                row_shares=[3, 2],
+            ),
             rrb.Vertical(
                 rrb.TimeSeriesView(name="Tracking", origin="/metrics/tracking"),
                 rrb.TimeSeriesView(name="Timing", origin="/metrics/timing"),
@@ -59,6 +74,23 @@ def _z_to(direction: np.ndarray) -> list[float]:
     return (quaternion / np.linalg.norm(quaternion)).tolist()
 
 
+class _ColumnBuffer:
+    """Rows waiting to be sent as columns: one ``send_columns`` per entity per flush, few chunks."""
+
+    def __init__(self) -> None:
+        self.times: dict[str, list[float]] = {}
+        self.rows: dict[str, list] = {}
+
+    def add(self, entity: str, time_s: float, row) -> None:
+        self.times.setdefault(entity, []).append(time_s)
+        self.rows.setdefault(entity, []).append(row)
+
+    def drain(self):
+        for entity, times in self.times.items():
+            yield entity, times, self.rows[entity]
+        self.times, self.rows = {}, {}
+
+
 class Recorder:
     def __init__(self, config: RecordingConfig, path: Path | None, viewer_url: str | None, robot: str,
                  geometry: list[LinkGeometry], workspace: Workspace) -> None:
@@ -72,17 +104,20 @@ class Recorder:
         self._stream: rr.RecordingStream | None = None
         self._segment = 0
         self._segment_started = 0.0
-        self._operator_trail: deque = deque(maxlen=config.trail_length)
-        self._ee_trail: deque = deque(maxlen=config.trail_length)
         self._last_log = -1.0
+        self._last_flush = 0.0
         self._last_style: tuple[str, float] | None = None
+        self._scalars = _ColumnBuffer()
+        self._points = _ColumnBuffer()
+        self._transforms = _ColumnBuffer()
         self.segments: list[Path] = []
 
     def start(self) -> None:
         self._open_segment()
 
-    def _open_segment(self) -> None:
+    def _open_segment(self, sim_time: float = 0.0) -> None:
         if self._stream is not None:
+            self._flush_columns()
             self._stream.flush()
             self._stream.disconnect()
         self._segment += 1
@@ -97,9 +132,9 @@ class Recorder:
             self.segments.append(target)
         if self._viewer_url:
             sinks.append(rr.GrpcSink(self._viewer_url))
-        stream.set_sinks(*sinks, default_blueprint=blueprint())
+        stream.set_sinks(*sinks, default_blueprint=blueprint(self._config.trail_seconds))
         self._stream = stream
-        self._segment_started = time.monotonic()
+        self._segment_started = sim_time
         self._log_static()
 
     def _log_static(self) -> None:
@@ -117,45 +152,60 @@ class Recorder:
                 shape = rr.Capsules3D(lengths=[length], radii=[link.radius], translations=[start],
                                       quaternions=[_z_to(end - start)], colors=[(230, 230, 235)])
             s.log(f"world/robot/{link.name}/shape", shape, static=True)
+        for entity, (radius, colour) in POINT_STYLES.items():
+            s.log(entity, rr.Points3D.from_fields(radii=radius, colors=[colour]), static=True)
         s.log("metrics/tracking/error_mm", rr.SeriesLines(names="operator target to end effector [mm]"), static=True)
-        s.log("metrics/timing/latency_ms", rr.SeriesPoints(names="command to set-point [ms]", marker_sizes=1.5), static=True)
+        s.log("metrics/timing/latency_ms", rr.SeriesPoints(names="command to set-point [ms]", marker_sizes=1.5),
+              static=True)
 
     def log_snapshot(self, snapshot: Snapshot, new_latencies: list[float]) -> None:
-        if snapshot.sim_time - self._last_log < 1.0 / self._config.rate_hz:
+        """Buffer one snapshot (at most ``rate_hz``); buffers go out as columns every flush interval."""
+        t = snapshot.sim_time
+        if t - self._last_log < 1.0 / self._config.rate_hz:
             return
-        self._last_log = snapshot.sim_time
-        if time.monotonic() - self._segment_started > self._config.rotate_after_s:
-            self._open_segment()
-        s = self._stream
-        s.set_time(SIM_TIMELINE, duration=snapshot.sim_time)
-        s.set_time("wall_time", timestamp=snapshot.wall_time)
+        self._last_log = t
+        if t - self._segment_started > self._config.rotate_after_s:
+            self._open_segment(t)
         for frame in snapshot.link_frames:
-            s.log(f"world/robot/{frame.name}", rr.Transform3D(translation=frame.position, mat3x3=frame.rotation))
-        operator, ee, setpoint = snapshot.operator_target, snapshot.ee_position, snapshot.setpoint
-        self._operator_trail.append(operator)
-        self._ee_trail.append(ee)
-        s.log("world/operator/target", rr.Points3D([operator], radii=0.012, colors=[(255, 140, 0)]))
-        s.log("world/operator/trail", rr.LineStrips3D([list(self._operator_trail)], radii=0.002, colors=[(255, 140, 0)]))
-        s.log("world/ee/position", rr.Points3D([ee], radii=0.01, colors=[(40, 160, 255)]))
-        s.log("world/ee/trail", rr.LineStrips3D([list(self._ee_trail)], radii=0.002, colors=[(40, 160, 255)]))
-        s.log("world/setpoint", rr.Points3D([setpoint], radii=0.006, colors=[(80, 220, 80)]))
-        s.log("world/policy_target", rr.Points3D([snapshot.policy_target], radii=0.006, colors=[(220, 60, 200)]))
-        error_mm = 1000.0 * float(np.linalg.norm(np.subtract(operator, ee)))
-        s.log("metrics/tracking/error_mm", rr.Scalars(error_mm))
-        s.log("metrics/tracking/status", rr.Scalars(int(snapshot.status)))
+            self._transforms.add(f"world/robot/{frame.name}", t, (frame.position, frame.rotation))
+        operator, ee = snapshot.operator_target, snapshot.ee_position
+        for entity, position in (("world/operator/target", operator), ("world/ee/position", ee),
+                                 ("world/setpoint", snapshot.setpoint), ("world/policy_target", snapshot.policy_target)):
+            self._points.add(entity, t, position)
         age = snapshot.command_age if np.isfinite(snapshot.command_age) else -1.0
-        s.log("metrics/timing/command_age_ms", rr.Scalars(1000.0 * age))
-        s.log("metrics/timing/tick_compute_us", rr.Scalars(snapshot.tick_compute_us))
-        s.log("metrics/timing/real_time_factor", rr.Scalars(snapshot.real_time_factor))
+        for entity, value in (
+            ("metrics/tracking/error_mm", 1000.0 * float(np.linalg.norm(np.subtract(operator, ee)))),
+            ("metrics/tracking/status", int(snapshot.status)),
+            ("metrics/timing/command_age_ms", 1000.0 * age),
+            ("metrics/timing/tick_compute_us", snapshot.tick_compute_us),
+            ("metrics/timing/real_time_factor", snapshot.real_time_factor),
+            ("metrics/counters/accepted", snapshot.accepted),
+            ("metrics/counters/rejected", snapshot.rejected),
+        ):
+            self._scalars.add(entity, t, value)
         for latency in new_latencies:
-            s.log("metrics/timing/latency_ms", rr.Scalars(1000.0 * latency))
-        s.log("metrics/counters/accepted", rr.Scalars(snapshot.accepted))
-        s.log("metrics/counters/rejected", rr.Scalars(snapshot.rejected))
+            self._scalars.add("metrics/timing/latency_ms", t, 1000.0 * latency)
         style = (snapshot.style, snapshot.strength)
         if style != self._last_style:
-            s.log("metrics/style/strength", rr.Scalars(snapshot.strength))
-            s.log("metrics/style/name", rr.TextDocument(snapshot.style))
+            self._scalars.add("metrics/style/strength", t, snapshot.strength)
             self._last_style = style
+        if t - self._last_flush >= self._config.flush_interval_s:
+            self._flush_columns()
+            self._last_flush = t
+
+    def _flush_columns(self) -> None:
+        s = self._stream
+        for entity, times, values in self._scalars.drain():
+            s.send_columns(entity, indexes=[rr.TimeColumn(SIM_TIMELINE, duration=times)],
+                           columns=rr.Scalars.columns(scalars=values))
+        for entity, times, positions in self._points.drain():
+            s.send_columns(entity, indexes=[rr.TimeColumn(SIM_TIMELINE, duration=times)],
+                           columns=rr.Points3D.columns(positions=positions).partition([1] * len(positions)))
+        for entity, times, frames in self._transforms.drain():
+            translations = np.array([f[0] for f in frames])
+            rotations = np.array([np.asarray(f[1]).reshape(9) for f in frames])
+            s.send_columns(entity, indexes=[rr.TimeColumn(SIM_TIMELINE, duration=times)],
+                           columns=rr.Transform3D.columns(translation=translations, mat3x3=rotations))
 
     def log_event(self, event: Event, sim_time: float) -> None:
         s = self._stream
@@ -166,16 +216,17 @@ class Recorder:
 
     def log_policy_step(self, sim_time: float, losses: dict[str, float], content_mm: np.ndarray,
                         generated_mm: np.ndarray, compute_ms: float) -> None:
+        for name, value in losses.items():
+            self._scalars.add(f"metrics/style/loss_{name}", sim_time, float(value))
+        self._scalars.add("metrics/timing/policy_step_ms", sim_time, compute_ms)
         s = self._stream
         s.set_time(SIM_TIMELINE, duration=sim_time)
-        for name, value in losses.items():
-            s.log(f"metrics/style/loss_{name}", rr.Scalars(float(value)))
-        s.log("metrics/timing/policy_step_ms", rr.Scalars(compute_ms))
         s.log("policy/window/content", rr.LineStrips3D([np.asarray(content_mm) / 1000.0], colors=[(255, 140, 0)]))
         s.log("policy/window/generated", rr.LineStrips3D([np.asarray(generated_mm) / 1000.0], colors=[(220, 60, 200)]))
 
     def close(self) -> None:
         if self._stream is not None:
+            self._flush_columns()
             self._stream.flush()
             self._stream.disconnect()
             self._stream = None

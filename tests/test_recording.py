@@ -57,7 +57,7 @@ def test_recording_verifies_and_reads_back(tmp_path):
 
 def test_long_runs_rotate_into_segments_that_all_verify(tmp_path):
     path = tmp_path / "long.rrd"
-    recorder = record_run(path, RecordingConfig(rotate_after_s=1.0), seconds=2.5)
+    recorder = record_run(path, RecordingConfig(rotate_after_s=1.0), seconds=4.0)
     assert len(recorder.segments) >= 2
     assert segments(path) == recorder.segments
     for segment in recorder.segments:

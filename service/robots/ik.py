@@ -38,8 +38,7 @@ class BrakingProfile:
         steps += 1.0
         np.sqrt(steps, out=steps)
         steps += 1.0
-        steps *= 0.5
-        np.floor(steps, out=steps)
+        np.floor_divide(steps, 2.0, out=steps)
         out /= steps
         out *= 1.0 / self._dt
         steps -= 1.0
@@ -66,11 +65,20 @@ def _arm_addresses(model: mujoco.MjModel, site_id: int) -> tuple[slice, slice]:
     return slices[0], slices[1]
 
 
+NULL_SPACE_DAMPING_RATIO = 0.01
+"""Damping of the position task's null-space projector, relative to ``ik.damping``: small enough that
+the lower tasks' motion leaves the tool position alone, large enough to stay finite at singularities."""
+
+
 class DifferentialIK:
     """Tool position tracking with an orientation hold and a posture task, on its own MjData.
 
-    The task is the tool position plus the orientation held since ``reset`` (its rows weighted by
-    ``ik.orientation_weight``); the posture task pulls toward ``home`` in the task's null space.
+    The tasks are strictly ordered. The tool position comes first (damped least squares, gain
+    ``ik.position_gain`` per period). Within its null space the tool keeps the orientation it had at
+    ``reset``, solved by least squares weighted by ``ik.orientation_weight`` against the joint motion
+    it costs (so the weight decides how hard the hold fights near an orientation the arm cannot keep,
+    and never keeps the tool off a reachable target). In the room left, the joints drift toward
+    ``home`` at the rate ``ik.posture_gain`` (1/s).
     """
 
     def __init__(self, model: mujoco.MjModel, site_id: int, joints: JointLimits, ik: IkConfig, dt: float,
@@ -91,6 +99,7 @@ class DifferentialIK:
         self._max_velocity = np.asarray(joints.max_velocity, dtype=float) * ik.velocity_scale
         max_acceleration = np.asarray(joints.max_acceleration, dtype=float) * ik.velocity_scale
         self._max_velocity_change = max_acceleration * dt
+        self._velocity_change_span = np.stack([-self._max_velocity_change, self._max_velocity_change])
         self._braking = BrakingProfile(max_acceleration, dt)
         self._home = np.array(home, dtype=float)
         if self._home.shape != (n,):
@@ -104,11 +113,14 @@ class DifferentialIK:
         self._identity = np.eye(n)
         self._identity3 = np.eye(3)
         self._position_damping = ik.damping**2 * np.eye(3)
+        self._projector_damping = (NULL_SPACE_DAMPING_RATIO * ik.damping) ** 2 * np.eye(3)
         self._orientation_damping = ((ik.damping / ik.orientation_weight) ** 2 * np.eye(3)
                                      if ik.orientation_weight > 0.0 else None)
         self._normal = np.zeros((3, 3))
+        self._position_normal = np.zeros((3, 3))
         self._inverse_normal = np.zeros((3, 3))
         self._gain_matrix = np.zeros((3, n))
+        self._projector_gain = np.zeros((3, n))
         self._projector = np.zeros((n, n))
         self._position_error = np.zeros(3)
         self._orientation_error = np.zeros(3)
@@ -116,12 +128,16 @@ class DifferentialIK:
         self._solution = np.zeros(3)
         self._tool_quat = np.zeros(4)
         self._held_quat = np.array([1.0, 0.0, 0.0, 0.0])
-        self._secondary = np.zeros(n)
+        self._posture = np.zeros(n)
+        self._restricted_jacobian = np.zeros((3, n))
+        self._feedforward = np.zeros(n)
+        self._gap = np.zeros(n)
+        self._previous_target = np.zeros(3)
         self._velocity = np.zeros(n)
         self._magnitude = np.zeros(n)
         self._distances = np.zeros((3, n))  # to the upper limit, to the lower limit, to the goal
         self._speeds = np.zeros((3, n))
-        self._bound = np.zeros(n)
+        self._bounds = np.zeros((2, n))  # lowest and highest admissible velocity
         self._q = self._home.copy()
         self._dq = np.zeros(n)
         self.reset(self._home)
@@ -147,6 +163,7 @@ class DifferentialIK:
         self._dq[:] = 0.0
         self._update_kinematics()
         mujoco.mju_mat2Quat(self._held_quat, self._data.site_xmat[self._site])
+        self._previous_target[:] = self._data.site_xpos[self._site]
 
     def _update_kinematics(self) -> None:
         self._data.qpos[self._qpos] = self._q
@@ -158,7 +175,7 @@ class DifferentialIK:
         target = np.asarray(target_position, dtype=float)
         if target.shape != (3,):
             raise ValueError(f"target position must have shape (3,), got {target.shape}")
-        if not math.isfinite(target[0] + target[1] + target[2]):
+        if not all(map(math.isfinite, target.tolist())):
             raise ValueError(f"target position must be finite, got {target}")
         displacement = self._solve_displacement(target)
         self._limit_velocity(displacement)
@@ -166,74 +183,92 @@ class DifferentialIK:
         return self._q.copy()
 
     def _solve_displacement(self, target: np.ndarray) -> np.ndarray:
-        """Joint displacement that, linearised, brings the tool to the target and, in what that
-        leaves free, holds the orientation and then the home posture.
-
-        The position task comes first so that an orientation the arm cannot keep at a reachable
-        target never holds the tool away from it. The secondary step is solved on its own and
-        projected onto the position task's damped null space, which cannot become singular."""
+        """Joint displacement that, linearised, brings the tool to the target, and with what that
+        leaves free moves toward the home posture and holds the orientation."""
         self._update_kinematics()
         data, position_jacobian, rotation_jacobian = self._data, self._position_jacobian, self._rotation_jacobian
         mujoco.mj_jacSite(self._model, data, self._jacobian[:3], self._jacobian[3:], self._site)
 
-        # Position by damped least squares: G = (Jp Jp^T + l^2 I)^-1 Jp, step G^T e, N = I - Jp^T G.
-        normal, inverse, gain_matrix, projector = self._normal, self._inverse_normal, self._gain_matrix, self._projector
-        np.matmul(position_jacobian, position_jacobian.T, out=normal)
-        normal += self._position_damping
-        mujoco.mju_cholFactor(normal, 0.0)
-        for row, unit in zip(inverse, self._identity3):
-            mujoco.mju_cholSolve(row, normal, unit)
-        np.matmul(inverse, position_jacobian, out=gain_matrix)
-        np.matmul(position_jacobian.T, gain_matrix, out=projector)
+        # Position by damped least squares: G = (Jp Jp^T + l^2 I)^-1 Jp, step G^T e. The null-space
+        # projector N = I - Jp^T (Jp Jp^T + eps^2 I)^-1 Jp uses a far smaller damping: whatever the
+        # later tasks do must not leak into the position, or an orientation the arm cannot hold at
+        # the target would keep the tool off it.
+        gain_matrix, projector = self._gain_matrix, self._projector
+        np.matmul(position_jacobian, position_jacobian.T, out=self._position_normal)
+        self._damped_inverse(position_jacobian, self._position_normal, self._position_damping, out=gain_matrix)
+        self._damped_inverse(position_jacobian, self._position_normal, self._projector_damping,
+                             out=self._projector_gain)
+        np.matmul(position_jacobian.T, self._projector_gain, out=projector)
         np.subtract(self._identity, projector, out=projector)
         error = self._position_error
         np.subtract(target, data.site_xpos[self._site], out=error)
         error *= self._position_gain
         displacement = self._velocity
         np.matmul(gain_matrix.T, error, out=displacement)
+        # The target's own motion over the last period, in joints: the part of the displacement that
+        # needs no braking because the goal moves on with it.
+        np.subtract(target, self._previous_target, out=error)
+        np.matmul(gain_matrix.T, error, out=self._feedforward)
+        self._previous_target[:] = target
 
-        # Secondary: the posture step p, corrected by weighted least squares on the orientation,
-        # min w^2 |Jr s - e_r|^2 + l^2 |s - p|^2  =>  s = p + Jr^T (Jr Jr^T + (l/w)^2 I)^-1 (e_r - Jr p).
-        secondary = self._secondary
-        np.subtract(self._home, self._q, out=secondary)
-        secondary *= self._posture_step
+        # The posture step toward home, within the position task's null space.
+        posture = self._posture
+        np.subtract(self._home, self._q, out=posture)
+        posture *= self._posture_step
+        displacement += projector @ posture
         if self._orientation_damping is not None:
-            error = self._orientation_error
+            # What the steps so far leave of the rotation back to the held orientation, undone by
+            # damped least squares on Jr N (the rotation Jacobian within the position task's null
+            # space), damped by l / weight: min w^2 |Jr N y - e|^2 + l^2 |y|^2.
+            error, normal = self._orientation_error, self._normal
             mujoco.mju_mat2Quat(self._tool_quat, data.site_xmat[self._site])
             mujoco.mju_subQuat(self._local_rotation, self._held_quat, self._tool_quat)
             mujoco.mju_rotVecQuat(error, self._local_rotation, self._tool_quat)
-            error -= rotation_jacobian @ secondary
-            np.matmul(rotation_jacobian, rotation_jacobian.T, out=normal)
+            error -= rotation_jacobian @ displacement
+            restricted = self._restricted_jacobian
+            np.matmul(rotation_jacobian, projector, out=restricted)
+            np.matmul(restricted, restricted.T, out=normal)
             normal += self._orientation_damping
             mujoco.mju_cholFactor(normal, 0.0)
             mujoco.mju_cholSolve(self._solution, normal, error)
-            secondary += rotation_jacobian.T @ self._solution
-        # Projected twice: the damped projector lets a fraction l^2 / (sigma^2 + l^2) through, and a
-        # secondary task that cannot be met would otherwise keep the tool off the target.
-        displacement += projector @ (projector @ secondary)
+            displacement += restricted.T @ self._solution
         return displacement
+
+    def _damped_inverse(self, jacobian: np.ndarray, normal: np.ndarray, damping: np.ndarray,
+                        out: np.ndarray) -> np.ndarray:
+        """(J J^T + damping)^-1 J for a 3-row J, given its J J^T, by Cholesky."""
+        factor, inverse = self._normal, self._inverse_normal
+        np.add(normal, damping, out=factor)
+        mujoco.mju_cholFactor(factor, 0.0)
+        for row, unit in zip(inverse, self._identity3):
+            mujoco.mju_cholSolve(row, factor, unit)
+        return np.matmul(inverse, jacobian, out=out)
 
     def _limit_velocity(self, displacement: np.ndarray) -> None:
         """Turn the wished displacement into this period's admissible velocity, in place.
 
-        The wished velocity is slowed down uniformly (so the tool keeps its direction) to the velocity
-        limits, to speeds from which every joint can stop at its goal, and to the acceleration limits.
-        Then each joint is clipped to the speed from which it can still brake before its position
-        limit; that clip stays within the acceleration limits whenever the previous state came from
-        here."""
-        velocity, magnitude, dq, dt = displacement, self._magnitude, self._dq, self._dt
+        The part of the displacement that closes the gap to the goal (beyond the goal's own motion)
+        is slowed to speeds from which every joint can still stop at the goal; the whole velocity is
+        then slowed to the velocity limits and to the acceleration limits. These scalings are
+        uniform, so the tool keeps its direction. Last, each joint is clipped to the speed from which
+        it can still brake before its position limit; that clip stays within the acceleration limits
+        whenever the previous state came from here."""
+        velocity, gap, magnitude, dq = displacement, self._gap, self._magnitude, self._dq
         distances, speeds = self._distances, self._speeds
         np.subtract(self._upper, self._q, out=distances[0])
         np.subtract(self._q, self._lower, out=distances[1])
-        np.abs(displacement, out=distances[2])
+        np.subtract(displacement, self._feedforward, out=gap)
+        np.abs(gap, out=distances[2])
         self._braking.speed(distances, out=speeds)
 
-        allowed = speeds[2]
-        np.minimum(allowed, self._max_velocity, out=allowed)
-        np.maximum(allowed, 1e-12, out=allowed)  # a joint with nothing to do divides 0 by this
-        velocity *= 1.0 / dt
+        np.maximum(speeds[2], 1e-12, out=speeds[2])  # a joint with no gap divides 0 by this
+        np.divide(distances[2], speeds[2], out=magnitude)
+        _shrink_to_one(gap, magnitude.max() / self._dt)
+        np.add(self._feedforward, gap, out=velocity)
+        velocity *= 1.0 / self._dt
+
         np.abs(velocity, out=magnitude)
-        magnitude /= allowed
+        magnitude /= self._max_velocity
         _shrink_to_one(velocity, magnitude.max())
 
         velocity -= dq
@@ -242,13 +277,12 @@ class DifferentialIK:
         _shrink_to_one(velocity, magnitude.max())
         velocity += dq
 
-        bound = self._bound
-        np.subtract(dq, self._max_velocity_change, out=bound)
-        np.maximum(bound, np.negative(speeds[1], out=speeds[1]), out=bound)
-        np.maximum(velocity, bound, out=velocity)
-        np.add(dq, self._max_velocity_change, out=bound)
-        np.minimum(bound, speeds[0], out=bound)
-        np.minimum(velocity, bound, out=velocity)  # last: if rounding crossed the bounds, the position limit wins
+        lowest, highest = self._bounds
+        np.add(dq, self._velocity_change_span, out=self._bounds)
+        np.maximum(lowest, np.negative(speeds[1], out=speeds[1]), out=lowest)
+        np.minimum(highest, speeds[0], out=highest)
+        np.maximum(velocity, lowest, out=velocity)
+        np.minimum(velocity, highest, out=velocity)  # last: if rounding crossed the bounds, the position limit wins
         dq[:] = velocity
 
 

@@ -54,8 +54,8 @@ LINK_BODIES = tuple(f"link{i}" for i in range(1, 8)) + ("hand",)
 TCP_SITE = "tcp"
 
 DEFAULT_ARMATURE = 0.1
-"""Reflected rotor inertia per joint (kg m^2): of the order of the real Panda's drives. It also keeps
-the distal joints' natural frequency under the actuator stiffness far below the physics rate."""
+"""Reflected rotor inertia added to every joint (kg m^2). Besides standing in for the drives, it keeps
+the light distal joints' natural frequency under the actuator stiffness far below the physics rate."""
 DEFAULT_JOINT_DAMPING = 0.5
 """Viscous joint friction (N m s/rad)."""
 
@@ -71,7 +71,8 @@ class LinkShape:
     end: tuple[float, float, float]
 
 
-# Masses are Franka's identified link masses (rounded); capsules follow the links' outline loosely.
+# Masses are the published identified link masses (Gaz et al., 2019), rounded; inertias follow from
+# the capsules, which trace the links' outline loosely.
 # link1's capsule reaches down to the floor and so also draws the fixed base, which only turns
 # about its own axis with joint 1.
 PANDA_SHAPES: tuple[LinkShape, ...] = (
@@ -86,8 +87,9 @@ PANDA_SHAPES: tuple[LinkShape, ...] = (
 )
 
 
-def _numbers(values) -> str:
-    return " ".join(repr(float(v)) for v in values)
+def _numbers(*values: float) -> str:
+    """Exact MJCF text of numbers, whatever numeric type they come in."""
+    return " ".join(repr(float(value)) for value in values)
 
 
 def _rot_x_quat(angle: float) -> tuple[float, float, float, float]:
@@ -99,8 +101,8 @@ def _rot_z_quat(angle: float) -> tuple[float, float, float, float]:
 
 
 def _geom_xml(shape: LinkShape) -> str:
-    return (f'<geom type="capsule" fromto="{_numbers(shape.start + shape.end)}" size="{shape.radius!r}" '
-            f'mass="{shape.mass!r}"/>')
+    return (f'<geom type="capsule" fromto="{_numbers(*shape.start, *shape.end)}" size="{_numbers(shape.radius)}" '
+            f'mass="{_numbers(shape.mass)}"/>')
 
 
 def panda_mjcf(config: RobotConfig, timestep: float, *, armature: float = DEFAULT_ARMATURE,
@@ -111,8 +113,9 @@ def panda_mjcf(config: RobotConfig, timestep: float, *, armature: float = DEFAUL
         raise ValueError(f"the Panda has {len(PANDA_DH)} joints; config gives {len(limits.lower)} limits")
     shapes = {shape.body: shape for shape in PANDA_SHAPES}
 
-    hand = (f'<body name="hand" pos="0 0 {FLANGE_OFFSET!r}" quat="{_numbers(_rot_z_quat(HAND_YAW))}" gravcomp="1">'
-            f'{_geom_xml(shapes["hand"])}<site name="{TCP_SITE}" pos="0 0 {TCP_OFFSET!r}" size="0.01"/></body>')
+    hand = (f'<body name="hand" pos="{_numbers(0, 0, FLANGE_OFFSET)}" quat="{_numbers(*_rot_z_quat(HAND_YAW))}" '
+            f'gravcomp="1">{_geom_xml(shapes["hand"])}'
+            f'<site name="{TCP_SITE}" pos="{_numbers(0, 0, TCP_OFFSET)}" size="0.01"/></body>')
     chain = hand
     for index in reversed(range(len(PANDA_DH))):
         row = PANDA_DH[index]
@@ -120,21 +123,22 @@ def panda_mjcf(config: RobotConfig, timestep: float, *, armature: float = DEFAUL
         # RotX(alpha) TransX(a) RotZ(theta) TransZ(d): TransZ commutes with the joint's RotZ, so the
         # body sits at TransX(a) + RotX(alpha) * (0, 0, d) and the hinge turns about its own z.
         position = (row.a, -math.sin(row.alpha) * row.d, math.cos(row.alpha) * row.d)
-        chain = (f'<body name="{name}" pos="{_numbers(position)}" quat="{_numbers(_rot_x_quat(row.alpha))}" '
-                 f'gravcomp="1"><joint name="joint{index + 1}" range="{limits.lower[index]!r} '
-                 f'{limits.upper[index]!r}"/>{_geom_xml(shapes[name])}{chain}</body>')
+        chain = (f'<body name="{name}" pos="{_numbers(*position)}" quat="{_numbers(*_rot_x_quat(row.alpha))}" '
+                 f'gravcomp="1"><joint name="joint{index + 1}" '
+                 f'range="{_numbers(limits.lower[index], limits.upper[index])}"/>'
+                 f'{_geom_xml(shapes[name])}{chain}</body>')
 
     stiffness, damping = config.actuators.stiffness, config.actuators.damping
     actuators = "".join(
-        f'<position name="actuator{i + 1}" joint="joint{i + 1}" kp="{stiffness!r}" kv="{damping!r}" '
-        f'ctrlrange="{limits.lower[i]!r} {limits.upper[i]!r}"/>'
+        f'<position name="actuator{i + 1}" joint="joint{i + 1}" kp="{_numbers(stiffness)}" '
+        f'kv="{_numbers(damping)}" ctrlrange="{_numbers(limits.lower[i], limits.upper[i])}"/>'
         for i in range(len(PANDA_DH)))
     # implicitfast integrates the actuators' velocity feedback implicitly, so large kv stays stable.
     return f"""<mujoco model="{config.name}">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="{timestep!r}" integrator="implicitfast"/>
+  <option timestep="{_numbers(timestep)}" integrator="implicitfast"/>
   <default>
-    <joint type="hinge" axis="0 0 1" armature="{armature!r}" damping="{joint_damping!r}"/>
+    <joint type="hinge" axis="0 0 1" armature="{_numbers(armature)}" damping="{_numbers(joint_damping)}"/>
     <geom contype="0" conaffinity="0" rgba="0.9 0.9 0.92 1"/>
   </default>
   <worldbody>
@@ -165,7 +169,8 @@ def find_menagerie_panda() -> Path | None:
 
 
 def load_menagerie_panda(path: Path, timestep: float) -> mujoco.MjModel:
-    """Menagerie's Panda with its own actuators, our timestep and a ``tcp`` site on the hand."""
+    """Menagerie's Panda, keeping its own joint ranges and actuators, with our timestep and a ``tcp``
+    site on the hand."""
     spec = mujoco.MjSpec.from_file(str(path))
     spec.option.timestep = timestep
     hand = spec.body("hand")

@@ -164,12 +164,12 @@ def teo_mjcf(config: TeoConfig | None = None, wall_cells: np.ndarray | None = No
             f'<geom name="cell_{i}" type="box" pos="{c[0] + 0.005} {c[1]} {c[2]}" size="0.005 {w / 2 * 0.97} '
             f'{h / 2 * 0.97}" rgba="0.9 0.9 0.9 1" contype="0" conaffinity="0" group="2"/>'
             for i, c in enumerate(np.asarray(wall_cells)))
-    return f"""
+    xml = f"""
 <mujoco model="teo_upper_body">
   <compiler angle="radian" autolimits="true"/>
   <option timestep="{config.timestep}" integrator="implicitfast"/>
   <default>
-    <joint type="hinge" damping="1.0" armature="{servo.armature}" limited="false"/>
+    <joint type="hinge" damping="1.0" armature="{servo.armature}"/>
     <geom contype="0" conaffinity="0"/>
   </default>
   <worldbody>
@@ -199,16 +199,13 @@ def teo_mjcf(config: TeoConfig | None = None, wall_cells: np.ndarray | None = No
 {actuators}
   </actuator>
 </mujoco>"""
+    for name, lo, hi in zip(JOINT_NAMES, limits.lower, limits.upper):
+        xml = xml.replace(f'<joint name="{name}" ', f'<joint name="{name}" range="{lo} {hi}" ', 1)
+    return xml
 
 
 def build_model(config: TeoConfig | None = None, wall_cells: np.ndarray | None = None) -> mujoco.MjModel:
-    config = config or TeoConfig()
-    model = mujoco.MjModel.from_xml_string(teo_mjcf(config, wall_cells))
-    for name, lo, hi in zip(JOINT_NAMES, config.limits.lower, config.limits.upper):
-        joint = model.joint(name)
-        model.jnt_range[joint.id] = (lo, hi)
-        model.jnt_limited[joint.id] = 1
-    return model
+    return mujoco.MjModel.from_xml_string(teo_mjcf(config or TeoConfig(), wall_cells))
 
 
 # -- mental executions -------------------------------------------------------------------------------
@@ -264,8 +261,8 @@ class TeoMentalSimulator:
         self.kinematics_calls += samples
         return points
 
-    def workspace_samples(self, step_deg: float = 5.0) -> np.ndarray:
-        """Tool positions on a regular grid of the searched box (for reachability checks)."""
+    def workspace_samples(self, step_deg: float = 5.0) -> tuple[np.ndarray, np.ndarray]:
+        """(tool positions (K, 3), joint positions (K, dof)) on a regular grid of the searched box."""
         axes = [np.arange(lo, hi + 1e-9, step_deg * _DEG) for lo, hi in zip(self.lower, self.upper)]
         grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(axes))
         return np.array([self.tool_position(q) for q in grid]), grid
