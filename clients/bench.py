@@ -94,12 +94,12 @@ def _feed_commands(inbox, stop: threading.Event, rate_hz: float = 100.0) -> None
 
 
 def _measure_phase(daemon, seconds: float) -> dict:
-    loop = daemon.loop
+    loop = daemon.mode.loop
     loop.statistics = type(loop.statistics)(max(1000, int(seconds * 1.2 / loop.dt)))
-    overruns_before, steps_before = loop.overruns, daemon.stage.steps
+    overruns_before, steps_before = loop.overruns, daemon.mode.stage.steps
     time.sleep(seconds)
     stats = loop.statistics.summary_us()
-    stats.update(overruns=loop.overruns - overruns_before, policy_steps=daemon.stage.steps - steps_before,
+    stats.update(overruns=loop.overruns - overruns_before, policy_steps=daemon.mode.stage.steps - steps_before,
                  rtf=loop.real_time_factor)
     return stats
 
@@ -113,14 +113,14 @@ def bench_loop(seconds: float, config_path: str | None) -> int:
     daemon = Daemon(config)
     daemon.start()
     stop = threading.Event()
-    feeder = threading.Thread(target=_feed_commands, args=(daemon.inbox, stop), daemon=True)
+    feeder = threading.Thread(target=_feed_commands, args=(daemon.mode.inbox, stop), daemon=True)
     feeder.start()
     try:
         time.sleep(1.0)
         phases = {"policy idle (style none)": _measure_phase(daemon, seconds)}
-        styles = [s for s in daemon.stage.state.available if s != "none"]
+        styles = [s for s in daemon.mode.stage.state.available if s != "none"]
         if styles:
-            daemon.stage.request(styles[0], 1.0)
+            daemon.mode.stage.request(styles[0], 1.0)
             time.sleep(0.5)
             phases[f"policy busy (style {styles[0]})"] = _measure_phase(daemon, seconds)
     finally:
@@ -155,6 +155,7 @@ def bench_recording(sim_seconds: float, config_path: str | None) -> int:
     from service.control_loop import build_panda_loop
     from service.recording import Recorder
     from service.state import EventQueue
+    from service.teleop_recording import TeleopRecording, teleop_blueprint
 
     config = load_config(config_path) if config_path else DaemonConfig()
     loop = build_panda_loop(config, EventQueue())
@@ -164,7 +165,9 @@ def bench_recording(sim_seconds: float, config_path: str | None) -> int:
     trajectory = shape_trajectory("figure8", ShapeSpec())
     with tempfile.TemporaryDirectory() as folder:
         path = Path(folder) / "bench.rrd"
-        recorder = Recorder(config.recording, path, None, "panda", loop.robot.link_geometry(), config.robot.workspace)
+        schema = TeleopRecording(loop.robot.link_geometry(), config.robot.workspace, rate)
+        recorder = Recorder(config.recording, path, None, teleop_blueprint(config.recording.trail_seconds),
+                            schema.log_static)
         recorder.start()
         samples = []
         started = time.monotonic()
@@ -173,7 +176,7 @@ def bench_recording(sim_seconds: float, config_path: str | None) -> int:
             target = trajectory(t).tolist()
             snapshot = dataclasses.replace(template, sim_time=t, wall_time=started + t, operator_target=target,
                                            ee_position=target, setpoint=target)
-            recorder.log_snapshot(snapshot, [0.001])
+            schema.snapshot(recorder, snapshot, [0.001])
             if frame % max(1, frames // 10) == 0:
                 samples.append((t, _rss_mb()))
         recorder.close()

@@ -1,9 +1,10 @@
-"""Recording with Rerun: the robot in 3D, targets and trails, time series, events, a blueprint.
+"""Recording with Rerun: a file (and optionally a live viewer) per run, written off the control thread.
 
-The recorder runs on the daemon's I/O thread, never on the control thread. A long run is split
-into segment files (``<name>.rrd``, ``<name>.part2.rrd``, ...) every ``rotate_after_s`` of simulated
-time; they share one recording id, so each file's footer index stays bounded and the viewer still
-shows one recording.
+Rows are buffered and sent as columns once per flush interval, so a long run makes few chunks. A
+long run is also split into segment files (``<name>.rrd``, ``<name>.part2.rrd``, ...) every
+``rotate_after_s`` of simulated time; they share one recording id, so each file's footer index stays
+bounded and the viewer still shows one recording. What to log is up to the daemon's mode: see
+``teleop_recording.py`` and ``paint_recording.py``.
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ from __future__ import annotations
 import os
 import uuid
 from pathlib import Path
+from typing import Callable
 
 os.environ.setdefault("RERUN_ANALYTICS", "0")
 
@@ -18,44 +20,12 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
-from service.config import RecordingConfig, Workspace
-from service.robots.base import LinkGeometry
-from service.state import Event, Snapshot
+from service.config import RecordingConfig
+from service.robots.base import LinkFrame, LinkGeometry
+from service.state import Event
 
 SIM_TIMELINE = "sim_time"
 EVENT_LEVELS = {"error": "ERROR", "rejected": "WARN", "watchdog": "WARN", "clamped": "DEBUG"}
-
-
-POINT_STYLES = {  # entity: (radius m, colour)
-    "world/operator/target": (0.012, (255, 140, 0)),
-    "world/ee/position": (0.01, (40, 160, 255)),
-    "world/setpoint": (0.006, (80, 220, 80)),
-    "world/policy_target": (0.006, (220, 60, 200)),
-}
-
-
-def blueprint(trail_seconds: float) -> rrb.Blueprint:
-    trail = rrb.VisibleTimeRange(SIM_TIMELINE, start=rrb.TimeRangeBoundary.cursor_relative(seconds=-trail_seconds),
-                                 end=rrb.TimeRangeBoundary.cursor_relative())
-    return rrb.Blueprint(
-        rrb.Horizontal(
-            rrb.Vertical(
-                rrb.Spatial3DView(name="Robot", origin="/world"),
-                rrb.Spatial3DView(name=f"Trails (last {trail_seconds:g} s)", origin="/world",
-                                  contents=["/world/operator/**", "/world/ee/**", "/world/setpoint", "/world/workspace"],
-                                  time_ranges=trail),
-                row_shares=[3, 2],
-            ),
-            rrb.Vertical(
-                rrb.TimeSeriesView(name="Tracking", origin="/metrics/tracking"),
-                rrb.TimeSeriesView(name="Timing", origin="/metrics/timing"),
-                rrb.TimeSeriesView(name="Style", origin="/metrics/style"),
-                rrb.TextLogView(name="Events", origin="/events"),
-            ),
-            column_shares=[3, 2],
-        ),
-        collapse_panels=True,
-    )
 
 
 def segment_path(path: Path, index: int) -> Path:
@@ -66,16 +36,15 @@ def _z_to(direction: np.ndarray) -> list[float]:
     """Quaternion (x, y, z, w) rotating +z onto ``direction``."""
     z = np.array([0.0, 0.0, 1.0])
     d = direction / np.linalg.norm(direction)
-    axis = np.cross(z, d)
     w = 1.0 + float(np.dot(z, d))
     if w < 1e-9:
         return [1.0, 0.0, 0.0, 0.0]
-    quaternion = np.array([*axis, w])
+    quaternion = np.array([*np.cross(z, d), w])
     return (quaternion / np.linalg.norm(quaternion)).tolist()
 
 
 class _ColumnBuffer:
-    """Rows waiting to be sent as columns: one ``send_columns`` per entity per flush, few chunks."""
+    """Rows waiting to be sent as columns: one ``send_columns`` per entity per flush."""
 
     def __init__(self) -> None:
         self.times: dict[str, list[float]] = {}
@@ -92,30 +61,28 @@ class _ColumnBuffer:
 
 
 class Recorder:
-    def __init__(self, config: RecordingConfig, path: Path | None, viewer_url: str | None, robot: str,
-                 geometry: list[LinkGeometry], workspace: Workspace) -> None:
+    def __init__(self, config: RecordingConfig, path: Path | None, viewer_url: str | None,
+                 blueprint: rrb.Blueprint, log_static: Callable[["Recorder"], None]) -> None:
         self._config = config
         self.path = Path(path) if path is not None else None
         self._viewer_url = viewer_url
-        self._robot = robot
-        self._geometry = geometry
-        self._workspace = workspace
+        self._blueprint = blueprint
+        self._log_static = log_static
         self._recording_id = str(uuid.uuid4())
         self._stream: rr.RecordingStream | None = None
         self._segment = 0
         self._segment_started = 0.0
-        self._last_log = -1.0
         self._last_flush = 0.0
-        self._last_style: tuple[str, float] | None = None
+        self.time = 0.0
         self._scalars = _ColumnBuffer()
         self._points = _ColumnBuffer()
         self._transforms = _ColumnBuffer()
         self.segments: list[Path] = []
 
     def start(self) -> None:
-        self._open_segment()
+        self._open_segment(0.0)
 
-    def _open_segment(self, sim_time: float = 0.0) -> None:
+    def _open_segment(self, sim_time: float) -> None:
         if self._stream is not None:
             self._flush_columns()
             self._stream.flush()
@@ -132,66 +99,56 @@ class Recorder:
             self.segments.append(target)
         if self._viewer_url:
             sinks.append(rr.GrpcSink(self._viewer_url))
-        stream.set_sinks(*sinks, default_blueprint=blueprint(self._config.trail_seconds))
+        stream.set_sinks(*sinks, default_blueprint=self._blueprint)
         self._stream = stream
         self._segment_started = sim_time
-        self._log_static()
+        self.static("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP)
+        self._log_static(self)
 
-    def _log_static(self) -> None:
-        s = self._stream
-        s.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-        low, high = np.asarray(self._workspace.min), np.asarray(self._workspace.max)
-        s.log("world/workspace", rr.Boxes3D(centers=[(low + high) / 2], half_sizes=[(high - low) / 2],
-                                            colors=[(120, 120, 120, 80)]), static=True)
-        for link in self._geometry:
+    # --- time -----------------------------------------------------------------------------
+    def at(self, sim_time: float) -> None:
+        """Set the time of what follows; rotates segments and flushes buffered columns when due."""
+        self.time = sim_time
+        if sim_time - self._segment_started > self._config.rotate_after_s:
+            self._open_segment(sim_time)
+        elif sim_time - self._last_flush >= self._config.flush_interval_s:
+            self._flush_columns()
+            self._last_flush = sim_time
+
+    # --- buffered rows (sent as columns) --------------------------------------------------
+    def scalar(self, entity: str, value: float) -> None:
+        self._scalars.add(entity, self.time, float(value))
+
+    def point(self, entity: str, position) -> None:
+        self._points.add(entity, self.time, position)
+
+    def transform(self, entity: str, frame: LinkFrame) -> None:
+        self._transforms.add(entity, self.time, (frame.position, frame.rotation))
+
+    # --- immediate rows -------------------------------------------------------------------
+    def log(self, entity: str, archetype) -> None:
+        self._stream.set_time(SIM_TIMELINE, duration=self.time)
+        self._stream.log(entity, archetype)
+
+    def static(self, entity: str, archetype) -> None:
+        self._stream.log(entity, archetype, static=True)
+
+    def event(self, event: Event) -> None:
+        self._stream.set_time(SIM_TIMELINE, duration=self.time)
+        self._stream.set_time("wall_time", timestamp=event.wall_time)
+        self._stream.log(f"events/{event.kind}", rr.TextLog(event.message, level=EVENT_LEVELS.get(event.kind, "INFO")))
+
+    def link_shapes(self, prefix: str, geometry: list[LinkGeometry], colour=(230, 230, 235)) -> None:
+        """Static capsules of a robot's links, each under ``<prefix>/<link>/shape``."""
+        for link in geometry:
             start, end = np.asarray(link.start), np.asarray(link.end)
             length = float(np.linalg.norm(end - start))
             if length < 1e-6:
-                shape = rr.Ellipsoids3D(centers=[start], half_sizes=[[link.radius] * 3], colors=[(230, 230, 235)])
+                shape = rr.Ellipsoids3D(centers=[start], half_sizes=[[link.radius] * 3], colors=[colour])
             else:
                 shape = rr.Capsules3D(lengths=[length], radii=[link.radius], translations=[start],
-                                      quaternions=[_z_to(end - start)], colors=[(230, 230, 235)])
-            s.log(f"world/robot/{link.name}/shape", shape, static=True)
-        for entity, (radius, colour) in POINT_STYLES.items():
-            s.log(entity, rr.Points3D.from_fields(radii=radius, colors=[colour]), static=True)
-        s.log("metrics/tracking/error_mm", rr.SeriesLines(names="operator target to end effector [mm]"), static=True)
-        s.log("metrics/timing/latency_ms", rr.SeriesPoints(names="command to set-point [ms]", marker_sizes=1.5),
-              static=True)
-
-    def log_snapshot(self, snapshot: Snapshot, new_latencies: list[float]) -> None:
-        """Buffer one snapshot (at most ``rate_hz``); buffers go out as columns every flush interval."""
-        t = snapshot.sim_time
-        if t - self._last_log < 1.0 / self._config.rate_hz:
-            return
-        self._last_log = t
-        if t - self._segment_started > self._config.rotate_after_s:
-            self._open_segment(t)
-        for frame in snapshot.link_frames:
-            self._transforms.add(f"world/robot/{frame.name}", t, (frame.position, frame.rotation))
-        operator, ee = snapshot.operator_target, snapshot.ee_position
-        for entity, position in (("world/operator/target", operator), ("world/ee/position", ee),
-                                 ("world/setpoint", snapshot.setpoint), ("world/policy_target", snapshot.policy_target)):
-            self._points.add(entity, t, position)
-        age = snapshot.command_age if np.isfinite(snapshot.command_age) else -1.0
-        for entity, value in (
-            ("metrics/tracking/error_mm", 1000.0 * float(np.linalg.norm(np.subtract(operator, ee)))),
-            ("metrics/tracking/status", int(snapshot.status)),
-            ("metrics/timing/command_age_ms", 1000.0 * age),
-            ("metrics/timing/tick_compute_us", snapshot.tick_compute_us),
-            ("metrics/timing/real_time_factor", snapshot.real_time_factor),
-            ("metrics/counters/accepted", snapshot.accepted),
-            ("metrics/counters/rejected", snapshot.rejected),
-        ):
-            self._scalars.add(entity, t, value)
-        for latency in new_latencies:
-            self._scalars.add("metrics/timing/latency_ms", t, 1000.0 * latency)
-        style = (snapshot.style, snapshot.strength)
-        if style != self._last_style:
-            self._scalars.add("metrics/style/strength", t, snapshot.strength)
-            self._last_style = style
-        if t - self._last_flush >= self._config.flush_interval_s:
-            self._flush_columns()
-            self._last_flush = t
+                                      quaternions=[_z_to(end - start)], colors=[colour])
+            self.static(f"{prefix}/{link.name}/shape", shape)
 
     def _flush_columns(self) -> None:
         s = self._stream
@@ -206,23 +163,6 @@ class Recorder:
             rotations = np.array([np.asarray(f[1]).reshape(9) for f in frames])
             s.send_columns(entity, indexes=[rr.TimeColumn(SIM_TIMELINE, duration=times)],
                            columns=rr.Transform3D.columns(translation=translations, mat3x3=rotations))
-
-    def log_event(self, event: Event, sim_time: float) -> None:
-        s = self._stream
-        s.set_time(SIM_TIMELINE, duration=sim_time)
-        s.set_time("wall_time", timestamp=event.wall_time)
-        level = EVENT_LEVELS.get(event.kind, "INFO")
-        s.log(f"events/{event.kind}", rr.TextLog(event.message, level=level))
-
-    def log_policy_step(self, sim_time: float, losses: dict[str, float], content_mm: np.ndarray,
-                        generated_mm: np.ndarray, compute_ms: float) -> None:
-        for name, value in losses.items():
-            self._scalars.add(f"metrics/style/loss_{name}", sim_time, float(value))
-        self._scalars.add("metrics/timing/policy_step_ms", sim_time, compute_ms)
-        s = self._stream
-        s.set_time(SIM_TIMELINE, duration=sim_time)
-        s.log("policy/window/content", rr.LineStrips3D([np.asarray(content_mm) / 1000.0], colors=[(255, 140, 0)]))
-        s.log("policy/window/generated", rr.LineStrips3D([np.asarray(generated_mm) / 1000.0], colors=[(220, 60, 200)]))
 
     def close(self) -> None:
         if self._stream is not None:

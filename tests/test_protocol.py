@@ -49,18 +49,18 @@ def wait_for(predicate, timeout=3.0):
     (msgpack.packb({"pos": [0.5, 0.05, 0.4]}), None),
 ])
 def test_commands_round_trip_in_every_encoding(daemon, client, payload, encoding):
-    before = daemon.inbox.accepted
+    before = daemon.mode.inbox.accepted
     client.put_raw("cmd", payload, encoding)
-    assert wait_for(lambda: daemon.inbox.accepted == before + 1)
+    assert wait_for(lambda: daemon.mode.inbox.accepted == before + 1)
     assert wait_for(lambda: client.state()["accepted"] == before + 1)
 
 
 def test_client_api_sends_in_json_too(daemon):
     with NpstClient(connect=daemon.config.zenoh.listen, encoding="json") as client:
         time.sleep(0.3)
-        before = daemon.inbox.accepted
+        before = daemon.mode.inbox.accepted
         client.send([0.5, 0.0, 0.4], velocity=[0.0, 0.1, 0.0])
-        assert wait_for(lambda: daemon.inbox.accepted == before + 1)
+        assert wait_for(lambda: daemon.mode.inbox.accepted == before + 1)
 
 
 @pytest.mark.parametrize("payload, reason", [
@@ -72,12 +72,12 @@ def test_client_api_sends_in_json_too(daemon):
     (b"[" * 100_000, "oversize"),
 ])
 def test_bad_commands_are_rejected_counted_and_reported(daemon, client, payload, reason):
-    before = daemon.inbox.rejected
+    before = daemon.mode.inbox.rejected
     client.events()
     client.put_raw("cmd", payload)
-    assert wait_for(lambda: daemon.inbox.rejected == before + 1)
+    assert wait_for(lambda: daemon.mode.inbox.rejected == before + 1)
     assert wait_for(lambda: any(e["kind"] == "rejected" and e["data"]["reason"] == reason for e in client.events()))
-    assert daemon.loop.status.name != "FAULT"
+    assert daemon.mode.loop.status.name != "FAULT"
 
 
 def test_state_is_published_at_least_50_hz(client):
@@ -110,8 +110,8 @@ def test_style_query_and_error_replies(client):
 
 def test_liveliness_of_daemon_and_operator(daemon, client):
     assert client.daemon_alive()
-    before = daemon.inbox.operator_count
+    before = daemon.mode.inbox.operator_count
     with NpstClient(connect=daemon.config.zenoh.listen) as operator:
         operator.become_operator("tester")
-        assert wait_for(lambda: daemon.inbox.operator_count == before + 1)
-    assert wait_for(lambda: daemon.inbox.operator_count == before)
+        assert wait_for(lambda: daemon.mode.inbox.operator_count == before + 1)
+    assert wait_for(lambda: daemon.mode.inbox.operator_count == before)

@@ -10,6 +10,7 @@ from clients.review import read_recording, segments, summarise
 from service.config import RecordingConfig, Workspace
 from service.recording import Recorder
 from service.state import Event
+from service.teleop_recording import TeleopRecording, teleop_blueprint
 from tests.helpers import build_loop, packed
 
 RERUN = str(Path(sys.executable).with_name("rerun"))
@@ -23,7 +24,8 @@ def verify(path: Path) -> None:
 
 def record_run(path: Path, config: RecordingConfig, seconds: float) -> Recorder:
     loop = build_loop()
-    recorder = Recorder(config, path, None, "panda", loop.robot.link_geometry(), Workspace())
+    schema = TeleopRecording(loop.robot.link_geometry(), Workspace(), config.rate_hz)
+    recorder = Recorder(config, path, None, teleop_blueprint(config.trail_seconds), schema.log_static)
     recorder.start()
     wall = 0.0
     latencies_logged = 0
@@ -33,11 +35,12 @@ def record_run(path: Path, config: RecordingConfig, seconds: float) -> Recorder:
             loop.inbox.offer(packed([0.5, 0.1, 0.45], stamp=wall - 0.002), "", received=wall)
             loop.tick(wall)
             wall += loop.dt
+        recorder.at(loop.sim_time)
         for event in loop.events.drain():
-            recorder.log_event(event, loop.sim_time)
-        recorder.log_snapshot(loop.latest_snapshot, loop.latencies[latencies_logged:])
+            recorder.event(event)
+        schema.snapshot(recorder, loop.latest_snapshot, loop.latencies[latencies_logged:])
         latencies_logged = len(loop.latencies)
-    recorder.log_event(Event("style", "style calm at strength 0.50"), loop.sim_time)
+    recorder.event(Event("style", "style calm at strength 0.50"))
     recorder.close()
     return recorder
 

@@ -1,0 +1,83 @@
+"""Teleoperation of the Panda: operator commands, style policies, the 1 kHz Cartesian pipeline."""
+
+from __future__ import annotations
+
+import threading
+
+from service.bus import Bus
+from service.commands import CommandRejected, decode_payload
+from service.config import DaemonConfig
+from service.control_loop import build_panda_loop
+from service.mode import DaemonMode
+from service.policy_stage import StyleError
+from service.recording import Recorder
+from service.state import EventQueue
+from service.teleop_recording import TeleopRecording, teleop_blueprint
+
+
+class TeleopMode(DaemonMode):
+    def __init__(self, config: DaemonConfig) -> None:
+        self.config = config
+        self.events = EventQueue()
+        self.loop = build_panda_loop(config, self.events)
+        self.inbox, self.stage, self.robot = self.loop.inbox, self.loop.stage, self.loop.robot
+        self._recording = TeleopRecording(self.robot.link_geometry(), config.robot.workspace, config.recording.rate_hz)
+        self._latencies_logged = 0
+        self._policy_steps_logged = 0
+
+    def declare(self, bus: Bus) -> None:
+        bus.subscribe("cmd", self.inbox.offer)
+        bus.serve("style", self.on_style_query)
+        bus.watch_tokens("operator/**", self.inbox.operator_joined, self.inbox.operator_left)
+
+    def start(self) -> None:
+        self.stage.start(lambda: self.loop.latest_snapshot)
+        self.events.put("info", f"teleop mode: styles {self.stage.state.available}")
+
+    def run(self, stop: threading.Event) -> None:
+        self.loop.run(stop)
+
+    def stop(self) -> None:
+        self.stage.stop()
+
+    @property
+    def sim_time(self) -> float:
+        return self.loop.sim_time
+
+    def state_message(self) -> dict:
+        return self.loop.latest_snapshot.to_message()
+
+    def blueprint(self):
+        return teleop_blueprint(self.config.recording.trail_seconds)
+
+    def log_static(self, recorder: Recorder) -> None:
+        self._recording.log_static(recorder)
+
+    def record(self, recorder: Recorder) -> None:
+        latencies = self.loop.latencies
+        new_latencies = latencies[self._latencies_logged:]
+        self._latencies_logged += len(new_latencies)
+        self._recording.snapshot(recorder, self.loop.latest_snapshot, new_latencies)
+        step = self.stage.latest_step
+        if step is not None and self.stage.steps != self._policy_steps_logged:
+            self._policy_steps_logged = self.stage.steps
+            self._recording.policy_step(recorder, step)
+
+    def summary(self) -> str:
+        loop = self.loop
+        stats = loop.statistics.summary_us()
+        return (f"{loop.sim_time:.1f} s sim, real-time factor {loop.real_time_factor:.3f}, tick p50 {stats['p50']:.0f} us "
+                f"p99 {stats['p99']:.0f} us max {stats['max']:.0f} us, overruns {loop.overruns}, "
+                f"commands {self.inbox.accepted} accepted {self.inbox.rejected} rejected")
+
+    def on_style_query(self, payload: bytes | None, encoding: str) -> dict:
+        if payload is None:
+            return {"ok": True, **self.stage.state.to_message()}
+        try:
+            request = decode_payload(payload, encoding, self.config.command.max_payload_bytes)
+            if not isinstance(request, dict) or set(request) - {"style", "strength"}:
+                raise StyleError("request must be a map with optional keys 'style' and 'strength'")
+            state = self.stage.request(request.get("style"), request.get("strength"))
+        except (CommandRejected, StyleError) as error:
+            return {"ok": False, "error": str(error), **self.stage.state.to_message()}
+        return {"ok": True, **state.to_message()}
