@@ -12,7 +12,9 @@ from typing import Literal
 
 import yaml
 
+from policies.cgda.config import CgdaConfig
 from service.config_schema import ConfigError, bounded, build
+from service.robots.teo import TeoConfig
 
 Vector3 = list[float]
 
@@ -70,7 +72,8 @@ class ActuatorConfig:
 @dataclass
 class RobotConfig:
     name: str = "panda"
-    model: Literal["panda"] = "panda"
+    model: Literal["panda", "teo"] = "panda"
+    """``panda``: the teleoperation mode; ``teo``: TEO's collaborative paint (CGDA + OET)."""
     home: list[float] = field(default_factory=lambda: [0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785])
     joints: JointLimits = field(default_factory=JointLimits)
     cartesian: CartesianLimits = field(default_factory=CartesianLimits)
@@ -123,6 +126,19 @@ class RecordingConfig:
 
 
 @dataclass
+class PaintModeConfig:
+    """The daemon's paint mode (``robot.model: teo``)."""
+
+    seed: int = bounded(0, min=0, max=2**31 - 1)
+    """Seed of the evolutionary search, so a run can be repeated."""
+    paint_check_every: int = bounded(5, min=1, max=1000)
+    """Physics ticks between two checks of which cells the executed tool has painted."""
+    max_cells_per_message: int = bounded(256, min=1, max=100_000)
+    restart_when_done: bool = False
+    """Start a fresh wall by itself when the wall is finished (otherwise wait for a reset)."""
+
+
+@dataclass
 class DaemonConfig:
     zenoh: ZenohConfig = field(default_factory=ZenohConfig)
     robot: RobotConfig = field(default_factory=RobotConfig)
@@ -130,6 +146,9 @@ class DaemonConfig:
     control: ControlConfig = field(default_factory=ControlConfig)
     policy: PolicyConfig = field(default_factory=PolicyConfig)
     recording: RecordingConfig = field(default_factory=RecordingConfig)
+    paint: PaintModeConfig = field(default_factory=PaintModeConfig)
+    cgda: CgdaConfig = field(default_factory=CgdaConfig)
+    teo: TeoConfig = field(default_factory=TeoConfig)
 
     def __post_init__(self) -> None:
         box = self.robot.workspace

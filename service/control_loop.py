@@ -13,6 +13,7 @@ import numpy as np
 
 from service.config import DaemonConfig
 from service.inbox import CommandInbox
+from service.pacing import RealTimeClock
 from service.policy_stage import PolicyStage
 from service.robots.base import RobotBackend
 from service.robots.ik import DifferentialIK
@@ -171,22 +172,12 @@ class ControlLoop:
 
     # --- real-time pacing -------------------------------------------------------------------
     def run(self, stop: threading.Event) -> None:
-        """Tick at the physics rate until ``stop`` is set; late ticks are counted, never skipped."""
-        start = time.monotonic()
-        deadline = start
+        """Tick at the physics rate until ``stop`` is set."""
+        clock = RealTimeClock(self.dt)
         while not stop.is_set():
-            now = time.monotonic()
-            if now < deadline:
-                time.sleep(deadline - now)
-            elif now - deadline > self.dt:
-                self.overruns += 1
-                if now - deadline > 0.1:  # far behind (machine stalled): resynchronise, don't sprint
-                    deadline = now
+            clock.wait()
             self.tick(time.time())
-            deadline += self.dt
-            elapsed = time.monotonic() - start
-            if elapsed > 0:
-                self.real_time_factor = self.ticks * self.dt / elapsed
+            self.overruns, self.real_time_factor = clock.overruns, clock.real_time_factor
         self.status = Status.STOPPED
         self._take_snapshot()
 

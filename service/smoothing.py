@@ -95,3 +95,47 @@ class CartesianSmoother:
         self._input.current_acceleration = [0.0, 0.0, 0.0]
         self.velocity = np.zeros(3)
         self.hold()
+
+
+class JointSmoother:
+    """Jerk-limited motion of a few joints to a target position (waypoint execution)."""
+
+    def __init__(self, max_velocity, max_acceleration, max_jerk, lower, upper, dt: float) -> None:
+        dof = len(max_velocity)
+        self._ruckig = Ruckig(dof, dt)
+        self._input = InputParameter(dof)
+        self._output = OutputParameter(dof)
+        self._input.max_velocity = list(max_velocity)
+        self._input.max_acceleration = list(max_acceleration)
+        self._input.max_jerk = list(max_jerk)
+        self._lower = np.asarray(lower, dtype=float)
+        self._upper = np.asarray(upper, dtype=float)
+        self.position = np.zeros(dof)
+        self.finished = True
+
+    def reset(self, position: np.ndarray) -> None:
+        self.position = np.clip(np.asarray(position, dtype=float), self._lower, self._upper)
+        self._input.current_position = self.position.tolist()
+        self._input.current_velocity = [0.0] * len(self.position)
+        self._input.current_acceleration = [0.0] * len(self.position)
+        self.finished = True
+
+    def move_to(self, target: np.ndarray) -> None:
+        self._input.target_position = np.clip(np.asarray(target, dtype=float), self._lower, self._upper).tolist()
+        self._input.target_velocity = [0.0] * len(self.position)
+        self.finished = False
+
+    def step(self) -> np.ndarray:
+        if self.finished:
+            return self.position
+        try:
+            result = self._ruckig.update(self._input, self._output)
+        except RuckigError:
+            result = Result.Error
+        if result not in (Result.Working, Result.Finished):
+            self.reset(self.position)  # refuse the move and stay where we are
+            return self.position
+        self._output.pass_to_input(self._input)
+        self.position = np.clip(np.array(self._output.new_position), self._lower, self._upper)
+        self.finished = result == Result.Finished
+        return self.position

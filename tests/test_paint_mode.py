@@ -1,0 +1,71 @@
+"""The daemon's paint mode over real Zenoh: TEO paints the wall and skips the collaborator's cells."""
+
+import time
+
+import msgpack
+import pytest
+
+from clients.api import NpstClient, free_local_endpoint
+from service.config import load_config
+from service.daemon import Daemon
+
+
+@pytest.fixture()
+def paint_daemon(tmp_path):
+    config = load_config("config/teo-paint.yaml")
+    config.zenoh.listen = [free_local_endpoint()]
+    daemon = Daemon(config, record_path=tmp_path / "paint.rrd")
+    daemon.start()
+    yield daemon
+    daemon.stop()
+
+
+def test_collaborator_cells_are_skipped_and_the_wall_is_finished(paint_daemon, tmp_path):
+    collaborator_cells = [3, 7, 12]
+    with NpstClient(robot="teo", connect=paint_daemon.config.zenoh.listen) as client:
+        client.wait_for_daemon(5.0)
+        client.watch()
+        client.state(timeout=5.0)
+        client.put("paint", {"cells": collaborator_cells})
+        client.put_raw("paint", msgpack.packb({"cells": [99]}))  # out of range: rejected, nothing changes
+        client.put_raw("paint", b"\xc1")
+        deadline = time.monotonic() + 90.0
+        state = client.state()
+        while time.monotonic() < deadline and state["status_name"] != "done":
+            time.sleep(0.2)
+            state = client.state()
+        events = client.events()
+    assert state["status_name"] == "done", state
+    assert state["painted_percentage"] == 100.0
+    owners = state["wall"]
+    assert [owners[i] for i in collaborator_cells] == ["collaborator"] * 3
+    assert owners.count("robot") == len(owners) - 3
+    assert state["waypoints"] <= 3 * state["goals"]
+    assert state["last_planning_s"] > 0 and state["evaluations"] > 0
+    reasons = sorted(e["data"]["reason"] for e in events if e["kind"] == "rejected")
+    assert reasons == ["bad_cells", "undecodable"]
+    robot_cells = [e["data"]["cell"] for e in events if e["kind"] == "paint" and e["data"].get("painter") == "robot"]
+    assert not set(robot_cells) & set(collaborator_cells)
+
+
+def test_reset_starts_a_fresh_wall(paint_daemon):
+    with NpstClient(robot="teo", connect=paint_daemon.config.zenoh.listen) as client:
+        client.wait_for_daemon(5.0)
+        client.watch()
+        client.put("paint", {"cells": list(range(16))})
+        assert _wait(lambda: client.state()["painted_percentage"] == 100.0)
+        client.put("paint", {"reset": True})
+        assert _wait(lambda: client.state()["painted_percentage"] < 100.0)
+        assert _wait(lambda: "robot" in client.state()["wall"], timeout=30.0)
+
+
+def _wait(predicate, timeout=10.0):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        try:
+            if predicate():
+                return True
+        except TimeoutError:
+            pass
+        time.sleep(0.05)
+    return False
