@@ -9,6 +9,7 @@ works on preallocated arrays.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import mujoco
 import numpy as np
@@ -16,35 +17,40 @@ import numpy as np
 from service.config import IkConfig, JointLimits
 
 
-class BrakingProfile:
-    """Fastest speeds from which a discrete trajectory can still stop within a given distance.
+NULL_SPACE_DAMPING_RATIO = 0.01
+"""Damping of the position task's null-space projector, relative to ``ik.damping``: small enough that
+the lower tasks' motion leaves the tool position alone, large enough to stay finite at singularities."""
 
-    The trajectory is the IK's: each period the velocity changes by at most ``deceleration * dt``,
-    then the position advances by ``velocity * dt``. The speed returned counts the step taken at it,
-    never exceeds sqrt(2 * deceleration * distance), and is ``distance / dt`` within one step's reach.
+
+def braking_speed(distance: float, deceleration: float, dt: float) -> float:
+    """Fastest speed toward a point ``distance`` away from which the IK's discrete trajectory still
+    stops at or before it: each period the velocity changes by at most ``deceleration * dt``, then
+    the position advances by ``velocity * dt``, and the step taken at this speed counts. Never above
+    sqrt(2 * deceleration * distance); ``distance / dt`` within one step's reach.
     """
+    if distance <= 0.0:
+        return 0.0
+    # With D = distance / (deceleration * dt^2), a speed of n velocity steps (integer n) covers
+    # n + (n-1) + ... + 1 = n(n+1)/2 and each further unit of speed adds n + 1. Inverted, with
+    # m = n + 1 = floor((sqrt(8D + 1) + 1) / 2): speed = D / m + (m - 1) / 2 velocity steps.
+    steps = math.floor((math.sqrt(8.0 * distance / (deceleration * dt * dt) + 1.0) + 1.0) * 0.5)
+    return distance / (steps * dt) + (steps - 1) * 0.5 * deceleration * dt
 
-    def __init__(self, deceleration: np.ndarray, dt: float) -> None:
-        self._dt = dt
-        self._inverse_unit = 8.0 / (deceleration * dt * dt)
-        self._half_step = 0.5 * deceleration * dt
 
-    def speed(self, distance: np.ndarray, out: np.ndarray) -> np.ndarray:
-        # With D = distance / (deceleration * dt^2), a speed of n velocity steps (integer n) covers
-        # n + (n-1) + ... + 1 = n(n+1)/2 and each further unit of speed adds n + 1. Inverted, with
-        # m = n + 1 = floor((sqrt(8D + 1) + 1) / 2): speed = D / m + (m - 1) / 2 velocity steps.
-        np.maximum(distance, 0.0, out=out)
-        steps = out * self._inverse_unit
-        steps += 1.0
-        np.sqrt(steps, out=steps)
-        steps += 1.0
-        np.floor_divide(steps, 2.0, out=steps)
-        out /= steps
-        out *= 1.0 / self._dt
-        steps -= 1.0
-        steps *= self._half_step
-        out += steps
-        return out
+def _symmetric_inverse(matrix: list[float], damping: float) -> list[float]:
+    """Inverse of the symmetric 3x3 ``matrix`` (9 numbers, row-major) with ``damping`` added to its
+    diagonal, row-major, by cofactors: at this size cheaper than any numpy call."""
+    m00, m01, m02, _, m11, m12, _, _, m22 = matrix
+    m00, m11, m22 = m00 + damping, m11 + damping, m22 + damping
+    c00 = m11 * m22 - m12 * m12
+    c01 = m02 * m12 - m01 * m22
+    c02 = m01 * m12 - m02 * m11
+    scale = 1.0 / (m00 * c00 + m01 * c01 + m02 * c02)
+    c00, c01, c02 = c00 * scale, c01 * scale, c02 * scale
+    c11 = (m00 * m22 - m02 * m02) * scale
+    c12 = (m01 * m02 - m00 * m12) * scale
+    c22 = (m00 * m11 - m01 * m01) * scale
+    return [c00, c01, c02, c01, c11, c12, c02, c12, c22]
 
 
 def _arm_addresses(model: mujoco.MjModel, site_id: int) -> tuple[slice, slice]:
@@ -65,9 +71,15 @@ def _arm_addresses(model: mujoco.MjModel, site_id: int) -> tuple[slice, slice]:
     return slices[0], slices[1]
 
 
-NULL_SPACE_DAMPING_RATIO = 0.01
-"""Damping of the position task's null-space projector, relative to ``ik.damping``: small enough that
-the lower tasks' motion leaves the tool position alone, large enough to stay finite at singularities."""
+@dataclass(frozen=True)
+class _JointConstants:
+    """One joint's limits as the IK keeps them: shrunk positions, scaled speed and acceleration."""
+
+    lower: float
+    upper: float
+    velocity: float
+    acceleration: float
+    velocity_change: float
 
 
 class DifferentialIK:
@@ -96,11 +108,11 @@ class DifferentialIK:
         self._upper = np.asarray(joints.upper, dtype=float) - joints.margin
         if np.any(self._lower >= self._upper):
             raise ValueError("the joint margin leaves no room between the position limits")
-        self._max_velocity = np.asarray(joints.max_velocity, dtype=float) * ik.velocity_scale
+        max_velocity = np.asarray(joints.max_velocity, dtype=float) * ik.velocity_scale
         max_acceleration = np.asarray(joints.max_acceleration, dtype=float) * ik.velocity_scale
-        self._max_velocity_change = max_acceleration * dt
-        self._velocity_change_span = np.stack([-self._max_velocity_change, self._max_velocity_change])
-        self._braking = BrakingProfile(max_acceleration, dt)
+        self._joint_constants = [
+            _JointConstants(float(low), float(high), float(velocity), float(acceleration), float(acceleration * dt))
+            for low, high, velocity, acceleration in zip(self._lower, self._upper, max_velocity, max_acceleration)]
         self._home = np.array(home, dtype=float)
         if self._home.shape != (n,):
             raise ValueError(f"home must have {n} elements")
@@ -111,18 +123,17 @@ class DifferentialIK:
         self._position_jacobian = self._jacobian[:3, dofs]
         self._rotation_jacobian = self._jacobian[3:, dofs]
         self._identity = np.eye(n)
-        self._identity3 = np.eye(3)
-        self._position_damping = ik.damping**2 * np.eye(3)
-        self._projector_damping = (NULL_SPACE_DAMPING_RATIO * ik.damping) ** 2 * np.eye(3)
+        self._position_damping = ik.damping**2
+        self._projector_damping = (NULL_SPACE_DAMPING_RATIO * ik.damping) ** 2
         self._orientation_damping = ((ik.damping / ik.orientation_weight) ** 2 * np.eye(3)
                                      if ik.orientation_weight > 0.0 else None)
         self._normal = np.zeros((3, 3))
         self._position_normal = np.zeros((3, 3))
-        self._inverse_normal = np.zeros((3, 3))
-        self._gain_matrix = np.zeros((3, n))
-        self._projector_gain = np.zeros((3, n))
+        self._inverses = np.zeros((6, 3))  # of Jp Jp^T damped for the step, then for the projector
+        self._gains = np.zeros((6, n))  # G, then the projector's (Jp Jp^T + eps^2 I)^-1 Jp
         self._projector = np.zeros((n, n))
-        self._position_error = np.zeros(3)
+        self._position_errors = np.zeros((2, 3))  # to the target, and the target's last motion
+        self._steps = np.zeros((2, n))  # joint displacement toward the target; the target's own motion
         self._orientation_error = np.zeros(3)
         self._local_rotation = np.zeros(3)
         self._solution = np.zeros(3)
@@ -130,14 +141,7 @@ class DifferentialIK:
         self._held_quat = np.array([1.0, 0.0, 0.0, 0.0])
         self._posture = np.zeros(n)
         self._restricted_jacobian = np.zeros((3, n))
-        self._feedforward = np.zeros(n)
-        self._gap = np.zeros(n)
         self._previous_target = np.zeros(3)
-        self._velocity = np.zeros(n)
-        self._magnitude = np.zeros(n)
-        self._distances = np.zeros((3, n))  # to the upper limit, to the lower limit, to the goal
-        self._speeds = np.zeros((3, n))
-        self._bounds = np.zeros((2, n))  # lowest and highest admissible velocity
         self._q = self._home.copy()
         self._dq = np.zeros(n)
         self.reset(self._home)
@@ -179,7 +183,7 @@ class DifferentialIK:
             raise ValueError(f"target position must be finite, got {target}")
         displacement = self._solve_displacement(target)
         self._limit_velocity(displacement)
-        self._q += self._velocity * self._dt
+        self._q += self._dq * self._dt
         return self._q.copy()
 
     def _solve_displacement(self, target: np.ndarray) -> np.ndarray:
@@ -193,23 +197,23 @@ class DifferentialIK:
         # projector N = I - Jp^T (Jp Jp^T + eps^2 I)^-1 Jp uses a far smaller damping: whatever the
         # later tasks do must not leak into the position, or an orientation the arm cannot hold at
         # the target would keep the tool off it.
-        gain_matrix, projector = self._gain_matrix, self._projector
         np.matmul(position_jacobian, position_jacobian.T, out=self._position_normal)
-        self._damped_inverse(position_jacobian, self._position_normal, self._position_damping, out=gain_matrix)
-        self._damped_inverse(position_jacobian, self._position_normal, self._projector_damping,
-                             out=self._projector_gain)
-        np.matmul(position_jacobian.T, self._projector_gain, out=projector)
+        normal = self._position_normal.ravel().tolist()
+        self._inverses.ravel()[:] = (_symmetric_inverse(normal, self._position_damping)
+                                     + _symmetric_inverse(normal, self._projector_damping))
+        np.matmul(self._inverses, position_jacobian, out=self._gains)
+        gain_matrix, projector = self._gains[:3], self._projector
+        np.matmul(position_jacobian.T, self._gains[3:], out=projector)
         np.subtract(self._identity, projector, out=projector)
-        error = self._position_error
-        np.subtract(target, data.site_xpos[self._site], out=error)
-        error *= self._position_gain
-        displacement = self._velocity
-        np.matmul(gain_matrix.T, error, out=displacement)
-        # The target's own motion over the last period, in joints: the part of the displacement that
-        # needs no braking because the goal moves on with it.
-        np.subtract(target, self._previous_target, out=error)
-        np.matmul(gain_matrix.T, error, out=self._feedforward)
+        # The displacement toward the target and the part of it that is the target's own motion over
+        # the last period, which needs no braking because the goal moves on with it.
+        errors = self._position_errors
+        np.subtract(target, data.site_xpos[self._site], out=errors[0])
+        errors[0] *= self._position_gain
+        np.subtract(target, self._previous_target, out=errors[1])
         self._previous_target[:] = target
+        np.matmul(errors, gain_matrix, out=self._steps)
+        displacement = self._steps[0]
 
         # The posture step toward home, within the position task's null space.
         posture = self._posture
@@ -234,58 +238,37 @@ class DifferentialIK:
             displacement += restricted.T @ self._solution
         return displacement
 
-    def _damped_inverse(self, jacobian: np.ndarray, normal: np.ndarray, damping: np.ndarray,
-                        out: np.ndarray) -> np.ndarray:
-        """(J J^T + damping)^-1 J for a 3-row J, given its J J^T, by Cholesky."""
-        factor, inverse = self._normal, self._inverse_normal
-        np.add(normal, damping, out=factor)
-        mujoco.mju_cholFactor(factor, 0.0)
-        for row, unit in zip(inverse, self._identity3):
-            mujoco.mju_cholSolve(row, factor, unit)
-        return np.matmul(inverse, jacobian, out=out)
-
     def _limit_velocity(self, displacement: np.ndarray) -> None:
-        """Turn the wished displacement into this period's admissible velocity, in place.
+        """Turn the wished displacement into this period's admissible velocity ``self._dq``.
 
         The part of the displacement that closes the gap to the goal (beyond the goal's own motion)
         is slowed to speeds from which every joint can still stop at the goal; the whole velocity is
         then slowed to the velocity limits and to the acceleration limits. These scalings are
         uniform, so the tool keeps its direction. Last, each joint is clipped to the speed from which
         it can still brake before its position limit; that clip stays within the acceleration limits
-        whenever the previous state came from here."""
-        velocity, gap, magnitude, dq = displacement, self._gap, self._magnitude, self._dq
-        distances, speeds = self._distances, self._speeds
-        np.subtract(self._upper, self._q, out=distances[0])
-        np.subtract(self._q, self._lower, out=distances[1])
-        np.subtract(displacement, self._feedforward, out=gap)
-        np.abs(gap, out=distances[2])
-        self._braking.speed(distances, out=speeds)
+        whenever the previous state came from here. (Seven joints go faster as Python floats than
+        through numpy calls.)"""
+        dt, joints = self._dt, self._joint_constants
+        feedforward, previous = self._steps[1].tolist(), self._dq.tolist()
+        gaps = [wish - ahead for wish, ahead in zip(displacement.tolist(), feedforward)]
+        slowest = 1.0
+        for gap, joint in zip(gaps, joints):
+            distance = abs(gap)
+            if distance > 0.0:
+                slowest = max(slowest, distance / (dt * braking_speed(distance, joint.acceleration, dt)))
+        velocity = [(ahead + gap / slowest) / dt for ahead, gap in zip(feedforward, gaps)]
 
-        np.maximum(speeds[2], 1e-12, out=speeds[2])  # a joint with no gap divides 0 by this
-        np.divide(distances[2], speeds[2], out=magnitude)
-        _shrink_to_one(gap, magnitude.max() / self._dt)
-        np.add(self._feedforward, gap, out=velocity)
-        velocity *= 1.0 / self._dt
+        fastest = 1.0
+        for v, joint in zip(velocity, joints):
+            fastest = max(fastest, abs(v) / joint.velocity)
+        harshest = 1.0
+        for index, (v, before, joint) in enumerate(zip(velocity, previous, joints)):
+            velocity[index] = v = v / fastest
+            harshest = max(harshest, abs(v - before) / joint.velocity_change)
 
-        np.abs(velocity, out=magnitude)
-        magnitude /= self._max_velocity
-        _shrink_to_one(velocity, magnitude.max())
-
-        velocity -= dq
-        np.abs(velocity, out=magnitude)
-        magnitude /= self._max_velocity_change
-        _shrink_to_one(velocity, magnitude.max())
-        velocity += dq
-
-        lowest, highest = self._bounds
-        np.add(dq, self._velocity_change_span, out=self._bounds)
-        np.maximum(lowest, np.negative(speeds[1], out=speeds[1]), out=lowest)
-        np.minimum(highest, speeds[0], out=highest)
-        np.maximum(velocity, lowest, out=velocity)
-        np.minimum(velocity, highest, out=velocity)  # last: if rounding crossed the bounds, the position limit wins
-        dq[:] = velocity
-
-
-def _shrink_to_one(vector: np.ndarray, ratio: float) -> None:
-    if ratio > 1.0:
-        vector *= 1.0 / ratio
+        admissible = self._dq
+        for index, (v, before, position, joint) in enumerate(zip(velocity, previous, self._q.tolist(), joints)):
+            v = before + (v - before) / harshest
+            lowest = max(before - joint.velocity_change, -braking_speed(position - joint.lower, joint.acceleration, dt))
+            highest = min(before + joint.velocity_change, braking_speed(joint.upper - position, joint.acceleration, dt))
+            admissible[index] = min(max(v, lowest), highest)  # if rounding crossed the bounds, the upper limit wins
