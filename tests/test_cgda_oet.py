@@ -92,3 +92,17 @@ def test_step_limit_and_reset(teo):
     assert planner.plan_next(world.perceive()) is None and planner.status.reason == "step limit"
     planner.reset()
     assert not planner.status.done and planner.status.steps == 0 and planner.history == []
+
+
+def test_planner_from_config_with_constraints(teo):
+    from policies.cgda.config import CgdaConfig, ConstraintConfig, SpatialConstraintConfig
+
+    config = CgdaConfig(constraints=ConstraintConfig(spatial=SpatialConstraintConfig(enabled=True)))
+    wall = PaintWall(config.paint)
+    planner = OetPlanner.from_config(teo.simulator, wall, config, rng=np.random.default_rng(0))
+    assert planner.n == 16 and planner.executor.constraints.spatial
+    world = teo.world(wall, wall.centres)
+    waypoint = planner.plan_next(world.perceive())
+    lower, upper = planner.executor.constraints.spatial[0].lower, planner.executor.constraints.spatial[0].upper
+    tool = teo.simulator.tool_position(waypoint)
+    assert np.all(tool >= lower) and np.all(tool <= upper)

@@ -103,3 +103,11 @@ def test_commands_are_clipped_to_the_joint_limits():
     robot = TeoBackend()
     robot.command(np.full(robot.joint_count, 10.0))
     assert np.all(robot.data.ctrl <= np.array(robot.config.limits.upper) + 1e-12)
+
+
+def test_joint_limits_are_in_the_model():
+    config = TeoConfig()
+    model = build_model(config)
+    for name, lo, hi in zip(JOINT_NAMES, config.limits.lower, config.limits.upper):
+        joint = model.joint(name)
+        assert model.jnt_limited[joint.id] and np.allclose(model.jnt_range[joint.id], [lo, hi])

@@ -167,6 +167,10 @@ def table_paint(teo: Teo, config: CgdaConfig, reps: int, seed: int, title: str, 
     rows = [offline_episodes(teo, wall, wall.action(), config, "iet", name, config.optimizer.stop, reps, seed,
                              wall.centres) for name in OPTIMIZERS]
     _print_table(title, PAINT_HEADER, _paint_rows(rows, thesis))
+    sst = rows[0].results
+    print(f"  SST per run: evaluations max {max(r.evaluations for r in sst)}, painted min "
+          f"{min(_painted(sst)):.1f} %" + ("; targets: painted >= 94.4 % on average with no more evaluations than "
+                                          "the thesis' 539" if thesis else ""))
 
 
 def table_wax(teo: Teo, config: CgdaConfig, reps: int, seed: int) -> None:

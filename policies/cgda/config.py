@@ -161,9 +161,9 @@ class WaxConfig:
     diameter: float = bounded(0.30, min=1e-3, max=10.0)
     goals: int = bounded(12, min=2, max=10_000)
     """(ours) Intermediate goals on the one revolution."""
-    tolerance: float = bounded(0.01, min=0.0, max=10.0)
+    tolerance: float = bounded(0.005, min=0.0, max=10.0)
     """(ours) Metres of DTW discrepancy a goal may add before its evolution stops."""
-    max_generations: int = bounded(50, min=1, max=1_000_000)
+    max_generations: int = bounded(100, min=1, max=1_000_000)
     """(ours) Per goal."""
 
 

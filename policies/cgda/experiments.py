@@ -12,7 +12,7 @@ from policies.cgda.config import StopConfig
 from policies.cgda.dtw import dtw
 from policies.cgda.generalization import GeneralizedAction
 from policies.cgda.mental import MentalExecutor, WorldState
-from policies.cgda.oet import OetPlanner
+from policies.cgda.oet import OetPlanner, run_loop
 from policies.cgda.optimizers import Optimizer
 from policies.cgda.paint import PaintWall
 from policies.cgda.strategies import plan
@@ -68,23 +68,22 @@ def run_offline(strategy: str, executor: MentalExecutor, action: GeneralizedActi
 def run_oet(planner: OetPlanner, world: ExecutedWorld, collaborator: SimulatedCollaborator | None = None,
             wall: PaintWall | None = None) -> EpisodeResult:
     """The OET loop on ``world``; with a ``collaborator`` (paint only), cells get painted between steps."""
-    features, wasted, marked = [], 0, 0
-    while True:
-        perceived = world.perceive()
-        waypoint = planner.plan_next(perceived)
-        if waypoint is None:
-            break
+    features, counts = [], {"wasted": 0, "marked": 0}
+
+    def execute(waypoint: np.ndarray) -> float:
         step = world.execute(waypoint)
-        planner.record_motion(step.motion.duration_s)
         features.append(step.features_after)
-        wasted += not step.changed
+        counts["wasted"] += not step.changed
         if collaborator is not None and wall is not None:
             cells = collaborator.visit(planner.status.steps, world.state)
             if cells:
                 before = np.count_nonzero(world.state)
                 world.update_task(lambda s: wall.mark(s, cells))
-                marked += int(np.count_nonzero(world.state) - before)
+                counts["marked"] += int(np.count_nonzero(world.state) - before)
+        return step.motion.duration_s
+
+    run_loop(planner, world.perceive, execute)
     final = world.features()
     return EpisodeResult("oet", planner.status.evaluations, np.array(features) if features else final[None],
                          _discrepancy(features, planner.action.goals), list(planner.planning_times()),
-                         list(planner.motion_times()), wasted, marked, planner.status.reason, final)
+                         list(planner.motion_times()), counts["wasted"], counts["marked"], planner.status.reason, final)

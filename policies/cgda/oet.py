@@ -14,22 +14,37 @@ skipped (generalized goals can be closer together than the features can move).
 perceives, calls :meth:`OetPlanner.plan_next`, executes the waypoint its own way (e.g. smoothed by
 Ruckig) and reports the motion's duration with :meth:`OetPlanner.record_motion`. RIT (the time between
 two real executions) is kept in its two parts: planning (perception to the chosen waypoint) and motion.
+
+A daemon's paint mode, in short::
+
+    wall = PaintWall(config.paint); live = LiveWall(wall)
+    planner = OetPlanner.from_config(TeoMentalSimulator(teo_config), wall, config)
+    while True:                              # each time the previous motion has finished
+        began = time.perf_counter()          # collaborator cells already marked on ``live``
+        perceived = PerceivedState(live.features(), backend.search_positions(), live.snapshot(), began)
+        waypoint = planner.plan_next(perceived)
+        if waypoint is None: break           # planner.status.reason says why
+        ...execute ``waypoint`` (Ruckig), painting ``live`` with the tool's path...
+        planner.record_motion(seconds)
+    # planner.status: goal_index, evaluations, steps, last_planning_s, last_motion_s, last_rit_s
 """
 
 from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from policies.cgda.config import OetConfig, StopConfig
+from policies.cgda.config import CgdaConfig, OetConfig, StopConfig
+from policies.cgda.constraints import build_constraints
 from policies.cgda.generalization import GeneralizedAction
 from policies.cgda.localization import localize, next_target
-from policies.cgda.mental import MentalExecutor, WorldState
-from policies.cgda.optimizers import Box, Optimizer
+from policies.cgda.mental import MentalExecutor, TaskModel, ToolSimulator, WorldState
+from policies.cgda.optimizers import Box, Optimizer, make_optimizer
 
 
 @dataclass(frozen=True)
@@ -93,6 +108,16 @@ class OetPlanner:
         self.goals = action.with_start()
         self.status = OetStatus()
         self.history: list[OetStep] = []
+
+    @classmethod
+    def from_config(cls, simulator: ToolSimulator, task: TaskModel, config: CgdaConfig | None = None,
+                    action: GeneralizedAction | None = None, rng: np.random.Generator | None = None) -> OetPlanner:
+        """A planner for ``task`` (its own generalized action unless ``action`` is given) with the
+        configured optimiser, stop criteria and constraints."""
+        config = config or CgdaConfig()
+        executor = MentalExecutor(simulator, task, build_constraints(config.constraints, task.bounds()))
+        return cls(executor, action or task.action(), make_optimizer(config.optimizer), config.optimizer.stop,
+                   config.oet, rng)
 
     @property
     def n(self) -> int:
@@ -172,3 +197,14 @@ class OetPlanner:
 
     def motion_times(self) -> np.ndarray:
         return np.array([s.motion_s for s in self.history if s.motion_s is not None])
+
+
+def run_loop(planner: OetPlanner, perceive: Callable[[], PerceivedState],
+             execute: Callable[[np.ndarray], float]) -> OetStatus:
+    """The whole OET loop: perceive, plan the next waypoint, ``execute`` it (returning the motion's
+    seconds), until the planner says it is done."""
+    while True:
+        waypoint = planner.plan_next(perceive())
+        if waypoint is None:
+            return planner.status
+        planner.record_motion(execute(waypoint))
