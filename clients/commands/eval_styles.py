@@ -1,0 +1,69 @@
+"""``npst eval styles``: the style-fidelity evaluation of the shipped NPST3 policies.
+
+    npst eval styles [--data DIR] [--weights DIR] [--styles angry happy ...] [--json PATH] [--update-metadata]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+DEFAULT_WEIGHTS = Path(__file__).resolve().parents[2] / "policies" / "weights"
+
+
+def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    """Add ``eval styles``; reuses an ``eval`` command another module already registered."""
+    parser = subparsers.choices.get("eval")
+    if parser is None:
+        parser = subparsers.add_parser("eval", help="evaluations")
+    targets = next((a for a in parser._actions if isinstance(a, argparse._SubParsersAction)), None)
+    if targets is None:
+        targets = parser.add_subparsers(dest="eval_target", metavar="TARGET", required=True)
+    styles = targets.add_parser("styles", help="content fidelity, style losses and recognisability of the style policies")
+    styles.add_argument("--data", type=Path, help="folder of recorded style takes (default: procedural demonstrations)")
+    styles.add_argument("--weights", type=Path, default=DEFAULT_WEIGHTS)
+    styles.add_argument("--styles", nargs="+", default=["happy", "calm", "sad", "angry"])
+    styles.add_argument("--json", type=Path, help="also write the figures as JSON here")
+    styles.add_argument("--update-metadata", action="store_true",
+                        help="write each style's figures into its <style>.json")
+    styles.add_argument("--seed", type=int, default=0)
+    styles.add_argument("--steps", type=int, default=150, help="length of each content trajectory (10 Hz samples)")
+    styles.set_defaults(handler=run_eval_styles)
+    return styles
+
+
+def run_eval_styles(args: argparse.Namespace) -> int:
+    import torch  # noqa: PLC0415
+
+    from policies.npst3.evaluate import evaluate_styles, format_evaluation  # noqa: PLC0415
+    from policies.npst3.online import PolicyFileError, load_style_policies  # noqa: PLC0415
+    from policies.npst3.style_data import style_set  # noqa: PLC0415
+
+    torch.set_num_threads(1)  # the daemon's policy worker runs on one thread too; timings are per step
+    try:
+        policies = load_style_policies(args.weights, list(args.styles))
+        first = next(iter(policies.values()))
+        data = style_set(args.data, first.info["preset"], tuple(args.styles))
+    except (PolicyFileError, FileNotFoundError, ValueError) as error:
+        print(f"npst eval styles: {error}", file=sys.stderr)
+        return 2
+    evaluation = evaluate_styles(policies, data, first.info["loss_network"], seed=args.seed, steps=args.steps)
+    source = f"recorded takes in {args.data}" if args.data else "procedural demonstrations (no --data given)"
+    print(f"demonstrations: {source}; weights: {args.weights}")
+    print(format_evaluation(evaluation))
+    report = evaluation.to_dict()
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(report, indent=2) + "\n")
+    if args.update_metadata:
+        for style, figures in report["figures"].items():
+            meta_path = Path(args.weights) / f"{style}.json"
+            meta = json.loads(meta_path.read_text()) if meta_path.is_file() else {}
+            meta["evaluation"] = {k: (round(v, 4) if isinstance(v, float) else v) for k, v in figures.items()
+                                  if k != "per_shape"} | {
+                "demonstrations": source, "classifier_held_out_accuracy": report["classifier_held_out_accuracy"],
+                "command": "npst eval styles" + (f" --data {args.data}" if args.data else "")}
+            meta_path.write_text(json.dumps(meta, indent=2, sort_keys=True) + "\n")
+    return 0

@@ -1,0 +1,166 @@
+"""The online NPST3 runtime the daemon's policy worker calls at 10 Hz (pure: no threads, no I/O).
+
+Content C = operator targets, Generated G = the robot's end effector, both relative to the start of
+the current 5 s window (50 samples) and zero-padded while the window fills. The operator's target
+is one step ahead of the robot: each ``step`` adds the robot's measured position to G and the
+operator's new target to C, and returns G's next point, ``G[-1] + policy(C, G)`` (or ``C[-1] + policy(C, G)`` for policies
+with ``action_mode='content_offset'``), as the robot target.
+
+When a window is full the next one starts from the current points (the operator's last target and
+the robot's position), so consecutive windows join without a jump. The offset between the two at
+a window start (what is left of the endpoint error, L_ep) is removed linearly over the new window,
+so the robot stays anchored to the operator over any number of windows instead of drifting. The
+policy sees G without that correction, as in training.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from policies.npst3.autoencoder import Autoencoder
+from policies.npst3.environment import next_generated_point
+from policies.npst3.losses import LOSS_NAMES, step_losses
+from policies.npst3.networks import Actor
+from policies.npst3.policy_file import PolicyFileError, load_policy
+from policies.npst3.trajectories import pad
+
+__all__ = ["OnlineStyleTransfer", "load_style_policies", "blend", "PolicyFileError"]
+
+
+def load_style_policies(weights_dir: str | Path, styles: list[str], device: str = "cpu") -> dict[str, Actor]:
+    """Every ``<weights_dir>/<style>.pt`` as an actor in eval mode; a missing or malformed file raises
+    :class:`PolicyFileError` naming it."""
+    weights_dir = Path(weights_dir)
+    return {style: load_policy(weights_dir / f"{style}.pt", device) for style in styles}
+
+
+def blend(operator_target_m: np.ndarray, styled_target_m: np.ndarray, strength: float) -> np.ndarray:
+    """0: the operator's target, 1: the policy's output, linear in between."""
+    s = float(np.clip(strength, 0.0, 1.0))
+    return (1.0 - s) * np.asarray(operator_target_m, dtype=np.float64) + s * np.asarray(styled_target_m, dtype=np.float64)
+
+
+def _reference_style_window(policy: Actor) -> np.ndarray | None:
+    """A style window for the logged losses when none is given: the procedural one of a known style."""
+    from policies.npst3.motion_generator import STYLES  # noqa: PLC0415 - only needed for this default
+    from policies.npst3.style_data import procedural_style_data  # noqa: PLC0415
+
+    style, preset = policy.info.get("style"), policy.info.get("preset")
+    if style not in STYLES or preset is None:
+        return None
+    return procedural_style_data(style, preset).windows[0]
+
+
+class OnlineStyleTransfer:
+    """Styles an operator's motion online with one NPST3 actor.
+
+    ``style_window_mm`` (50, 3) and ``loss_network`` only feed ``last_losses`` (for logging); by
+    default they come from the policy file (its loss network) and the procedural style generator.
+    """
+
+    def __init__(self, policy: Actor, window_steps: int = 50, robot_threshold_mm: float = 300.0,
+                 loss_network: Autoencoder | None = None, style_window_mm: np.ndarray | None = None,
+                 anchor_steps: int | None = None) -> None:
+        if window_steps < 2:
+            raise ValueError(f"window_steps must be at least 2, got {window_steps}")
+        self.policy = policy.eval()
+        self.window_steps = window_steps
+        self.robot_threshold_mm = float(robot_threshold_mm)
+        self.anchor_steps = anchor_steps or window_steps - 1
+        self.alignment = getattr(policy, "alignment", "left")
+        self.action_mode = getattr(policy, "action_mode", "velocity")
+        info = getattr(policy, "info", {}) or {}
+        self.loss_network = loss_network if loss_network is not None else info.get("loss_network")
+        self.style_window_mm = style_window_mm if style_window_mm is not None else _reference_style_window(policy)
+        self._device = next(policy.parameters()).device
+        self.last_losses: dict[str, float] = dict.fromkeys(LOSS_NAMES, float("nan"))
+        self.last_action_mm = np.zeros(3)
+        self.windows_started = 0
+        self._content = np.zeros((1, 3))
+        self._generated = np.zeros((1, 3))
+        self._content_start = np.zeros(3)
+        self._generated_start = np.zeros(3)
+        self._offset = np.zeros(3)
+        self._steps_in_window = 0
+        self._previous_operator = np.zeros(3)
+        self._start_pending = True
+
+    # -- logging views
+    @property
+    def window_content(self) -> np.ndarray:
+        """The operator's samples of the current window, (n + 1, 3) mm relative to its start."""
+        return self._content.copy()
+
+    @property
+    def window_generated(self) -> np.ndarray:
+        """The robot's samples of the current window plus the point just commanded, (n + 1, 3) mm."""
+        return self._generated.copy()
+
+    # -- runtime
+    def reset(self, operator_pos_m: np.ndarray, robot_pos_m: np.ndarray) -> None:
+        """Forget the past; the next ``step`` opens a new window."""
+        self._previous_operator = np.asarray(operator_pos_m, dtype=np.float64) * 1000.0
+        self._generated_start = np.asarray(robot_pos_m, dtype=np.float64) * 1000.0
+        self._content = np.zeros((1, 3))
+        self._generated = np.zeros((1, 3))
+        self._start_pending = True
+        self.windows_started = 0
+        self.last_losses = dict.fromkeys(LOSS_NAMES, float("nan"))
+        self.last_action_mm = np.zeros(3)
+
+    def _start_window(self, robot_mm: np.ndarray) -> None:
+        self._content_start = self._previous_operator.copy()
+        self._generated_start = robot_mm.copy()
+        self._offset = self._generated_start - self._content_start
+        self._content = np.zeros((1, 3))
+        self._generated = np.zeros((1, 3))
+        self._steps_in_window = 0
+        self._start_pending = False
+        self.windows_started += 1
+
+    def _removed(self, steps: int) -> np.ndarray:
+        """The part of the window-start offset removed after ``steps`` steps of this window."""
+        return self._offset * min(steps, self.anchor_steps) / self.anchor_steps
+
+    def step(self, operator_pos_m: np.ndarray, robot_pos_m: np.ndarray) -> np.ndarray:
+        """The styled target position (m, base frame) for the next 0.1 s."""
+        operator_mm = np.asarray(operator_pos_m, dtype=np.float64) * 1000.0
+        robot_mm = np.asarray(robot_pos_m, dtype=np.float64) * 1000.0
+        window_full = len(self._generated) >= self.window_steps
+        content_left_rt = np.max(np.abs(self._content[-1])) > self.robot_threshold_mm
+        if self._start_pending or window_full or content_left_rt:
+            self._start_window(robot_mm)
+        else:  # the measured robot replaces the point commanded at the previous step
+            measured = robot_mm - self._generated_start + self._removed(self._steps_in_window)
+            self._generated[-1] = measured
+        self._content = np.vstack([self._content, operator_mm - self._content_start])
+        self._previous_operator = operator_mm
+
+        content = pad(self._content, self.window_steps, self.alignment)
+        generated = pad(self._generated, self.window_steps, self.alignment)
+        with torch.no_grad():
+            as_tensor = lambda x: torch.as_tensor(x, dtype=torch.float32, device=self._device)[None]  # noqa: E731
+            action = self.policy(as_tensor(content), as_tensor(generated))[0].cpu().numpy().astype(np.float64)
+        self.last_action_mm = action
+        next_point = next_generated_point(self.action_mode, self._generated[-1], self._content[-1], action)
+        self._generated = np.vstack([self._generated, next_point])
+        self._steps_in_window += 1
+        self._update_losses()
+        target_mm = self._generated_start + next_point - self._removed(self._steps_in_window)
+        return target_mm / 1000.0
+
+    def _update_losses(self) -> None:
+        n = len(self._generated)
+        final = n == self.window_steps
+        c, g = self._content[:n], self._generated
+        p = float(np.mean(((g[-1] - c[-1]) / self.robot_threshold_mm) ** 2))
+        losses = dict.fromkeys(LOSS_NAMES, float("nan")) | {"p": p, "ep": p if final else 0.0}
+        if self.loss_network is not None and self.style_window_mm is not None:
+            as_batch = lambda x: torch.as_tensor(pad(x, self.window_steps), dtype=torch.float32)[None]  # noqa: E731
+            computed = step_losses(self.loss_network, as_batch(c), as_batch(self.style_window_mm[:n]),
+                                   as_batch(g), n, final)
+            losses = computed.as_floats()
+        self.last_losses = losses

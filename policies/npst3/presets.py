@@ -1,0 +1,117 @@
+"""Every NPST3 hyperparameter, in one place: a frozen dataclass and the two named presets.
+
+``thesis`` is the architecture and training setup of the thesis (Table 15), meant for a GPU.
+``cpu`` is the same code with smaller networks, higher learning rates and fewer episodes, so a
+style trains in minutes on one CPU core.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+
+
+@dataclass(frozen=True)
+class RewardWeights:
+    content: float = 100.0
+    style: float = 1.0
+    position: float = 0.1  # L_p
+    endpoint: float = 1.0  # L_ep
+    velocity: float = 20.0  # L_v
+
+
+@dataclass(frozen=True)
+class Preset:
+    name: str
+    # -- trajectories
+    robot_threshold_mm: float = 300.0  # RT
+    window_steps: int = 50  # 5 s at 10 Hz
+    rate_hz: float = 10.0
+    max_gap_s: float = 1.0  # longer timestamp gaps split a take instead of being interpolated over
+    style_window_stride: int = 5  # samples between consecutive demonstration windows
+    # -- loss network (autoencoder)
+    ae_channels: int = 256
+    ae_kernel: int = 5
+    ae_dropout: float = 0.2
+    ae_corpus_windows: int = 4000
+    ae_epochs: int = 30
+    ae_batch_size: int = 64
+    ae_lr: float = 1e-3
+    # -- execution network (TD3 actor and critic)
+    conv_channels: tuple[int, ...] = (256, 128, 128)
+    conv_kernel: int = 5
+    actor_hidden: tuple[int, ...] = (512, 512, 400, 300)
+    critic_extra_hidden: int = 512
+    output_init: float = 3e-3  # output layers uniform in +-output_init
+    action_scale: float = 0.1  # tanh output times action_scale * RT, in mm per step
+    input_alignment: str = "left"  # "left": samples from index 0, zeros after; "right": newest sample last
+    # "velocity" (thesis): G[t+1] = G[t] + a.  "content_offset": G[t+1] = C[t+1] + a, i.e. the policy
+    # learns only the stylistic deviation from the (one step ahead) content, bounded by the action scale
+    action_mode: str = "velocity"
+    # -- TD3 (thesis Table 15)
+    critic_lr: float = 1e-5
+    actor_lr: float = 1e-6
+    gamma: float = 0.99
+    tau: float = 1e-3
+    buffer_size: int = 10_000
+    batch_size: int = 64
+    policy_noise: float = 0.002  # target smoothing noise std, times RT
+    noise_clip: float = 0.005  # target smoothing noise clip, times RT
+    action_noise: float = 0.02  # exploration noise std, times RT
+    policy_delay: int = 2
+    learning_starts: int = 1_000  # environment steps with random actions before updates begin
+    episodes: int = 2_500
+    episode_steps: int = 49
+    # -- content walk of the training episodes
+    content_speed_mm: tuple[float, float] = (1.0, 6.0)  # per step, uniform
+    content_turn_probability: float = 0.08  # per step, a new random direction and speed
+    content_pause_probability: float = 0.1  # per direction change, the walk stands still instead
+    # -- reward and bookkeeping
+    reward: RewardWeights = field(default_factory=RewardWeights)
+    checkpoint_every_episodes: int = 50
+    log_every_episodes: int = 5
+
+
+THESIS = Preset(name="thesis")
+
+CPU = Preset(
+    name="cpu",
+    ae_channels=256,  # the loss network is cheap; keep it as in the thesis
+    conv_channels=(16, 16, 16),
+    actor_hidden=(128, 128),
+    critic_extra_hidden=128,
+    input_alignment="right",  # the current sample at a fixed index: far fewer updates to learn tracking
+    action_mode="content_offset",  # with ~20k updates, velocity actions drift off (far states cost ~1000x more)
+    critic_lr=1e-3,
+    actor_lr=1e-4,
+    tau=5e-3,
+    buffer_size=25_000,
+    batch_size=64,
+    learning_starts=2_000,
+    episodes=300,
+    ae_corpus_windows=3000,
+    ae_epochs=15,
+    checkpoint_every_episodes=25,
+)
+
+PRESETS: dict[str, Preset] = {p.name: p for p in (THESIS, CPU)}
+
+
+def get_preset(name: str) -> Preset:
+    try:
+        return PRESETS[name]
+    except KeyError:
+        raise ValueError(f"unknown preset {name!r}; known presets: {', '.join(PRESETS)}") from None
+
+
+def preset_to_dict(preset: Preset) -> dict:
+    return dataclasses.asdict(preset)
+
+
+def preset_from_dict(data: dict) -> Preset:
+    values = dict(data)
+    values["reward"] = RewardWeights(**values.get("reward", {}))
+    for key in ("conv_channels", "actor_hidden", "content_speed_mm"):
+        if key in values:
+            values[key] = tuple(values[key])
+    return Preset(**values)

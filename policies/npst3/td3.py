@@ -1,0 +1,114 @@
+"""TD3 (Fujimoto et al. 2018) for NPST3, top to bottom: twin critics, delayed actor, target smoothing.
+
+Batch norm needs care: the online networks train in train mode on minibatches and act in eval mode
+(one sample at a time); the target networks always stay in eval mode, and their batch-norm running
+statistics are copied from the online networks at every soft update (they are buffers, not
+parameters, so Polyak averaging alone would never move them).
+"""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+
+from policies.npst3.networks import Actor, Critic
+from policies.npst3.presets import Preset
+
+
+def default_device() -> torch.device:
+    return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+
+
+@torch.no_grad()
+def soft_update(target: torch.nn.Module, source: torch.nn.Module, tau: float) -> None:
+    """Polyak-average the parameters; copy the buffers (batch-norm running statistics)."""
+    for t, s in zip(target.parameters(), source.parameters()):
+        t.mul_(1.0 - tau).add_(s, alpha=tau)
+    for t, s in zip(target.buffers(), source.buffers()):
+        t.copy_(s)
+
+
+def frozen_copy(network: torch.nn.Module) -> torch.nn.Module:
+    target = copy.deepcopy(network).eval()
+    for p in target.parameters():
+        p.requires_grad_(False)
+    return target
+
+
+class TD3:
+    def __init__(self, preset: Preset, device: torch.device | str | None = None) -> None:
+        self.preset = preset
+        self.device = torch.device(device) if device is not None else default_device()
+        self.max_action = preset.action_scale * preset.robot_threshold_mm
+        self.actor = Actor(preset).to(self.device)
+        self.qf1 = Critic(preset).to(self.device)
+        self.qf2 = Critic(preset).to(self.device)
+        self.actor_target = frozen_copy(self.actor)
+        self.qf1_target = frozen_copy(self.qf1)
+        self.qf2_target = frozen_copy(self.qf2)
+        self.actor_optimizer = torch.optim.Adam(self.actor.parameters(), lr=preset.actor_lr, foreach=True)
+        self.q_optimizer = torch.optim.Adam([*self.qf1.parameters(), *self.qf2.parameters()], lr=preset.critic_lr, foreach=True)
+        self.updates = 0
+
+    @torch.no_grad()
+    def act(self, content: np.ndarray, generated: np.ndarray, noise_rng: np.random.Generator | None = None) -> np.ndarray:
+        """The policy's action (mm per step) for one observation, plus exploration noise if a rng is given."""
+        self.actor.eval()
+        as_tensor = lambda x: torch.as_tensor(x, dtype=torch.float32, device=self.device)[None]  # noqa: E731
+        action = self.actor(as_tensor(content), as_tensor(generated))[0].cpu().numpy().astype(np.float64)
+        if noise_rng is not None:
+            action += noise_rng.normal(scale=self.preset.action_noise * self.preset.robot_threshold_mm, size=3)
+        return np.clip(action, -self.max_action, self.max_action)
+
+    def update(self, batch: dict[str, torch.Tensor]) -> dict[str, float]:
+        p = self.preset
+        # --- critics: regress on the clipped double-Q target with target policy smoothing
+        with torch.no_grad():
+            noise = (torch.randn_like(batch["action"]) * p.policy_noise * p.robot_threshold_mm).clamp(
+                -p.noise_clip * p.robot_threshold_mm, p.noise_clip * p.robot_threshold_mm)
+            next_action = (self.actor_target(batch["next_content"], batch["next_generated"]) + noise).clamp(
+                -self.max_action, self.max_action)
+            next_q = torch.min(self.qf1_target(batch["next_content"], batch["next_generated"], next_action),
+                               self.qf2_target(batch["next_content"], batch["next_generated"], next_action))
+            target_q = batch["reward"] + (1.0 - batch["done"]) * p.gamma * next_q
+        self.qf1.train()
+        self.qf2.train()
+        q1 = self.qf1(batch["content"], batch["generated"], batch["action"])
+        q2 = self.qf2(batch["content"], batch["generated"], batch["action"])
+        q_loss = F.mse_loss(q1, target_q) + F.mse_loss(q2, target_q)
+        self.q_optimizer.zero_grad()
+        q_loss.backward()
+        self.q_optimizer.step()
+        stats = {"qf_loss": q_loss.item(), "q1": q1.mean().item()}
+
+        # --- actor and targets: every policy_delay critic updates
+        self.updates += 1
+        if self.updates % p.policy_delay == 0:
+            self.actor.train()
+            self.qf1.eval()  # score the actor's actions with the critic's running statistics
+            actor_loss = -self.qf1(batch["content"], batch["generated"],
+                                   self.actor(batch["content"], batch["generated"])).mean()
+            self.actor_optimizer.zero_grad()
+            actor_loss.backward()
+            self.actor_optimizer.step()
+            self.actor.eval()
+            soft_update(self.actor_target, self.actor, p.tau)
+            soft_update(self.qf1_target, self.qf1, p.tau)
+            soft_update(self.qf2_target, self.qf2, p.tau)
+            stats["actor_loss"] = actor_loss.item()
+        return stats
+
+    def state_dict(self) -> dict:
+        return {name: getattr(self, name).state_dict() for name in (
+            "actor", "qf1", "qf2", "actor_target", "qf1_target", "qf2_target", "actor_optimizer", "q_optimizer")
+        } | {"updates": self.updates}
+
+    def load_state_dict(self, state: dict) -> None:
+        for name, value in state.items():
+            if name == "updates":
+                self.updates = int(value)
+            else:
+                getattr(self, name).load_state_dict(value)

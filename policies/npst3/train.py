@@ -1,0 +1,158 @@
+"""Train one style policy with TD3 (``npst train``): progress bar, Rerun log, checkpoints, resume.
+
+A run is fully determined by (preset, style data, loss network, seed): the environment, the
+exploration noise, the minibatches and torch all draw from seeded generators whose states are in
+the checkpoint, so a run stopped and resumed gives the same weights as one that never stopped.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from policies.npst3.autoencoder import Autoencoder
+from policies.npst3.environment import StyleEpisode
+from policies.npst3.losses import LOSS_NAMES
+from policies.npst3.policy_file import save_policy
+from policies.npst3.presets import Preset
+from policies.npst3.replay_buffer import ReplayBuffer
+from policies.npst3.style_data import StyleData
+from policies.npst3.td3 import TD3
+
+os.environ.setdefault("RERUN_ANALYTICS", "0")
+import rerun as rr  # noqa: E402
+
+
+@dataclass
+class TrainConfig:
+    style: str
+    preset: Preset
+    seed: int = 1
+    total_steps: int | None = None  # environment steps; default: preset.episodes * preset.episode_steps
+    checkpoint_dir: Path = Path("checkpoints")
+    weights_dir: Path | None = Path("policies/weights")  # None: do not write the shipped files
+    run_dir: Path | None = Path("runs")  # Rerun recordings; None: no recording
+    resume: bool = False
+    device: str | None = None
+    progress: bool = True
+    extra_metadata: dict = field(default_factory=dict)
+
+    @property
+    def episodes(self) -> int:
+        steps = self.total_steps if self.total_steps is not None else self.preset.episodes * self.preset.episode_steps
+        return max(1, math.ceil(steps / self.preset.episode_steps))
+
+    @property
+    def checkpoint_path(self) -> Path:
+        return Path(self.checkpoint_dir) / f"{self.style}-{self.preset.name}-seed{self.seed}.pt"
+
+
+@dataclass
+class TrainResult:
+    agent: TD3
+    episodes: int
+    steps: int
+    episode_rewards: list[float]
+    seconds: float
+    weights_path: Path | None
+
+
+def _save_checkpoint(path: Path, agent: TD3, buffer: ReplayBuffer, env: StyleEpisode, rng: np.random.Generator,
+                     episode: int, step: int, rewards: list[float], seconds: float) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    state = {"agent": agent.state_dict(), "buffer": buffer.state_dict(), "env_rng": env.rng.bit_generator.state,
+             "rng": rng.bit_generator.state, "torch_rng": torch.get_rng_state(), "episode": episode, "step": step,
+             "rewards": rewards, "seconds": seconds}
+    if torch.cuda.is_available():
+        state["cuda_rng"] = torch.cuda.get_rng_state_all()
+    tmp = path.with_suffix(".tmp")
+    torch.save(state, tmp)
+    tmp.replace(path)
+
+
+def _recording(config: TrainConfig, first_episode: int) -> rr.RecordingStream | None:
+    if config.run_dir is None:
+        return None
+    Path(config.run_dir).mkdir(parents=True, exist_ok=True)
+    stream = rr.RecordingStream(f"npst-train-{config.style}")
+    stream.save(str(Path(config.run_dir) / f"train-{config.style}-{config.preset.name}-from{first_episode:05d}.rrd"))
+    return stream
+
+
+def train_style(config: TrainConfig, style_data: StyleData, loss_network: Autoencoder) -> TrainResult:
+    preset = config.preset
+    torch.manual_seed(config.seed)
+    rng = np.random.default_rng([config.seed, 1])  # exploration noise and minibatches
+    env = StyleEpisode(preset, loss_network, style_data.windows, seed=config.seed)
+    agent = TD3(preset, config.device)
+    buffer = ReplayBuffer(preset.buffer_size, preset.window_steps)
+    episode, step, rewards, seconds = 0, 0, [], 0.0
+
+    if config.resume and config.checkpoint_path.is_file():
+        state = torch.load(config.checkpoint_path, map_location=agent.device, weights_only=False)
+        agent.load_state_dict(state["agent"])
+        buffer.load_state_dict(state["buffer"])
+        env.rng.bit_generator.state = state["env_rng"]
+        rng.bit_generator.state = state["rng"]
+        torch.set_rng_state(state["torch_rng"])
+        if "cuda_rng" in state and torch.cuda.is_available():
+            torch.cuda.set_rng_state_all(state["cuda_rng"])
+        episode, step, rewards, seconds = state["episode"], state["step"], list(state["rewards"]), state["seconds"]
+
+    recording = _recording(config, episode)
+    max_action = agent.max_action
+    started = time.perf_counter() - seconds
+    bar = tqdm(total=config.episodes, initial=episode, desc=f"train {config.style}", unit="ep", disable=not config.progress)
+    while episode < config.episodes:
+        obs = env.reset()
+        episode_reward, loss_sums, update_stats = 0.0, dict.fromkeys(LOSS_NAMES, 0.0), {}
+        done = False
+        while not done:
+            if step < preset.learning_starts:
+                action = rng.uniform(-max_action, max_action, size=3)
+            else:
+                action = agent.act(*obs, noise_rng=rng)
+            next_obs, reward, done, losses = env.step(action)
+            buffer.add(obs, action, reward, next_obs, done)
+            obs = next_obs
+            step += 1
+            episode_reward += reward
+            for name in LOSS_NAMES:
+                loss_sums[name] += losses[name]
+            if step >= preset.learning_starts:
+                update_stats.update(agent.update(buffer.sample(preset.batch_size, rng, agent.device)))
+        episode += 1
+        rewards.append(episode_reward)
+        bar.update(1)
+        bar.set_postfix(reward=f"{episode_reward:.2f}")
+        if recording is not None:
+            recording.set_time("episode", sequence=episode)
+            recording.log("train/reward", rr.Scalars(episode_reward))
+            for name, total in loss_sums.items():
+                recording.log(f"train/loss/{name}", rr.Scalars(total / preset.episode_steps))
+            for name, value in update_stats.items():
+                recording.log(f"train/td3/{name}", rr.Scalars(value))
+        if episode % preset.checkpoint_every_episodes == 0 or episode == config.episodes:
+            _save_checkpoint(config.checkpoint_path, agent, buffer, env, rng, episode, step, rewards,
+                             time.perf_counter() - started)
+    bar.close()
+    if recording is not None:
+        recording.flush()
+    seconds = time.perf_counter() - started
+
+    weights_path = None
+    if config.weights_dir is not None:
+        weights_path = Path(config.weights_dir) / f"{config.style}.pt"
+        metadata = {"seed": config.seed, "episodes": episode, "steps": step, "updates": agent.updates,
+                    "train_seconds": round(seconds, 1), "data": style_data.source,
+                    "style_windows": int(len(style_data.windows)),
+                    "final_episode_reward_mean10": float(np.mean(rewards[-10:])), **config.extra_metadata}
+        save_policy(weights_path, agent.actor, preset, config.style, loss_network, metadata)
+    return TrainResult(agent, episode, step, rewards, seconds, weights_path)

@@ -1,0 +1,64 @@
+import dataclasses
+
+import numpy as np
+import torch
+import pytest
+
+torch.set_num_threads(1)  # shared CI cores: no thread oversubscription
+
+from policies.npst3.autoencoder import Autoencoder
+from policies.npst3.environment import StyleEpisode, content_walk, next_generated_point
+from policies.npst3.presets import CPU, THESIS
+
+
+def _env(preset=THESIS, seed=0):
+    styles = np.cumsum(np.random.default_rng(0).normal(size=(4, 50, 3)), axis=1)
+    return StyleEpisode(preset, Autoencoder(channels=8), styles - styles[:, :1], seed)
+
+
+def test_content_walk_is_piecewise_constant_velocity():
+    walk = content_walk(np.random.default_rng(1), THESIS)
+    assert walk.shape == (50, 3) and np.all(walk[0] == 0)
+    velocity = np.diff(walk, axis=0)
+    changes = np.sum(np.any(np.abs(np.diff(velocity, axis=0)) > 1e-9, axis=1))
+    assert changes < 20
+    speeds = np.linalg.norm(velocity, axis=1)
+    assert speeds.max() <= THESIS.content_speed_mm[1] + 1e-9
+
+
+def test_episode_reveals_content_one_step_ahead_and_lasts_49_steps():
+    env = _env()
+    content, generated = env.reset()
+    assert np.count_nonzero(np.any(content != 0, axis=1)) <= 1 and not generated.any()
+    np.testing.assert_allclose(content[1], env.content[1])
+    steps, done, losses = 0, False, {}
+    while not done:
+        (content, generated), reward, done, losses = env.step(np.array([1.0, 0, 0]))
+        steps += 1
+        n = len(env.generated)
+        np.testing.assert_allclose(generated[:n], env.generated)
+        np.testing.assert_allclose(content[:min(n + 1, 50)], env.content[:min(n + 1, 50)])
+        assert reward <= 0
+        if not done:
+            assert losses["ep"] == 0.0
+    assert steps == 49 and len(env.generated) == 50 and losses["ep"] > 0
+    np.testing.assert_allclose(env.generated[-1], [49.0, 0, 0])
+
+
+def test_actions_are_clipped_right_alignment_and_offset_mode():
+    env = _env(dataclasses.replace(CPU, action_mode="velocity"))
+    env.reset()
+    env.step(np.array([1000.0, 0, 0]))
+    assert env.generated[-1, 0] == pytest.approx(30.0)
+    content, generated = env.observation()
+    np.testing.assert_allclose(generated[-1], env.generated[-1])  # CPU preset: newest sample last
+    np.testing.assert_allclose(content[-1], env.content[2])
+    np.testing.assert_allclose(next_generated_point("content_offset", np.zeros(3), np.ones(3), np.ones(3)), [2, 2, 2])
+    with pytest.raises(ValueError):
+        next_generated_point("teleport", np.zeros(3), np.ones(3), np.ones(3))
+
+
+def test_seeded():
+    a, b = _env(seed=5), _env(seed=5)
+    np.testing.assert_array_equal(a.reset()[0], b.reset()[0])
+    np.testing.assert_array_equal(a.content, b.content)

@@ -1,0 +1,86 @@
+import dataclasses
+
+import numpy as np
+import pytest
+import torch
+
+torch.set_num_threads(1)  # shared CI cores: no thread oversubscription
+
+from policies.npst3.autoencoder import Autoencoder
+from policies.npst3.networks import Actor
+from policies.npst3.online import OnlineStyleTransfer, PolicyFileError, blend, load_style_policies
+from policies.npst3.policy_file import save_policy
+from policies.npst3.presets import CPU
+
+
+def _constant_actor(preset, action_mm):
+    """A real actor whose output is a fixed action (zero last-layer weights, bias = atanh(action / max))."""
+    actor = Actor(preset).eval()
+    with torch.no_grad():
+        actor.output.weight.zero_()
+        actor.output.bias.copy_(torch.atanh(torch.as_tensor(action_mm) / actor.max_action_mm))
+    actor.info = {"style": "calm", "preset": preset, "loss_network": Autoencoder(channels=8).eval()}
+    return actor
+
+
+def _run(online, operator_m, robot_m, steps):
+    online.reset(operator_m(0), robot_m)
+    targets, robot = [], robot_m
+    for t in range(1, steps + 1):
+        robot = online.step(operator_m(t), robot)  # ideal tracking robot
+        targets.append(robot)
+    return np.asarray(targets)
+
+
+def test_windows_fill_with_padding_and_restart_every_49_steps():
+    online = OnlineStyleTransfer(_constant_actor(CPU, [1.0, 0, 0]))
+    operator = lambda t: np.array([0.4 + 0.003 * t, 0.0, 0.3])  # noqa: E731
+    online.reset(operator(0), operator(0))
+    robot = operator(0)
+    for t in range(1, 5):
+        robot = online.step(operator(t), robot)
+    assert online.window_content.shape == (5, 3) and online.window_generated.shape == (5, 3)
+    np.testing.assert_allclose(online.window_content[0], 0.0)
+    for t in range(5, 50):
+        robot = online.step(operator(t), robot)
+    assert online.windows_started == 1 and len(online.window_generated) == 50  # 49 steps fill a window
+    robot = online.step(operator(50), robot)
+    assert online.windows_started == 2 and len(online.window_generated) == 2
+    assert set(online.last_losses) == {"content", "style", "p", "ep", "v"}
+    assert all(np.isfinite(v) for v in online.last_losses.values())
+
+
+def test_content_offset_policy_stays_anchored_to_operator():
+    online = OnlineStyleTransfer(_constant_actor(CPU, [20.0, 0, 0]))  # always 20 mm off in x
+    operator = lambda t: np.array([0.4 + 0.1 * np.sin(t / 15), 0.05 * np.cos(t / 10), 0.3])  # noqa: E731
+    targets = _run(online, operator, operator(0), 300)  # six windows
+    distance = np.linalg.norm(targets - np.array([operator(t) for t in range(1, 301)]), axis=1)
+    assert distance.max() < 0.045  # the 20 mm offset, plus the part of the previous one not yet removed
+    assert distance[-100:].mean() < 0.03
+
+
+def test_velocity_policy_does_not_drift_over_many_windows():
+    preset = dataclasses.replace(CPU, action_mode="velocity")
+    online = OnlineStyleTransfer(_constant_actor(preset, [2.0, 0, 0]))  # keeps walking away at 2 mm/step
+    operator = lambda t: np.array([0.4, 0.0, 0.3])  # noqa: E731
+    targets = _run(online, operator, operator(0), 600)  # twelve windows
+    distance = np.linalg.norm(targets - operator(0), axis=1)
+    assert distance[-150:].max() <= distance[:150].max() + 1e-3  # bounded: no accumulation
+
+
+def test_windows_join_without_jump():
+    online = OnlineStyleTransfer(_constant_actor(CPU, [5.0, -5.0, 0]))
+    operator = lambda t: np.array([0.4 + 0.002 * t, 0.0, 0.3])  # noqa: E731
+    targets = _run(online, operator, operator(0), 150)
+    steps = np.linalg.norm(np.diff(targets, axis=0), axis=1)
+    assert steps.max() < 0.01  # never more than the operator's 2 mm plus a few mm of correction
+
+
+def test_load_style_policies_names_the_bad_file(tmp_path):
+    save_policy(tmp_path / "calm.pt", Actor(CPU), CPU, "calm", Autoencoder(channels=8), {})
+    policies = load_style_policies(tmp_path, ["calm"])
+    assert set(policies) == {"calm"} and policies["calm"].info["style"] == "calm"
+    with pytest.raises(PolicyFileError, match="sad.pt"):
+        load_style_policies(tmp_path, ["calm", "sad"])
+    np.testing.assert_allclose(blend(np.zeros(3), np.ones(3), 0.25), [0.25] * 3)
+    np.testing.assert_allclose(blend(np.zeros(3), np.ones(3), 2.0), [1.0] * 3)
