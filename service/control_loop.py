@@ -94,7 +94,7 @@ class ControlLoop:
         elif not self.smoother.stopping:
             self.smoother.hold()
         setpoint = self.smoother.step()
-        self.robot.command(self.ik.step(setpoint))
+        self.robot.command(self.ik.step(setpoint), self.ik.dq)
         self.robot.step()
         self.sim_time += self.dt
         self.ticks += 1

@@ -61,14 +61,15 @@ def panda() -> MujocoPanda:
 
 def test_model_has_seven_hinges_with_the_configured_ranges_and_actuators(panda):
     model = panda.model
-    assert model.njnt == 7 and model.nu == 7
+    assert model.njnt == 7 and model.nu == 14  # a position servo and a velocity damper per joint
     assert all(model.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE for j in range(7))
     np.testing.assert_array_equal(model.jnt_range[:, 0], CONFIG.joints.lower)
     np.testing.assert_array_equal(model.jnt_range[:, 1], CONFIG.joints.upper)
-    np.testing.assert_array_equal(model.actuator_ctrlrange, model.jnt_range)
-    np.testing.assert_array_equal(model.actuator_gainprm[:, 0], CONFIG.actuators.stiffness)
-    np.testing.assert_array_equal(model.actuator_biasprm[:, 1], -CONFIG.actuators.stiffness)
-    np.testing.assert_array_equal(model.actuator_biasprm[:, 2], -CONFIG.actuators.damping)
+    np.testing.assert_array_equal(model.actuator_ctrlrange[:7], model.jnt_range)
+    np.testing.assert_array_equal(model.actuator_gainprm[:7, 0], CONFIG.actuators.stiffness)
+    np.testing.assert_array_equal(model.actuator_biasprm[:7, 1], -CONFIG.actuators.stiffness)
+    np.testing.assert_array_equal(model.actuator_gainprm[7:, 0], CONFIG.actuators.damping)
+    np.testing.assert_array_equal(model.actuator_biasprm[7:, 2], -CONFIG.actuators.damping)
     assert model.opt.timestep == DT
     for name in LINK_BODIES:
         body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
@@ -83,8 +84,8 @@ def test_model_follows_the_config():
                                  actuators=ActuatorConfig(stiffness=1234.0, damping=56.0))
     model = mujoco.MjModel.from_xml_string(panda_mjcf(config, 0.002))
     np.testing.assert_array_equal(model.jnt_range, [[-1.0, 1.0]] * 7)
-    np.testing.assert_array_equal(model.actuator_gainprm[:, 0], 1234.0)
-    np.testing.assert_array_equal(model.actuator_biasprm[:, 2], -56.0)
+    np.testing.assert_array_equal(model.actuator_gainprm[:7, 0], 1234.0)
+    np.testing.assert_array_equal(model.actuator_gainprm[7:, 0], 56.0)
     assert model.opt.timestep == 0.002
 
 
@@ -110,7 +111,8 @@ def test_reset_puts_the_robot_at_rest_with_matching_set_points(panda):
     panda.reset(q)
     np.testing.assert_array_equal(panda.joint_positions(), q)
     np.testing.assert_array_equal(panda.joint_velocities(), np.zeros(7))
-    np.testing.assert_array_equal(panda.data.ctrl, q)
+    np.testing.assert_array_equal(panda.data.ctrl[:7], q)
+    np.testing.assert_array_equal(panda.data.ctrl[7:], np.zeros(7))
     assert panda.data.time == 0.0
 
 
@@ -144,7 +146,7 @@ def test_rejects_malformed_joint_vectors(panda, bad):
         panda.command(bad)
     with pytest.raises(ValueError):
         panda.reset(bad)
-    np.testing.assert_array_equal(panda.data.ctrl, CONFIG.home)
+    np.testing.assert_array_equal(panda.data.ctrl[:7], CONFIG.home)
 
 
 def test_link_geometry_is_drawn_in_the_frames_it_names(panda):
@@ -162,7 +164,7 @@ def test_falls_back_to_the_built_in_model_without_a_menagerie(monkeypatch, tmp_p
         pytest.skip("a Menagerie package is installed here")
     with pytest.warns(UserWarning, match="built-in Panda"):
         panda = MujocoPanda(dataclasses.replace(CONFIG, use_menagerie=True), DT)
-    assert panda.model.nu == 7
+    assert panda.model.nu == 14
 
 
 def test_loads_a_menagerie_style_model_and_adds_the_tcp(monkeypatch, tmp_path):

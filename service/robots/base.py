@@ -36,8 +36,9 @@ class RobotBackend(ABC):
         """Put the robot at rest at ``joint_positions``."""
 
     @abstractmethod
-    def command(self, joint_targets: np.ndarray) -> None:
-        """Set the joint position set-points the actuators track from the next step on."""
+    def command(self, joint_targets: np.ndarray, joint_velocities: np.ndarray | None = None) -> None:
+        """Set the joint position set-points the actuators track from the next step on; the
+        commanded joint velocities, when given, are fed forward so a moving command is not lagged."""
 
     @abstractmethod
     def step(self) -> None:

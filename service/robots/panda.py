@@ -129,10 +129,13 @@ def panda_mjcf(config: RobotConfig, timestep: float, *, armature: float = DEFAUL
                  f'{_geom_xml(shapes[name])}{chain}</body>')
 
     stiffness, damping = config.actuators.stiffness, config.actuators.damping
+    # A position servo plus a velocity damper whose set-point is the commanded joint velocity: the
+    # damping then acts on the velocity error, so the arm does not lag a moving command.
+    joints = range(len(PANDA_DH))
     actuators = "".join(
         f'<position name="actuator{i + 1}" joint="joint{i + 1}" kp="{_numbers(stiffness)}" '
-        f'kv="{_numbers(damping)}" ctrlrange="{_numbers(limits.lower[i], limits.upper[i])}"/>'
-        for i in range(len(PANDA_DH)))
+        f'ctrlrange="{_numbers(limits.lower[i], limits.upper[i])}"/>' for i in joints) + "".join(
+        f'<velocity name="damper{i + 1}" joint="joint{i + 1}" kv="{_numbers(damping)}"/>' for i in joints)
     # implicitfast integrates the actuators' velocity feedback implicitly, so large kv stays stable.
     return f"""<mujoco model="{config.name}">
   <compiler angle="radian" autolimits="true"/>
@@ -215,9 +218,15 @@ class MujocoPanda(RobotBackend):
             raise ValueError("the Panda model lacks an arm joint or the tcp site")
         self._qpos = _contiguous([int(self.model.jnt_qposadr[j]) for j in joint_ids], "joint positions")
         self._qvel = _contiguous([int(self.model.jnt_dofadr[j]) for j in joint_ids], "joint velocities")
-        actuator_of_joint = {int(self.model.actuator_trnid[a, 0]): a for a in range(self.model.nu)
-                             if self.model.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT}
+        actuator_of_joint = {}
+        for a in range(self.model.nu):  # the first joint actuator of each joint is its position servo
+            if self.model.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT:
+                actuator_of_joint.setdefault(int(self.model.actuator_trnid[a, 0]), a)
         self._ctrl = _contiguous([actuator_of_joint[j] for j in joint_ids], "actuators")
+        dampers = [mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_ACTUATOR, f"damper{i + 1}")
+                   for i in range(len(joint_ids))]
+        self._damper = _contiguous(dampers, "dampers") if min(dampers) >= 0 else None
+        self._max_velocity = np.asarray(config.joints.max_velocity, dtype=float)
         self._link_ids = [mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, name) for name in LINK_BODIES]
         self._kinematics_stale = False
         self.reset(np.asarray(config.home, dtype=float))
@@ -235,11 +244,17 @@ class MujocoPanda(RobotBackend):
         mujoco.mj_resetData(self.model, self.data)
         self.data.qpos[self._qpos] = q
         self.data.ctrl[self._ctrl] = q
+        if self._damper is not None:
+            self.data.ctrl[self._damper] = 0.0
         mujoco.mj_forward(self.model, self.data)
         self._kinematics_stale = False
 
-    def command(self, joint_targets: np.ndarray) -> None:
-        self.data.ctrl[self._ctrl] = self._joint_vector(joint_targets, "joint targets")
+    def command(self, joint_targets: np.ndarray, joint_velocities: np.ndarray | None = None) -> None:
+        q = self._joint_vector(joint_targets, "joint targets")
+        self.data.ctrl[self._ctrl] = q
+        if self._damper is not None:
+            velocity = 0.0 if joint_velocities is None else self._joint_vector(joint_velocities, "joint velocities")
+            self.data.ctrl[self._damper] = np.clip(velocity, -self._max_velocity, self._max_velocity)
 
     def step(self) -> None:
         mujoco.mj_step(self.model, self.data)
