@@ -63,4 +63,5 @@ recording:
   rate_hz: 50.0
   trail_seconds: 5.0                # history shown in the Trails view
   flush_interval_s: 1.0
+  flush_timeout_s: 5.0              # longest wait for an unreachable live viewer at a flush
   rotate_after_s: 600.0             # new segment file every 10 min of sim time: bounded index and memory

@@ -121,6 +121,8 @@ class RecordingConfig:
     """How much history of the targets and the end effector the Trails view shows."""
     flush_interval_s: float = bounded(1.0, min=0.05, max=60.0)
     """Time between flushes of Rerun's batcher: larger chunks keep the file's index small."""
+    flush_timeout_s: float = bounded(5.0, min=0.1, max=600.0)
+    """Longest wait for a live viewer (--rerun-connect) when flushing; the file never waits on it."""
     rotate_after_s: float = bounded(600.0, min=1.0, max=86_400.0)
     """A long run starts a new segment file after this long so the footer index stays bounded."""
 

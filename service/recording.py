@@ -10,6 +10,7 @@ bounded and the viewer still shows one recording. What to log is up to the daemo
 from __future__ import annotations
 
 import os
+import sys
 import uuid
 from pathlib import Path
 from typing import Callable
@@ -84,9 +85,7 @@ class Recorder:
 
     def _open_segment(self, sim_time: float) -> None:
         if self._stream is not None:
-            self._flush_columns()
-            self._stream.flush()
-            self._stream.disconnect()
+            self._finish_stream()
         self._segment += 1
         batcher = rr.ChunkBatcherConfig(flush_tick=self._config.flush_interval_s,
                                         flush_num_bytes=8 * 1024 * 1024, flush_num_rows=1 << 20)
@@ -166,7 +165,14 @@ class Recorder:
 
     def close(self) -> None:
         if self._stream is not None:
-            self._flush_columns()
-            self._stream.flush()
-            self._stream.disconnect()
+            self._finish_stream()
             self._stream = None
+
+    def _finish_stream(self) -> None:
+        """Flush everything and end the segment; a viewer that cannot be reached never holds up the file."""
+        self._flush_columns()
+        try:
+            self._stream.flush(timeout_sec=self._config.flush_timeout_s)
+        except RuntimeError as error:
+            print(f"npst recorder: {error}", file=sys.stderr)
+        self._stream.disconnect()

@@ -8,7 +8,7 @@ and the set-point itself is clipped into the box as the last line of defence.
 from __future__ import annotations
 
 import numpy as np
-from ruckig import ControlInterface, InputParameter, OutputParameter, Result, Ruckig, RuckigError
+from ruckig import ControlInterface, InputParameter, OutputParameter, Result, Ruckig, RuckigError, Synchronization
 
 from service.config import CartesianLimits, Workspace
 
@@ -108,6 +108,8 @@ class JointSmoother:
         self._input.max_velocity = list(max_velocity)
         self._input.max_acceleration = list(max_acceleration)
         self._input.max_jerk = list(max_jerk)
+        # Phase synchronisation moves on a straight line in joint space, as the mental executions assume.
+        self._input.synchronization = Synchronization.Phase
         self._lower = np.asarray(lower, dtype=float)
         self._upper = np.asarray(upper, dtype=float)
         self.position = np.zeros(dof)
