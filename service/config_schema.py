@@ -13,20 +13,13 @@ import types
 import typing
 from typing import Any, TypeVar, get_args, get_origin, get_type_hints
 
+from policies.config_fields import bounded  # noqa: F401 - re-exported for the service's configs
+
 T = TypeVar("T")
 
 
 class ConfigError(ValueError):
     """A config file or value is invalid; the message names the offending key."""
-
-
-def bounded(default: Any = dataclasses.MISSING, *, min: float | None = None, max: float | None = None,
-            length: int | None = None, choices: tuple | None = None, default_factory: Any = dataclasses.MISSING):
-    """A dataclass field with validation metadata."""
-    metadata = {"min": min, "max": max, "length": length, "choices": choices}
-    if default_factory is not dataclasses.MISSING:
-        return dataclasses.field(default_factory=default_factory, metadata=metadata)
-    return dataclasses.field(default=default, metadata=metadata)
 
 
 def build(cls: type[T], data: Any, key: str = "") -> T:

@@ -1,8 +1,7 @@
 """Every CGDA parameter, as dataclasses with the thesis' values as defaults.
 
-Fields carry the same ``min``/``max``/``length`` metadata as :func:`service.config_schema.bounded`, so
-``service.config_schema.build(CgdaConfig, yaml_mapping)`` validates a YAML section into these classes
-(this module does not import the service, to keep the library free of it).
+Fields carry :func:`policies.config_fields.bounded` metadata, so ``service.config_schema.build``
+validates a YAML section into these classes.
 
 Values the issue quotes from the thesis: T_min = 10 s; SST population 10, tournament 3, mutation
 probability 0.6; PSO c1 = c2 = 2 with one random factor per particle; AFFG-PSO at most 3 granules;
@@ -13,18 +12,10 @@ are marked "(ours)" and chosen as documented next to them.
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Literal
 
-
-def bounded(default: Any = dataclasses.MISSING, *, min: float | None = None, max: float | None = None,
-            length: int | None = None, default_factory: Any = dataclasses.MISSING) -> Any:
-    """A dataclass field with the validation metadata ``service.config_schema.build`` reads."""
-    metadata = {"min": min, "max": max, "length": length, "choices": None}
-    if default_factory is not dataclasses.MISSING:
-        return field(default_factory=default_factory, metadata=metadata)
-    return field(default=default, metadata=metadata)
+from policies.config_fields import bounded
 
 
 OptimizerName = Literal["sst", "pso", "affg_pso", "fi_pso"]
