@@ -18,6 +18,9 @@ from typing import Sequence
 import msgpack
 import zenoh
 
+from service.bus import close_session, zenoh_config
+from service.config import ZenohConfig
+
 DEFAULT_ENDPOINT = "tcp/127.0.0.1:7447"
 MSGPACK = zenoh.Encoding("application/msgpack")
 
@@ -27,12 +30,8 @@ class NoReply(TimeoutError):
 
 
 def client_config(connect: Sequence[str], listen: Sequence[str] = (), multicast_scouting: bool = False) -> zenoh.Config:
-    conf = zenoh.Config()
-    conf.insert_json5("mode", '"peer"')
-    conf.insert_json5("scouting/multicast/enabled", json.dumps(multicast_scouting))
-    conf.insert_json5("connect/endpoints", json.dumps(list(connect)))
-    conf.insert_json5("listen/endpoints", json.dumps(list(listen)))
-    return conf
+    return zenoh_config(ZenohConfig(mode="peer", listen=list(listen), connect=list(connect),
+                                    multicast_scouting=multicast_scouting))
 
 
 def decode(payload: bytes) -> object:
@@ -69,11 +68,7 @@ class NpstClient:
     def close(self) -> None:
         if self._session is None:
             return
-        for entity in reversed(self._declared):
-            entity.undeclare()
-        for publisher in self._publishers.values():
-            publisher.undeclare()
-        self._session.close()
+        close_session(self._session, [*self._publishers.values(), *self._declared])
         self._session = None
 
     # --- sending --------------------------------------------------------------------------

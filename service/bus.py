@@ -29,6 +29,13 @@ def zenoh_config(config: ZenohConfig) -> zenoh.Config:
     return conf
 
 
+def close_session(session: zenoh.Session, declared: list) -> None:
+    """Undeclare everything (last declared first), then close: an unclosed session can hang at exit."""
+    for entity in reversed(declared):
+        entity.undeclare()
+    session.close()
+
+
 class Bus:
     def __init__(self, config: ZenohConfig, robot: str) -> None:
         self._config = config
@@ -82,16 +89,12 @@ class Bus:
     def close(self) -> None:
         if self._session is None:
             return
-        for entity in reversed(self._declared):
-            entity.undeclare()
-        for publisher in self._publishers.values():
-            publisher.undeclare()
-        self._declared.clear()
-        self._publishers.clear()
         self._queries.put(None)
+        close_session(self._session, [*self._declared, *self._publishers.values()])
         if self._query_thread is not None:
             self._query_thread.join(timeout=2.0)
-        self._session.close()
+        self._declared.clear()
+        self._publishers.clear()
         self._session = None
 
     def _serve_queries(self) -> None:

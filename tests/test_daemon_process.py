@@ -20,7 +20,7 @@ def test_daemon_teleop_sigterm_and_review(tmp_path):
         assert teleop.returncode == 0, teleop.stderr
         style = npst("style", "--connect", daemon.endpoint)
         assert style.returncode == 0 and '"style": "none"' in style.stdout
-        refused = npst("style", "sad", "--connect", daemon.endpoint)
+        refused = npst("style", "proud", "--connect", daemon.endpoint)
         assert refused.returncode == 1 and "unknown style" in refused.stdout
     finally:
         code = daemon.stop()
