@@ -46,10 +46,10 @@ def test_episode_reveals_content_one_step_ahead_and_lasts_49_steps():
 
 
 def test_actions_are_clipped_right_alignment_and_offset_mode():
-    env = _env(dataclasses.replace(CPU, action_mode="velocity"))
+    env = _env(dataclasses.replace(CPU, action_mode="velocity", initial_offset_mm=0.0))
     env.reset()
     env.step(np.array([1000.0, 0, 0]))
-    assert env.generated[-1, 0] == pytest.approx(30.0)
+    assert env.generated[-1, 0] == pytest.approx(CPU.action_scale * 300.0)
     content, generated = env.observation()
     np.testing.assert_allclose(generated[-1], env.generated[-1])  # CPU preset: newest sample last
     np.testing.assert_allclose(content[-1], env.content[2])
@@ -62,3 +62,10 @@ def test_seeded():
     a, b = _env(seed=5), _env(seed=5)
     np.testing.assert_array_equal(a.reset()[0], b.reset()[0])
     np.testing.assert_array_equal(a.content, b.content)
+
+
+def test_initial_offset():
+    env = _env(dataclasses.replace(CPU, initial_offset_mm=15.0))
+    _, generated = env.reset()
+    assert 0 < np.abs(env.generated[0]).max() <= 15.0
+    np.testing.assert_allclose(generated[-1], env.generated[0])

@@ -55,8 +55,7 @@ def test_content_offset_policy_stays_anchored_to_operator():
     operator = lambda t: np.array([0.4 + 0.1 * np.sin(t / 15), 0.05 * np.cos(t / 10), 0.3])  # noqa: E731
     targets = _run(online, operator, operator(0), 300)  # six windows
     distance = np.linalg.norm(targets - np.array([operator(t) for t in range(1, 301)]), axis=1)
-    assert distance.max() < 0.045  # the 20 mm offset, plus the part of the previous one not yet removed
-    assert distance[-100:].mean() < 0.03
+    np.testing.assert_allclose(distance, 0.02, atol=1e-4)  # exactly the policy's offset, in every window
 
 
 def test_velocity_policy_does_not_drift_over_many_windows():

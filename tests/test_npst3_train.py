@@ -45,3 +45,12 @@ def test_train_resume_is_reproducible_and_writes_weights_and_rerun(tmp_path):
     assert recordings
     paths = {str(chunk.entity_path) for chunk in RrdReader(recordings[0]).stream()}
     assert "/train/reward" in paths and "/train/loss/content" in paths and "/train/td3/qf_loss" in paths
+
+
+def test_thesis_preset_trains_a_few_updates(tmp_path):
+    from policies.npst3.presets import THESIS
+
+    preset = dataclasses.replace(THESIS, learning_starts=46, batch_size=8, buffer_size=100)
+    result = train_style(_config(tmp_path, "t", preset=preset, total_steps=49), procedural_style_data("sad", preset),
+                         Autoencoder(channels=8).eval())
+    assert result.agent.updates == 4 and result.weights_path.stat().st_size <= 15 * 1024 * 1024

@@ -73,6 +73,8 @@ class StyleEpisode:
         self.content = content_walk(self.rng, self.preset)
         self.style = self.style_windows[self.rng.integers(len(self.style_windows))]
         self.generated = np.zeros((1, 3))
+        if self.preset.initial_offset_mm > 0:
+            self.generated[0] = self.rng.uniform(-self.preset.initial_offset_mm, self.preset.initial_offset_mm, 3)
         return self.observation()
 
     def step(self, action_mm: np.ndarray) -> tuple[tuple[np.ndarray, np.ndarray], float, bool, dict[str, float]]:

@@ -7,10 +7,14 @@ operator's new target to C, and returns G's next point, ``G[-1] + policy(C, G)``
 with ``action_mode='content_offset'``), as the robot target.
 
 When a window is full the next one starts from the current points (the operator's last target and
-the robot's position), so consecutive windows join without a jump. The offset between the two at
-a window start (what is left of the endpoint error, L_ep) is removed linearly over the new window,
-so the robot stays anchored to the operator over any number of windows instead of drifting. The
-policy sees G without that correction, as in training.
+the robot's position), so consecutive windows join without a jump, and each window is anchored to
+the operator so the robot cannot drift away from it over any number of windows:
+
+- ``content_offset`` policies (G[t+1] = C[t+1] + a): G is measured from the operator's window start,
+  so the robot target is always the operator's target plus the bounded stylistic offset.
+- ``velocity`` policies (thesis): G is measured from the robot's window start, as in training; the
+  offset between robot and operator at the window start (what is left of the endpoint error, L_ep)
+  is removed linearly over the new window. The policy sees G without that correction.
 """
 
 from __future__ import annotations
@@ -113,10 +117,13 @@ class OnlineStyleTransfer:
 
     def _start_window(self, robot_mm: np.ndarray) -> None:
         self._content_start = self._previous_operator.copy()
-        self._generated_start = robot_mm.copy()
+        if self.action_mode == "content_offset":
+            self._generated_start = self._content_start.copy()
+        else:
+            self._generated_start = robot_mm.copy()
         self._offset = self._generated_start - self._content_start
         self._content = np.zeros((1, 3))
-        self._generated = np.zeros((1, 3))
+        self._generated = (robot_mm - self._generated_start)[None]
         self._steps_in_window = 0
         self._start_pending = False
         self.windows_started += 1

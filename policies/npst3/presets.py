@@ -48,6 +48,7 @@ class Preset:
     # "velocity" (thesis): G[t+1] = G[t] + a.  "content_offset": G[t+1] = C[t+1] + a, i.e. the policy
     # learns only the stylistic deviation from the (one step ahead) content, bounded by the action scale
     action_mode: str = "velocity"
+    initial_offset_mm: float = 0.0  # G[0] uniform in +-this per axis (C[0] = 0): online windows start off-content
     # -- TD3 (thesis Table 15)
     critic_lr: float = 1e-5
     actor_lr: float = 1e-6
@@ -82,6 +83,8 @@ CPU = Preset(
     critic_extra_hidden=128,
     input_alignment="right",  # the current sample at a fixed index: far fewer updates to learn tracking
     action_mode="content_offset",  # with ~20k updates, velocity actions drift off (far states cost ~1000x more)
+    action_scale=0.05,  # offsets within +-15 mm per axis of the operator's target; zig-zags up to 30 mm/step
+    initial_offset_mm=15.0,  # a window starts where the previous one's offset left the robot
     critic_lr=1e-3,
     actor_lr=1e-4,
     tau=5e-3,
