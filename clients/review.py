@@ -89,6 +89,7 @@ def summarise(path: Path) -> dict:
     for text in recording.values("events/rejected"):
         rejected_reasons[str(text).split(":")[0]] += 1
     return {
+        "tracking_error_by_style_mm": _by_style(recording),
         "path": str(path),
         "segments": len(segments(path)),
         "duration_s": (max(all_times) - min(all_times)) if all_times else 0.0,
@@ -102,6 +103,23 @@ def summarise(path: Path) -> dict:
         "tick_compute_us": _stats(tick, (50, 99)),
         "policy_steps": len(recording.values("metrics/timing/policy_step_ms")),
     }
+
+
+def _by_style(recording: Recording) -> dict[str, dict[str, float]]:
+    """Operator-to-end-effector distance while tracking, split by the style (and strength) in force."""
+    switches = list(zip(recording.times("events/style"), recording.values("events/style")))
+    times = recording.times("metrics/tracking/error_mm")
+    error = recording.values("metrics/tracking/error_mm")
+    status = recording.values("metrics/tracking/status")
+    if not switches or len(status) != len(error):
+        return {}
+    labels = np.full(len(times), "before the first switch", dtype=object)
+    for (start, text), end in zip(switches, [t for t, _ in switches[1:]] + [np.inf]):
+        label = str(text).removeprefix("style ")
+        labels[(times >= start) & (times < end)] = label
+    tracking = status == TRACKING_STATUS
+    return {label: _stats(error[tracking & (labels == label)], (95,))
+            for label in dict.fromkeys(labels[tracking])}
 
 
 def _stats(values: np.ndarray, percentiles: tuple[int, ...]) -> dict[str, float]:
@@ -131,6 +149,7 @@ def format_summary(summary: dict) -> str:
         + "".join(f"\n    - {s}" for s in summary["style_switches"]),
         f"  policy steps           {summary['policy_steps']}",
         line("tracking error", summary["tracking_error_mm"], "mm"),
+        *(line(f"  {label}", stats, "mm") for label, stats in summary["tracking_error_by_style_mm"].items()),
         line("command latency", summary["latency_ms"], "ms"),
         line("tick compute", summary["tick_compute_us"], "us"),
     ]
