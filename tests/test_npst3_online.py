@@ -51,11 +51,11 @@ def test_windows_fill_with_padding_and_restart_every_49_steps():
 
 
 def test_content_offset_policy_stays_anchored_to_operator():
-    online = OnlineStyleTransfer(_constant_actor(CPU, [20.0, 0, 0]))  # always 20 mm off in x
+    online = OnlineStyleTransfer(_constant_actor(CPU, [10.0, 0, 0]))  # always 10 mm off in x
     operator = lambda t: np.array([0.4 + 0.1 * np.sin(t / 15), 0.05 * np.cos(t / 10), 0.3])  # noqa: E731
     targets = _run(online, operator, operator(0), 300)  # six windows
     distance = np.linalg.norm(targets - np.array([operator(t) for t in range(1, 301)]), axis=1)
-    np.testing.assert_allclose(distance, 0.02, atol=1e-4)  # exactly the policy's offset, in every window
+    np.testing.assert_allclose(distance, 0.01, atol=1e-4)  # exactly the policy's offset, in every window
 
 
 def test_velocity_policy_does_not_drift_over_many_windows():
