@@ -7,6 +7,7 @@ mode's own worker process or thread.
 
 from __future__ import annotations
 
+import os
 import signal
 import sys
 import threading
@@ -79,11 +80,19 @@ class Daemon:
         self.bus.close()
 
     def wait(self, duration: float | None = None) -> None:
-        """Block until SIGINT/SIGTERM (or ``duration`` seconds)."""
+        """Block until SIGINT/SIGTERM (or ``duration`` seconds); a second signal exits at once."""
         stop = threading.Event()
+
+        def on_signal(*_) -> None:
+            if stop.is_set():
+                print("npst daemon: second signal, exiting without a clean stop", file=sys.stderr, flush=True)
+                os._exit(130)
+            stop.set()
+
         for signum in (signal.SIGINT, signal.SIGTERM):
-            signal.signal(signum, lambda *_: stop.set())
+            signal.signal(signum, on_signal)
         stop.wait(duration)
+        stop.set()
 
     def _io(self, stop: threading.Event) -> None:
         period = 1.0 / self.config.control.state_rate_hz
