@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import threading
+import time
 
 from service.bus import Bus
 from service.commands import CommandRejected, decode_payload
@@ -24,6 +25,8 @@ class TeleopMode(DaemonMode):
         self._recording = TeleopRecording(self.robot.link_geometry(), config.robot.workspace, config.recording.rate_hz)
         self._latencies_logged = 0
         self._policy_steps_logged = 0
+        self._tick_stats: dict[str, float] = {}
+        self._tick_stats_at = 0.0
 
     def declare(self, bus: Bus) -> None:
         bus.subscribe("cmd", self.inbox.offer)
@@ -45,7 +48,12 @@ class TeleopMode(DaemonMode):
         return self.loop.sim_time
 
     def state_message(self) -> dict:
-        return self.loop.latest_snapshot.to_message()
+        message = self.loop.latest_snapshot.to_message()
+        now = time.monotonic()
+        if now - self._tick_stats_at >= 1.0:  # percentiles are costly: refresh them once a second
+            self._tick_stats, self._tick_stats_at = self.loop.statistics.summary_us(), now
+        message["tick_us"] = self._tick_stats
+        return message
 
     def blueprint(self):
         return teleop_blueprint(self.config.recording.trail_seconds)
