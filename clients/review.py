@@ -76,6 +76,8 @@ def read_recording(path: Path) -> Recording:
 
 def summarise(path: Path) -> dict:
     recording = read_recording(path)
+    if "metrics/paint/painted_pct" in recording.series:
+        return _paint_summary(path, recording)
     all_times = [t for s in recording.series.values() for t in s.times]
     error = recording.values("metrics/tracking/error_mm")
     status = recording.values("metrics/tracking/status")
@@ -103,6 +105,40 @@ def summarise(path: Path) -> dict:
         "tick_compute_us": _stats(tick, (50, 99)),
         "policy_steps": len(recording.values("metrics/timing/policy_step_ms")),
     }
+
+
+def _paint_summary(path: Path, recording: Recording) -> dict:
+    painted = recording.values("metrics/paint/painted_pct")
+    paints = [str(text) for text in recording.values("events/paint")]
+    return {
+        "path": str(path),
+        "segments": len(segments(path)),
+        "mode": "paint",
+        "duration_s": float(np.ptp(recording.times("metrics/paint/painted_pct"))) if len(painted) else 0.0,
+        "painted_pct": float(painted[-1]) if len(painted) else 0.0,
+        "cells_by_robot": sum(text.startswith("robot painted") for text in paints),
+        "cells_by_collaborator": sum(text.startswith("collaborator painted") for text in paints),
+        "fresh_walls": sum(text == "fresh wall" for text in paints),
+        "evaluations": int(recording.values("metrics/search/evaluations")[-1]) if "metrics/search/evaluations" in recording.series else 0,
+        "planning_ms": _stats(1000.0 * recording.values("metrics/rit/planning_s"), (50, 95)),
+        "motion_s": _stats(recording.values("metrics/rit/motion_s"), (50,)),
+        "finished": [str(t) for t in recording.values("events/status") if "paint finished" in str(t)],
+    }
+
+
+def _format_paint(summary: dict) -> str:
+    planning, motion = summary["planning_ms"], summary["motion_s"]
+    return "\n".join([
+        f"recording {summary['path']} (paint mode, {summary['segments']} segment(s))",
+        f"  duration               {summary['duration_s']:.1f} s",
+        f"  painted                {summary['painted_pct']:.1f} % ({summary['cells_by_robot']} cells by the robot, "
+        f"{summary['cells_by_collaborator']} by the collaborator, {summary['fresh_walls']} fresh walls)",
+        f"  evaluations            {summary['evaluations']}",
+        f"  planning per waypoint  " + (f"median {planning['p50']:.1f} ms, p95 {planning['p95']:.1f} ms, "
+                                        f"max {planning['max']:.1f} ms" if planning else "no samples"),
+        f"  motion per waypoint    " + (f"mean {motion['mean']:.2f} s" if motion else "no samples"),
+        *(f"  {text}" for text in summary["finished"]),
+    ])
 
 
 def _by_style(recording: Recording) -> dict[str, dict[str, float]]:
@@ -134,6 +170,8 @@ def _stats(values: np.ndarray, percentiles: tuple[int, ...]) -> dict[str, float]
 
 
 def format_summary(summary: dict) -> str:
+    if summary.get("mode") == "paint":
+        return _format_paint(summary)
     def line(name: str, stats: dict, unit: str) -> str:
         if not stats:
             return f"  {name:<22} no samples"

@@ -69,6 +69,8 @@ class Daemon:
         self.events.put("info", f"daemon started: robot {self.robot_name}")
 
     def stop(self) -> None:
+        if self._stop.is_set():
+            return
         self._stop.set()
         for thread in self._threads:
             thread.join(timeout=5.0)

@@ -20,7 +20,8 @@ class PaintRecording:
         self._period = 1.0 / rate_hz
         self._last = -1.0
         self._last_wall: bytes | None = None
-        self._last_step = -1
+        self._planned_logged = 0
+        self._moved_logged = 0
 
     def blueprint(self) -> rrb.Blueprint:
         return rrb.Blueprint(
@@ -64,9 +65,16 @@ class PaintRecording:
         recorder.scalar("metrics/paint/painted_pct", mode.live.painted_percentage())
         recorder.scalar("metrics/paint/generalized_pct", float(np.ravel(goals[min(status.goal_index, len(goals) - 1)])[0]))
         recorder.scalar("metrics/paint/goal_index", status.goal_index)
-        if status.steps != self._last_step:
-            self._last_step = status.steps
+        history = planner.history
+        if len(history) < self._planned_logged:  # a fresh wall restarted the planner
+            self._planned_logged = self._moved_logged = 0
+        for step in history[self._planned_logged:]:
+            recorder.scalar("metrics/rit/planning_s", step.planning_s)
             recorder.scalar("metrics/search/evaluations", status.evaluations)
-            recorder.scalar("metrics/rit/planning_s", status.last_planning_s)
-            recorder.scalar("metrics/rit/motion_s", status.last_motion_s)
-            recorder.scalar("metrics/rit/rit_s", status.last_rit_s)
+        self._planned_logged = len(history)
+        for step in history[self._moved_logged:]:
+            if step.motion_s is None:
+                break
+            recorder.scalar("metrics/rit/motion_s", step.motion_s)
+            recorder.scalar("metrics/rit/rit_s", step.rit_s)
+            self._moved_logged += 1

@@ -6,8 +6,10 @@ import msgpack
 import pytest
 
 from clients.api import NpstClient, free_local_endpoint
+from clients.review import summarise
 from service.config import load_config
 from service.daemon import Daemon
+from tests.test_recording import verify
 
 
 @pytest.fixture()
@@ -46,6 +48,13 @@ def test_collaborator_cells_are_skipped_and_the_wall_is_finished(paint_daemon, t
     assert reasons == ["bad_cells", "undecodable"]
     robot_cells = [e["data"]["cell"] for e in events if e["kind"] == "paint" and e["data"].get("painter") == "robot"]
     assert not set(robot_cells) & set(collaborator_cells)
+
+    paint_daemon.stop()
+    verify(tmp_path / "paint.rrd")
+    summary = summarise(tmp_path / "paint.rrd")
+    assert summary["painted_pct"] == 100.0
+    assert (summary["cells_by_robot"], summary["cells_by_collaborator"]) == (13, 3)
+    assert summary["planning_ms"]["count"] == state["waypoints"]
 
 
 def test_reset_starts_a_fresh_wall(paint_daemon):
