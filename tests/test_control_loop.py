@@ -89,3 +89,14 @@ def test_latency_is_measured_from_the_command_stamp():
     assert abs(loop.latencies[-1] - 0.005) < 1e-9
     loop.tick(100.001)
     assert len(loop.latencies) == 1
+
+
+def test_runs_at_500_hz_when_configured():
+    config = DaemonConfig()
+    config.control.physics_rate_hz = 500
+    loop = build_loop(config)
+    assert loop.dt == 0.002 and loop.robot.timestep == 0.002
+    goal = np.array([0.5, -0.1, 0.5])
+    drive(loop, 0.0, 1.5, target=lambda _: goal)
+    assert loop.status == Status.TRACKING
+    assert np.linalg.norm(loop.robot.tool_position() - goal) < 0.003
