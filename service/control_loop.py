@@ -103,6 +103,15 @@ class ControlLoop:
         self._last_compute = time.perf_counter() - started
         self.statistics.add(self._last_compute)
 
+    def _hold_after_fault(self) -> None:
+        """Keep simulating with the joints held at their current positions until the daemon restarts."""
+        if self.ticks % self._snapshot_every == 0:
+            self._take_snapshot()
+        self.robot.command(self.robot.joint_positions())
+        self.robot.step()
+        self.sim_time += self.dt
+        self.ticks += 1
+
     def _accept(self, command, wall_now: float) -> None:
         previous = self._command
         if command.velocity is not None:
@@ -176,7 +185,14 @@ class ControlLoop:
         clock = RealTimeClock(self.dt)
         while not stop.is_set():
             clock.wait()
-            self.tick(time.time())
+            if self.status == Status.FAULT:
+                self._hold_after_fault()
+            else:
+                try:
+                    self.tick(time.time())
+                except Exception as error:  # noqa: BLE001 - a bug must stop the arm, not end the thread
+                    self.status = Status.FAULT
+                    self.events.put("error", f"control fault, arm held where it is: {error!r}", code=int(Status.FAULT))
             self.overruns, self.real_time_factor = clock.overruns, clock.real_time_factor
         self.status = Status.STOPPED
         self._take_snapshot()

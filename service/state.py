@@ -15,7 +15,7 @@ class Status(IntEnum):
     TRACKING = 1  # following a fresh operator command
     STALE = 2  # watchdog: last command too old, arm brought to a stop
     NO_OPERATOR = 3  # a live operator is required and none holds a liveliness token
-    FAULT = 4  # the smoother or IK refused its input; holding position
+    FAULT = 4  # an internal error in the control loop: the arm is held until the daemon restarts
     STOPPED = 5  # the daemon is shutting down
 
 

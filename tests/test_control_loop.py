@@ -100,3 +100,27 @@ def test_runs_at_500_hz_when_configured():
     drive(loop, 0.0, 1.5, target=lambda _: goal)
     assert loop.status == Status.TRACKING
     assert np.linalg.norm(loop.robot.tool_position() - goal) < 0.003
+
+
+def test_an_internal_error_holds_the_arm_and_reports_a_fault():
+    import threading
+    import time
+
+    loop = build_loop()
+    loop.inbox.offer(packed([0.55, 0.1, 0.45]), "")
+
+    def broken(_target):
+        raise RuntimeError("simulated IK bug")
+
+    loop.ik.step = broken
+    stop = threading.Event()
+    runner = threading.Thread(target=loop.run, args=(stop,))
+    runner.start()
+    time.sleep(0.3)
+    held = loop.robot.joint_positions()
+    time.sleep(0.2)
+    stop.set()
+    runner.join()
+    assert loop.ticks > 100  # still simulating after the fault
+    assert np.allclose(loop.robot.joint_positions(), held, atol=1e-3)
+    assert any(e.kind == "error" and "simulated IK bug" in e.message for e in loop.events.drain())

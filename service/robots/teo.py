@@ -294,7 +294,8 @@ class TeoBackend(RobotBackend):
         self.data.ctrl[self._act] = q
         mujoco.mj_forward(self.model, self.data)
 
-    def command(self, joint_targets: np.ndarray) -> None:
+    def command(self, joint_targets: np.ndarray, joint_velocities: np.ndarray | None = None) -> None:
+        # TEO's servos take positions only; its waypoint motion is slow enough not to need feed-forward.
         limits = self.config.limits
         self.data.ctrl[self._act] = np.clip(joint_targets, limits.lower, limits.upper)
 
