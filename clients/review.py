@@ -134,9 +134,9 @@ def _format_paint(summary: dict) -> str:
         f"  painted                {summary['painted_pct']:.1f} % ({summary['cells_by_robot']} cells by the robot, "
         f"{summary['cells_by_collaborator']} by the collaborator, {summary['fresh_walls']} fresh walls)",
         f"  evaluations            {summary['evaluations']}",
-        f"  planning per waypoint  " + (f"median {planning['p50']:.1f} ms, p95 {planning['p95']:.1f} ms, "
+        "  planning per waypoint  " + (f"median {planning['p50']:.1f} ms, p95 {planning['p95']:.1f} ms, "
                                         f"max {planning['max']:.1f} ms" if planning else "no samples"),
-        f"  motion per waypoint    " + (f"mean {motion['mean']:.2f} s" if motion else "no samples"),
+        "  motion per waypoint    " + (f"mean {motion['mean']:.2f} s" if motion else "no samples"),
         *(f"  {text}" for text in summary["finished"]),
     ])
 

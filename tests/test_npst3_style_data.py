@@ -8,7 +8,7 @@ torch.set_num_threads(1)  # shared CI cores: no thread oversubscription
 
 from policies.npst3.motion_generator import STYLES
 from policies.npst3.presets import CPU
-from policies.npst3.style_data import find_take, load_style_file, load_style_set, procedural_style_data, style_set
+from policies.npst3.style_data import find_take, load_style_file, load_style_set, style_set
 
 TAKES = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "npst3-styles"
 
