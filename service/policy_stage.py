@@ -23,6 +23,15 @@ from service.state import EventQueue, Snapshot, Status
 NO_STYLE = "none"
 
 
+def resolve_weights_dir(configured: str) -> Path:
+    """A relative ``weights_dir`` is looked up from the working directory, then from the installed project."""
+    path = Path(configured)
+    if path.is_absolute() or path.exists():
+        return path
+    project = Path(__file__).resolve().parents[1]
+    return project / path
+
+
 class StyleError(ValueError):
     """A style request that cannot be honoured; nothing was changed."""
 
@@ -111,8 +120,9 @@ class PolicyStage:
     def start(self, snapshot_source: Callable[[], Snapshot | None]) -> None:
         """Load the configured style policies in a worker process and start stepping them."""
         wanted = []
+        weights_dir = resolve_weights_dir(self._config.weights_dir)
         for style in self._config.styles:
-            weights = Path(self._config.weights_dir) / f"{style}.pt"
+            weights = weights_dir / f"{style}.pt"
             if style == NO_STYLE:
                 continue
             if weights.exists():
@@ -121,7 +131,7 @@ class PolicyStage:
                 self._events.put("error", f"style {style!r} not loaded: no weights file {weights}")
         if not wanted:
             return
-        worker = _PolicyWorker(self._config)
+        worker = _PolicyWorker(self._config, weights_dir)
         loaded, problems = worker.start(wanted)
         for problem in problems:
             self._events.put("error", problem)
@@ -181,8 +191,9 @@ class PolicyStage:
 class _PolicyWorker:
     """A child process that owns torch and the style networks; talks over a pipe."""
 
-    def __init__(self, config: PolicyConfig) -> None:
+    def __init__(self, config: PolicyConfig, weights_dir: Path) -> None:
         self._config = config
+        self._weights_dir = weights_dir
         self._context = multiprocessing.get_context("spawn")
         self._conn = None
         self._process = None
@@ -192,7 +203,7 @@ class _PolicyWorker:
 
         parent, child = self._context.Pipe()
         self._process = self._context.Process(
-            target=serve, args=(child, self._config.weights_dir, styles, self._config), name="npst-policy", daemon=True)
+            target=serve, args=(child, str(self._weights_dir), styles, self._config), name="npst-policy", daemon=True)
         self._process.start()
         child.close()
         self._conn = parent
