@@ -15,7 +15,7 @@ from service.config import DaemonConfig
 from service.inbox import CommandInbox
 from service.pacing import RealTimeClock
 from service.policy_stage import PolicyStage
-from service.robots.base import RobotBackend
+from service.robots.base import LinkFrame, RobotBackend
 from service.robots.ik import DifferentialIK
 from service.robots.panda import MujocoPanda
 from service.smoothing import CartesianSmoother
@@ -60,7 +60,8 @@ class ControlLoop:
         self.ticks = 0
         self.overruns = 0
         self.real_time_factor = 0.0
-        self.latest_snapshot: Snapshot | None = None
+        self._raw_snapshot: tuple = ()
+        self._built_snapshot: tuple | None = None
         self._snapshot_every = max(1, round(1.0 / (config.control.state_rate_hz * self.dt)))
         self._command = None
         self._operator_velocity = np.zeros(3)
@@ -153,31 +154,49 @@ class ControlLoop:
             self.status = status
 
     def _take_snapshot(self) -> None:
+        """Keep references to what a snapshot shows (cheap, on the control thread); the Snapshot is
+        built by whichever thread reads ``latest_snapshot``. Nothing referenced here is mutated later."""
+        self._raw_snapshot = (
+            self.sim_time, time.time(), self.robot.joint_positions(), self.robot.joint_velocities(),
+            self.robot.tool_position(), self.operator_target, self.policy_target, self.smoother.position,
+            self.status, self._command, self._last_latency, self._last_compute, self.real_time_factor,
+            self.overruns, self.inbox.accepted, self.inbox.rejected, self.robot.link_poses(),
+        )
+
+    @property
+    def latest_snapshot(self) -> Snapshot:
+        raw = self._raw_snapshot
+        cached = self._built_snapshot
+        if cached is not None and cached[0] is raw:
+            return cached[1]
+        (sim_time, wall_time, q, dq, ee, operator, policy, setpoint, status, command, latency, compute, rtf,
+         overruns, accepted, rejected, (names, positions, rotations)) = raw
         style = self.stage.state
-        command = self._command
-        self.latest_snapshot = Snapshot(
-            sim_time=self.sim_time,
-            wall_time=time.time(),
-            joint_positions=self.robot.joint_positions().tolist(),
-            joint_velocities=self.robot.joint_velocities().tolist(),
-            ee_position=self.robot.tool_position().tolist(),
-            operator_target=self.operator_target.tolist(),
-            policy_target=np.asarray(self.policy_target).tolist(),
-            setpoint=self.smoother.position.tolist(),
+        snapshot = Snapshot(
+            sim_time=sim_time,
+            wall_time=wall_time,
+            joint_positions=q.tolist(),
+            joint_velocities=dq.tolist(),
+            ee_position=ee.tolist(),
+            operator_target=operator.tolist(),
+            policy_target=np.asarray(policy).tolist(),
+            setpoint=setpoint.tolist(),
             style=style.style,
             strength=style.strength,
             mode=self.mode,
-            status=self.status,
-            command_age=(time.time() - command.received) if command is not None else float("inf"),
-            accepted=self.inbox.accepted,
-            rejected=self.inbox.rejected,
+            status=status,
+            command_age=(wall_time - command.received) if command is not None else float("inf"),
+            accepted=accepted,
+            rejected=rejected,
             last_seq=command.seq if command is not None else None,
-            last_latency=self._last_latency,
-            tick_compute_us=self._last_compute * 1e6,
-            real_time_factor=self.real_time_factor,
-            overruns=self.overruns,
-            link_frames=self.robot.link_frames(),
+            last_latency=latency,
+            tick_compute_us=compute * 1e6,
+            real_time_factor=rtf,
+            overruns=overruns,
+            link_frames=[LinkFrame(n, p, r) for n, p, r in zip(names, positions, rotations)],
         )
+        self._built_snapshot = (raw, snapshot)
+        return snapshot
 
     # --- real-time pacing -------------------------------------------------------------------
     def run(self, stop: threading.Event) -> None:

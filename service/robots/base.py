@@ -59,3 +59,10 @@ class RobotBackend(ABC):
 
     @abstractmethod
     def link_geometry(self) -> list[LinkGeometry]: ...
+
+    def link_poses(self) -> tuple[list[str], np.ndarray, np.ndarray]:
+        """The link frames as arrays (names, (N, 3) positions, (N, 3, 3) rotations): a cheap copy for
+        the control thread; backends may override it with something faster than ``link_frames``."""
+        frames = self.link_frames()
+        return ([f.name for f in frames], np.array([f.position for f in frames]),
+                np.array([f.rotation for f in frames]))

@@ -281,6 +281,10 @@ class MujocoPanda(RobotBackend):
         return [LinkFrame(name, data.xpos[body].copy(), data.xmat[body].reshape(3, 3).copy())
                 for name, body in zip(LINK_BODIES, self._link_ids)]
 
+    def link_poses(self) -> tuple[list[str], np.ndarray, np.ndarray]:
+        data = self._fresh_kinematics()
+        return LINK_BODIES, data.xpos[self._link_ids], data.xmat[self._link_ids].reshape(-1, 3, 3)
+
     def link_geometry(self) -> list[LinkGeometry]:
         # Drawn from the shape table rather than the model's geoms: Menagerie's bodies share our DH
         # frames but carry meshes.
