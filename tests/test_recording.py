@@ -68,3 +68,21 @@ def test_long_runs_rotate_into_segments_that_all_verify(tmp_path):
     single = summarise(path)
     assert single["segments"] == len(recorder.segments)
     assert single["accepted"] > 0
+
+
+def test_an_unreachable_live_viewer_never_holds_up_the_file(tmp_path):
+    loop = build_loop()
+    config = RecordingConfig(flush_timeout_s=0.5)
+    schema = TeleopRecording(loop.robot.link_geometry(), Workspace(), config.rate_hz)
+    path = tmp_path / "with-viewer.rrd"
+    recorder = Recorder(config, path, "rerun+http://127.0.0.1:9/proxy", teleop_blueprint(5.0), schema.log_static)
+    recorder.start()
+    for _ in range(200):
+        loop.tick(0.0)
+    recorder.at(loop.sim_time)
+    schema.snapshot(recorder, loop.latest_snapshot, [])
+    started = time.monotonic()
+    recorder.close()
+    assert time.monotonic() - started < 20.0
+    verify(path)
+    assert summarise(path)["duration_s"] >= 0.0
