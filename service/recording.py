@@ -84,12 +84,16 @@ class Recorder:
         self._open_segment(0.0)
 
     def _open_segment(self, sim_time: float) -> None:
-        if self._stream is not None:
-            self._finish_stream()
+        """Start the next segment file on the same stream (a new stream per segment would leak)."""
+        if self._stream is None:
+            batcher = rr.ChunkBatcherConfig(flush_tick=self._config.flush_interval_s,
+                                            flush_num_bytes=8 * 1024 * 1024, flush_num_rows=1 << 20)
+            self._stream = rr.RecordingStream("npst-teleop", recording_id=self._recording_id, batcher_config=batcher)
+        else:
+            self._flush_columns()
+            self._flush_stream()
+        stream = self._stream
         self._segment += 1
-        batcher = rr.ChunkBatcherConfig(flush_tick=self._config.flush_interval_s,
-                                        flush_num_bytes=8 * 1024 * 1024, flush_num_rows=1 << 20)
-        stream = rr.RecordingStream("npst-teleop", recording_id=self._recording_id, batcher_config=batcher)
         sinks = []
         if self.path is not None:
             self.path.parent.mkdir(parents=True, exist_ok=True)
@@ -99,7 +103,6 @@ class Recorder:
         if self._viewer_url:
             sinks.append(rr.GrpcSink(self._viewer_url))
         stream.set_sinks(*sinks, default_blueprint=self._blueprint)
-        self._stream = stream
         self._segment_started = sim_time
         self.static("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP)
         self._log_static(self)
@@ -169,10 +172,13 @@ class Recorder:
             self._stream = None
 
     def _finish_stream(self) -> None:
-        """Flush everything and end the segment; a viewer that cannot be reached never holds up the file."""
         self._flush_columns()
+        self._flush_stream()
+        self._stream.disconnect()
+
+    def _flush_stream(self) -> None:
+        """Flush the sinks; a viewer that cannot be reached never holds up the file."""
         try:
             self._stream.flush(timeout_sec=self._config.flush_timeout_s)
         except RuntimeError as error:
             print(f"npst recorder: {error}", file=sys.stderr)
-        self._stream.disconnect()
