@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import threading
 import time
+from collections import deque
 
 import numpy as np
 
@@ -41,6 +42,34 @@ class TickStatistics:
         return {"p50": float(p50), "p99": float(p99), "max": float(times.max()), "count": self._count}
 
 
+class LatencyLog:
+    """Command latencies as they happen: a bounded history and a running count, so a reader on
+    another thread can take exactly the ones it has not seen (the most recent ``size`` of them)."""
+
+    def __init__(self, size: int = 10_000) -> None:
+        self._recent: deque[float] = deque(maxlen=size)
+        self._lock = threading.Lock()
+        self.count = 0
+
+    def add(self, seconds: float) -> None:
+        with self._lock:
+            self._recent.append(seconds)
+            self.count += 1
+
+    def since(self, count: int) -> tuple[list[float], int]:
+        """The latencies added after the first ``count`` ones (at most the last ``size``), and the
+        count to ask from next time."""
+        with self._lock:
+            recent, total = list(self._recent), self.count
+        return recent[max(0, len(recent) - (total - count)):], total
+
+    def __len__(self) -> int:
+        return len(self._recent)
+
+    def __getitem__(self, index: int) -> float:
+        return self._recent[index]
+
+
 class ControlLoop:
     def __init__(self, config: DaemonConfig, robot: RobotBackend, ik: DifferentialIK, inbox: CommandInbox,
                  stage: PolicyStage, events: EventQueue, mode: str = "teleop") -> None:
@@ -54,7 +83,7 @@ class ControlLoop:
         self.dt = robot.timestep
         self.smoother = CartesianSmoother(config.robot.cartesian, config.robot.workspace, self.dt)
         self.statistics = TickStatistics(config.control.tick_stats_window)
-        self.latencies: list[float] = []
+        self.latencies = LatencyLog()
         self.status = Status.IDLE
         self.sim_time = 0.0
         self.ticks = 0
@@ -130,8 +159,7 @@ class ControlLoop:
         self.operator_target = command.position
         sent = command.stamp if command.stamp is not None else command.received
         self._last_latency = wall_now - sent
-        if len(self.latencies) < 100_000:
-            self.latencies.append(self._last_latency)
+        self.latencies.add(self._last_latency)
 
     def _update_status(self, wall_now: float) -> None:
         command = self._command

@@ -62,9 +62,7 @@ class TeleopMode(DaemonMode):
         self._recording.log_static(recorder)
 
     def record(self, recorder: Recorder) -> None:
-        latencies = self.loop.latencies
-        new_latencies = latencies[self._latencies_logged:]
-        self._latencies_logged += len(new_latencies)
+        new_latencies, self._latencies_logged = self.loop.latencies.since(self._latencies_logged)
         self._recording.snapshot(recorder, self.loop.latest_snapshot, new_latencies)
         step = self.stage.latest_step
         if step is not None and self.stage.steps != self._policy_steps_logged:

@@ -124,3 +124,18 @@ def test_an_internal_error_holds_the_arm_and_reports_a_fault():
     assert loop.ticks > 100  # still simulating after the fault
     assert np.allclose(loop.robot.joint_positions(), held, atol=1e-3)
     assert any(e.kind == "error" and "simulated IK bug" in e.message for e in loop.events.drain())
+
+
+def test_latency_log_hands_each_latency_out_once_and_stays_bounded():
+    from service.control_loop import LatencyLog
+
+    log = LatencyLog(size=5)
+    for value in range(3):
+        log.add(float(value))
+    assert log.since(0) == ([0.0, 1.0, 2.0], 3)
+    assert log.since(2) == ([2.0], 3)
+    for value in range(3, 20):
+        log.add(float(value))
+    assert len(log) == 5 and log.count == 20
+    assert log.since(3) == ([15.0, 16.0, 17.0, 18.0, 19.0], 20)  # older ones are gone
+    assert log.since(18) == ([18.0, 19.0], 20)

@@ -38,8 +38,8 @@ def record_run(path: Path, config: RecordingConfig, seconds: float) -> Recorder:
         recorder.at(loop.sim_time)
         for event in loop.events.drain():
             recorder.event(event)
-        schema.snapshot(recorder, loop.latest_snapshot, loop.latencies[latencies_logged:])
-        latencies_logged = len(loop.latencies)
+        new_latencies, latencies_logged = loop.latencies.since(latencies_logged)
+        schema.snapshot(recorder, loop.latest_snapshot, new_latencies)
     recorder.event(Event("style", "style calm at strength 0.50"))
     recorder.close()
     return recorder
