@@ -65,11 +65,13 @@ class TeleopRecording:
         recorder.static("metrics/timing/latency_ms", rr.SeriesPoints(names="command to set-point [ms]", marker_sizes=1.5))
 
     def snapshot(self, recorder: Recorder, snapshot: Snapshot, new_latencies: list[float]) -> None:
-        """Record one snapshot, at most ``rate_hz`` of them per simulated second."""
+        """Record every new latency, and the snapshot itself at most ``rate_hz`` times per simulated second."""
+        recorder.at(snapshot.sim_time)
+        for latency in new_latencies:
+            recorder.scalar("metrics/timing/latency_ms", 1000.0 * latency)
         if snapshot.sim_time - self._last < self._period:
             return
         self._last = snapshot.sim_time
-        recorder.at(snapshot.sim_time)
         for frame in snapshot.link_frames:
             recorder.transform(f"world/robot/{frame.name}", frame)
         operator, ee = snapshot.operator_target, snapshot.ee_position
@@ -85,8 +87,6 @@ class TeleopRecording:
         recorder.scalar("metrics/timing/real_time_factor", snapshot.real_time_factor)
         recorder.scalar("metrics/counters/accepted", snapshot.accepted)
         recorder.scalar("metrics/counters/rejected", snapshot.rejected)
-        for latency in new_latencies:
-            recorder.scalar("metrics/timing/latency_ms", 1000.0 * latency)
         style = (snapshot.style, snapshot.strength)
         if style != self._last_style:
             recorder.scalar("metrics/style/strength", snapshot.strength)

@@ -31,6 +31,7 @@ def test_daemon_teleop_sigterm_and_review(tmp_path):
     summary = summarise(record)
     assert summary["accepted"] >= 100
     assert summary["rejected"] == 0
+    assert summary["latency_ms"]["count"] >= 0.95 * summary["accepted"]  # one per command the loop used
     assert summary["watchdog_trips"] >= 1  # the operator stopped before the daemon did
     assert summary["tracking_error_mm"]["p50"] < 30.0
     review = npst("review", str(record))
