@@ -60,8 +60,9 @@ class LatencyLog:
         """The latencies added after the first ``count`` ones (at most the last ``size``), and the
         count to ask from next time."""
         with self._lock:
-            recent, total = list(self._recent), self.count
-        return recent[max(0, len(recent) - (total - count)):], total
+            total = self.count
+            new = min(total - count, len(self._recent))
+            return [self._recent[-i] for i in range(new, 0, -1)], total
 
     def __len__(self) -> int:
         return len(self._recent)
