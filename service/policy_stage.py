@@ -175,8 +175,13 @@ class PolicyStage:
             fresh = style != window_style
             reply = self._worker.step(style, snapshot.operator_target, snapshot.ee_position, fresh)
             if reply is None:
-                self._events.put("error", "style policy did not answer; passing operator targets through")
                 window_style, previous, self._styled = None, None, None
+                if not self._worker.alive:
+                    self._events.put("error", "style policy worker died; only style 'none' is available now")
+                    with self._lock:
+                        self._available, self._style = [NO_STYLE], NO_STYLE
+                    return
+                self._events.put("error", "style policy did not answer; passing operator targets through")
                 continue
             target = reply["target"]
             velocity = np.zeros(3) if previous is None else (target - previous) / period
@@ -225,6 +230,10 @@ class _PolicyWorker:
         except (EOFError, OSError, BrokenPipeError):
             return None
         return payload if kind == "ok" else None
+
+    @property
+    def alive(self) -> bool:
+        return self._process is not None and self._process.is_alive()
 
     def stop(self) -> None:
         if self._conn is not None:
