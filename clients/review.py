@@ -13,8 +13,10 @@ os.environ.setdefault("RERUN_ANALYTICS", "0")
 import numpy as np
 from rerun.chunk import RrdReader
 
+from service.state import Status
+
 TIMELINE = "sim_time"
-TRACKING_STATUS = 1
+TRACKING_STATUS = int(Status.TRACKING)
 
 
 @dataclass
