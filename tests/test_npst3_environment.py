@@ -58,6 +58,18 @@ def test_actions_are_clipped_right_alignment_and_offset_mode():
         next_generated_point("teleport", np.zeros(3), np.ones(3), np.ones(3))
 
 
+def test_content_velocity_actions_follow_the_content_within_the_offset_limit():
+    content_last, content_next = np.array([10.0, 0, 0]), np.array([13.0, 0, 0])
+    generated_last = np.array([12.0, 1.0, 0])  # offset (2, 1, 0)
+    zero = next_generated_point("content_velocity", generated_last, content_next, np.zeros(3), content_last, 5.0)
+    np.testing.assert_allclose(zero, [15.0, 1.0, 0])  # the content's step, offset kept
+    pushed = next_generated_point("content_velocity", generated_last, content_next, np.array([9.0, -1.0, 0]),
+                                  content_last, 5.0)
+    np.testing.assert_allclose(pushed, [18.0, 0.0, 0])  # offset 11 clipped to the 5 mm limit
+    with pytest.raises(ValueError, match="content_last"):
+        next_generated_point("content_velocity", generated_last, content_next, np.zeros(3))
+
+
 def test_seeded():
     a, b = _env(seed=5), _env(seed=5)
     np.testing.assert_array_equal(a.reset()[0], b.reset()[0])

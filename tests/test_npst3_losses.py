@@ -3,7 +3,8 @@ import torch
 torch.set_num_threads(1)  # shared CI cores: no thread oversubscription
 
 from policies.npst3.autoencoder import Autoencoder
-from policies.npst3.losses import cut_and_pad, gram, position_loss, reward, step_losses, velocity_loss
+from policies.npst3.losses import (cut_and_pad, gram, kinematic_loss, kinematic_target, log_kinematics, position_loss,
+                                   reward, step_losses, velocity_loss)
 from policies.npst3.presets import RewardWeights
 
 
@@ -43,4 +44,28 @@ def test_step_losses_and_reward():
     weights = RewardWeights()
     expected = -(100 * differ.content + differ.style + 0.1 * differ.p + differ.ep + 20 * differ.v)
     torch.testing.assert_close(reward(differ, weights), expected)
-    assert set(differ.as_floats(0)) == {"content", "style", "p", "ep", "v"}
+    assert set(differ.as_floats(0)) == {"content", "style", "p", "ep", "v", "kinematic"}
+    with_kinematic = RewardWeights(kinematic=2.0)
+    torch.testing.assert_close(reward(differ, with_kinematic), expected - 2.0 * differ.kinematic)
+
+
+def test_log_kinematics_of_a_known_motion():
+    t = torch.arange(6, dtype=torch.float32)
+    line = torch.stack([4.0 * t, 0 * t, 0 * t], dim=1)[None]  # 4 mm per step, no acceleration
+    k = log_kinematics(line)
+    torch.testing.assert_close(k[0, 0], torch.log1p(torch.full((5,), 4.0)))
+    assert torch.isnan(k[0, 1, 0]) and torch.isnan(k[0, 2, :2]).all()
+    torch.testing.assert_close(k[0, 1, 1:], torch.zeros(4))
+    torch.testing.assert_close(kinematic_target(line), torch.tensor([float(torch.log1p(torch.tensor(4.0))), 0.0, 0.0]))
+
+
+def test_kinematic_loss_looks_at_the_newest_sample_only():
+    t = torch.arange(50, dtype=torch.float32)
+    line = torch.stack([4.0 * t, 0 * t, 0 * t], dim=1)[None]
+    target = kinematic_target(line)
+    assert float(kinematic_loss(line, 10, target)[0]) < 1e-10
+    shaken = line.clone()
+    shaken[0, 9, 1] += 6.0
+    assert float(kinematic_loss(shaken, 10, target)[0]) > 1.0
+    assert float(kinematic_loss(shaken, 9, target)[0]) < 1e-10  # the shake is not in G's first 9 samples
+    assert float(kinematic_loss(shaken, 2, target)[0]) < 1e-10  # only the speed exists after two samples

@@ -1,3 +1,4 @@
+import numpy as np
 import torch
 
 torch.set_num_threads(1)  # shared CI cores: no thread oversubscription
@@ -28,3 +29,20 @@ def test_output_bounds_and_shapes():
         assert action.shape == (3, 3)
         assert action.abs().max() <= 0.1 * 300.0 + 1e-4
         assert critic(c, g, action).shape == (3,)
+
+
+def test_kinematic_input_features_line_up_generated_with_content():
+    from policies.npst3.networks import InputFeatures  # noqa: PLC0415
+    from policies.npst3.trajectories import pad  # noqa: PLC0415
+
+    content = np.cumsum(np.full((6, 3), 2.0), axis=0) - 2.0  # C[0] = 0, 2 mm per step; one sample ahead of G
+    generated = content[:5] + np.array([3.0, 0.0, -3.0])
+    features = InputFeatures(CPU)
+    assert (features.content_channels, features.generated_channels) == (6, 9)
+    as_batch = lambda x: torch.as_tensor(pad(x, 50, "right"), dtype=torch.float32)[None]  # noqa: E731
+    content_in, generated_in = features(as_batch(content), as_batch(generated))
+    unit = CPU.action_scale * CPU.robot_threshold_mm
+    torch.testing.assert_close(generated_in[0, -5:, 6:], torch.tensor([[3.0, 0.0, -3.0]] * 5) / unit)
+    torch.testing.assert_close(generated_in[0, :-5, 6:], torch.zeros(45, 3))
+    torch.testing.assert_close(content_in[0, -1, 3:], torch.full((3,), 2.0) / unit)  # the content's last step
+    torch.testing.assert_close(content_in[0, -1, :3], torch.full((3,), 10.0) / CPU.robot_threshold_mm)

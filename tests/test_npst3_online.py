@@ -46,16 +46,28 @@ def test_windows_fill_with_padding_and_restart_every_49_steps():
     assert online.windows_started == 1 and len(online.window_generated) == 50  # 49 steps fill a window
     robot = online.step(operator(50), robot)
     assert online.windows_started == 2 and len(online.window_generated) == 2
-    assert set(online.last_losses) == {"content", "style", "p", "ep", "v"}
+    assert set(online.last_losses) == {"content", "style", "p", "ep", "v", "kinematic"}
     assert all(np.isfinite(v) for v in online.last_losses.values())
 
 
 def test_content_offset_policy_stays_anchored_to_operator():
-    online = OnlineStyleTransfer(_constant_actor(CPU, [10.0, 0, 0]))  # always 10 mm off in x
+    preset = dataclasses.replace(CPU, action_mode="content_offset", action_scale=0.05)
+    online = OnlineStyleTransfer(_constant_actor(preset, [10.0, 0, 0]))  # always 10 mm off in x
     operator = lambda t: np.array([0.4 + 0.1 * np.sin(t / 15), 0.05 * np.cos(t / 10), 0.3])  # noqa: E731
     targets = _run(online, operator, operator(0), 300)  # six windows
     distance = np.linalg.norm(targets - np.array([operator(t) for t in range(1, 301)]), axis=1)
     np.testing.assert_allclose(distance, 0.01, atol=1e-4)  # exactly the policy's offset, in every window
+
+
+def test_content_velocity_policy_stays_within_its_offset_limit_over_many_windows():
+    assert CPU.action_mode == "content_velocity"
+    online = OnlineStyleTransfer(_constant_actor(CPU, [5.0, 0, -2.0]))  # keeps pushing away from the operator
+    operator = lambda t: np.array([0.4 + 0.1 * np.sin(t / 15), 0.05 * np.cos(t / 10), 0.3])  # noqa: E731
+    targets = _run(online, operator, operator(0), 300)
+    offset_mm = (targets - np.array([operator(t) for t in range(1, 301)])) * 1000.0
+    assert np.abs(offset_mm).max() <= CPU.offset_limit_mm + 1e-6
+    np.testing.assert_allclose(offset_mm[-100:], np.tile([CPU.offset_limit_mm, 0, -CPU.offset_limit_mm], (100, 1)),
+                               atol=1e-6)  # pinned at the limit, not drifting
 
 
 def test_velocity_policy_does_not_drift_over_many_windows():

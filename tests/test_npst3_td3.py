@@ -54,3 +54,19 @@ def test_updates_change_networks_and_act_is_bounded():
     restored.load_state_dict(agent.state_dict())
     torch.testing.assert_close(restored.actor.output.weight, agent.actor.output.weight)
     assert restored.updates == agent.updates
+
+
+def test_saturation_penalty_pulls_a_saturated_actor_off_its_bounds():
+    def saturation_after_updates(penalty: float) -> float:
+        torch.manual_seed(0)
+        agent = TD3(dataclasses.replace(TINY, actor_saturation_penalty=penalty, actor_lr=1e-2), "cpu")
+        with torch.no_grad():
+            agent.actor.output.bias.fill_(5.0)  # tanh(5): at the bound
+        for _ in range(100):
+            agent.update(_batch())
+        agent.actor.eval()
+        with torch.no_grad():
+            batch = _batch()
+            return float(agent.actor.pre_tanh(batch["content"], batch["generated"]).abs().mean())
+
+    assert saturation_after_updates(10.0) < 0.5 * saturation_after_updates(0.0)

@@ -13,19 +13,34 @@ import numpy as np
 import torch
 
 from policies.npst3.autoencoder import Autoencoder
-from policies.npst3.losses import reward, step_losses
+from policies.npst3.losses import kinematic_target, reward, step_losses
 from policies.npst3.presets import Preset
 from policies.npst3.trajectories import pad
 
 
+ACTION_MODES = ("velocity", "content_offset", "content_velocity")
+
+
 def next_generated_point(action_mode: str, generated_last: np.ndarray, content_next: np.ndarray,
-                         action_mm: np.ndarray) -> np.ndarray:
-    """G[t+1] from the action: a velocity (thesis) or an offset from the known next content point."""
+                         action_mm: np.ndarray, content_last: np.ndarray | None = None,
+                         offset_limit_mm: float = float("inf")) -> np.ndarray:
+    """G[t+1] from the action.
+
+    - ``velocity`` (thesis): G[t+1] = G[t] + a.
+    - ``content_offset``: G[t+1] = C[t+1] + a, an offset from the known next content point.
+    - ``content_velocity``: G[t+1] = G[t] + (C[t+1] - C[t]) + a, a velocity relative to the content's, with the
+      offset G - C kept within ``offset_limit_mm`` per axis; zero actions follow the content at a fixed offset.
+    """
     if action_mode == "velocity":
         return generated_last + action_mm
     if action_mode == "content_offset":
         return content_next + action_mm
-    raise ValueError(f"unknown action_mode {action_mode!r} (use 'velocity' or 'content_offset')")
+    if action_mode == "content_velocity":
+        if content_last is None:
+            raise ValueError("action_mode 'content_velocity' needs content_last")
+        offset = np.clip(generated_last - content_last + action_mm, -offset_limit_mm, offset_limit_mm)
+        return content_next + offset
+    raise ValueError(f"unknown action_mode {action_mode!r} (use one of {', '.join(ACTION_MODES)})")
 
 
 def content_walk(rng: np.random.Generator, preset: Preset, steps: int | None = None) -> np.ndarray:
@@ -59,6 +74,7 @@ class StyleEpisode:
         self.preset = preset
         self.loss_network = loss_network.eval()
         self.style_windows = style_windows
+        self.kinematic_reference = kinematic_target(torch.as_tensor(style_windows, dtype=torch.float32))
         self.rng = np.random.default_rng(seed)
         self.content = np.zeros((preset.window_steps, 3))
         self.style = np.zeros((preset.window_steps, 3))
@@ -81,11 +97,12 @@ class StyleEpisode:
         limit = self.preset.action_scale * self.preset.robot_threshold_mm
         action = np.clip(np.asarray(action_mm, dtype=np.float64), -limit, limit)
         n = len(self.generated) + 1
-        point = next_generated_point(self.preset.action_mode, self.generated[-1], self.content[n - 1], action)
+        point = next_generated_point(self.preset.action_mode, self.generated[-1], self.content[n - 1], action,
+                                     self.content[n - 2], self.preset.offset_limit_mm)
         self.generated = np.vstack([self.generated, point])
         done = n == self.preset.window_steps
         as_batch = lambda x: torch.as_tensor(pad(x, self.preset.window_steps), dtype=torch.float32)[None]  # noqa: E731
         losses = step_losses(self.loss_network, as_batch(self.content), as_batch(self.style),
-                             as_batch(self.generated), n, final=done)
+                             as_batch(self.generated), n, final=done, kinematic_reference=self.kinematic_reference)
         value = float(reward(losses, self.preset.reward)[0])
         return self.observation(), value, done, losses.as_floats()

@@ -2,6 +2,12 @@
 
 At a step where the generated trajectory G has ``n`` samples, C and S are cut to ``n`` samples and
 zero-padded (as G is) before they go through the loss network.
+
+Besides the thesis' five losses there is a sixth, ``kinematic`` (weight 0 in the thesis preset): how far
+the speed, acceleration and jerk of G's newest sample are, in log scale, from the demonstration's
+typical ones. The Gram style loss barely tells styles apart on these short windows (it varies by a
+few percent across actions); the kinematic term is what a viewer, and the evaluation's classifier,
+sees first: how fast, how abrupt and how shaky the motion is.
 """
 
 from __future__ import annotations
@@ -13,7 +19,8 @@ import torch
 from policies.npst3.autoencoder import Autoencoder
 from policies.npst3.presets import RewardWeights
 
-LOSS_NAMES = ("content", "style", "p", "ep", "v")
+LOSS_NAMES = ("content", "style", "p", "ep", "v", "kinematic")
+KINEMATIC_ORDERS = 3  # speed, acceleration, jerk
 
 
 def cut_and_pad(trajectories: torch.Tensor, length: int) -> torch.Tensor:
@@ -46,6 +53,33 @@ def velocity_loss(generated_step: torch.Tensor, style_step: torch.Tensor, rt: fl
     return ((generated_step.norm(dim=1) - style_step.norm(dim=1)) / rt) ** 2
 
 
+def log_kinematics(trajectories: torch.Tensor, length: int | None = None) -> torch.Tensor:
+    """log(1 + |Δᵏx|) for k = 1..3 of each sample of (B, T, 3) mm trajectories, cut to ``length``: (B, 3, T-1),
+    with NaN where the k-th difference does not exist yet."""
+    x = trajectories if length is None else trajectories[:, :length]
+    out = torch.full((x.shape[0], KINEMATIC_ORDERS, max(x.shape[1] - 1, 0)), float("nan"), dtype=x.dtype,
+                     device=x.device)
+    difference = x
+    for order in range(KINEMATIC_ORDERS):
+        difference = difference[:, 1:] - difference[:, :-1]
+        if difference.shape[1] == 0:
+            break
+        out[:, order, order:] = torch.log1p(difference.norm(dim=2))
+    return out
+
+
+def kinematic_target(style_windows: torch.Tensor) -> torch.Tensor:
+    """The demonstration's mean log speed, acceleration and jerk, (3,), over all its samples."""
+    return torch.nanmean(log_kinematics(style_windows).transpose(0, 1).reshape(KINEMATIC_ORDERS, -1), dim=1)
+
+
+def kinematic_loss(generated: torch.Tensor, length: int, target: torch.Tensor) -> torch.Tensor:
+    """Squared log-scale distance of G's newest speed, acceleration and jerk from ``target`` (3,) or (B, 3),
+    summed over the orders that exist at ``length`` samples; (B,)."""
+    newest = log_kinematics(generated, length)[:, :, -1]
+    return torch.nan_to_num((newest - target) ** 2).sum(dim=1)
+
+
 @dataclass
 class StepLosses:
     content: torch.Tensor  # (B,)
@@ -53,6 +87,7 @@ class StepLosses:
     p: torch.Tensor
     ep: torch.Tensor
     v: torch.Tensor
+    kinematic: torch.Tensor
 
     def as_floats(self, index: int = 0) -> dict[str, float]:
         return {name: float(getattr(self, name)[index]) for name in LOSS_NAMES}
@@ -60,8 +95,12 @@ class StepLosses:
 
 @torch.no_grad()
 def step_losses(loss_network: Autoencoder, content: torch.Tensor, style: torch.Tensor,
-                generated: torch.Tensor, length: int, final: bool) -> StepLosses:
-    """The five losses once G holds ``length`` >= 2 samples; ``final`` adds L_ep (the last step)."""
+                generated: torch.Tensor, length: int, final: bool,
+                kinematic_reference: torch.Tensor | None = None) -> StepLosses:
+    """The losses once G holds ``length`` >= 2 samples; ``final`` adds L_ep (the last step).
+
+    ``kinematic_reference`` (3,): the demonstration's :func:`kinematic_target`; by default that of ``style``.
+    """
     rt = loss_network.robot_threshold_mm
     batch = content.shape[0]
     stacked = torch.cat([cut_and_pad(content, length), cut_and_pad(style, length), cut_and_pad(generated, length)])
@@ -75,10 +114,12 @@ def step_losses(loss_network: Autoencoder, content: torch.Tensor, style: torch.T
         p=p,
         ep=p if final else torch.zeros_like(p),
         v=velocity_loss(generated[:, now] - generated[:, before], style[:, now] - style[:, before], rt),
+        kinematic=kinematic_loss(generated, length,
+                                 kinematic_target(style) if kinematic_reference is None else kinematic_reference),
     )
 
 
 def reward(losses: StepLosses, weights: RewardWeights) -> torch.Tensor:
-    """−(w_c·L_content + w_s·L_style + w_p·L_p + w_ep·L_ep + w_v·L_v), (B,)."""
+    """−(w_c·L_content + w_s·L_style + w_p·L_p + w_ep·L_ep + w_v·L_v + w_k·L_kinematic), (B,)."""
     return -(weights.content * losses.content + weights.style * losses.style + weights.position * losses.p
-             + weights.endpoint * losses.ep + weights.velocity * losses.v)
+             + weights.endpoint * losses.ep + weights.velocity * losses.v + weights.kinematic * losses.kinematic)

@@ -5,6 +5,11 @@ Each window, (B, 50, 3) in mm (divided by RT on entry), goes through its own sta
 layers with batch norm and ReLU, and a tanh output scaled to ±action_scale·RT mm per step. The
 critic has the same trunk, with the action entering after the first fully connected layer, one more
 hidden layer and a linear scalar output.
+
+With ``input_features='kinematic'`` (the CPU preset) each window also carries its per-step velocity,
+and the generated window its offset from the content, both in action units (``action_scale·RT``):
+styles live in millimetre-scale differences that a small network cannot resolve from positions
+divided by RT alone.
 """
 
 from __future__ import annotations
@@ -15,11 +20,44 @@ from torch import nn
 from policies.npst3.presets import Preset
 
 
+INPUT_FEATURES = ("positions", "kinematic")
+
+
+def _velocity(window: torch.Tensor) -> torch.Tensor:
+    return torch.diff(window, dim=1, prepend=torch.zeros_like(window[:, :1]))
+
+
+class InputFeatures(nn.Module):
+    """The two (B, 50, 3) mm windows as network inputs: (content features, generated features)."""
+
+    def __init__(self, preset: Preset) -> None:
+        super().__init__()
+        if preset.input_features not in INPUT_FEATURES:
+            raise ValueError(f"input_features must be one of {INPUT_FEATURES}, got {preset.input_features!r}")
+        self.kinematic = preset.input_features == "kinematic"
+        self.rt = preset.robot_threshold_mm
+        self.action_unit = preset.action_scale * preset.robot_threshold_mm
+        self.right_aligned = preset.input_alignment == "right"
+        self.content_channels = 6 if self.kinematic else 3
+        self.generated_channels = 9 if self.kinematic else 3
+
+    def forward(self, content: torch.Tensor, generated: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        if not self.kinematic:
+            return content / self.rt, generated / self.rt
+        # content holds one sample more than generated (the operator is a step ahead): line them up
+        aligned = torch.roll(content, 1, dims=1) if self.right_aligned else content
+        if self.right_aligned:
+            aligned[:, 0] = 0.0
+        offset = torch.where(generated.abs().sum(dim=2, keepdim=True) > 0, generated - aligned, 0.0)
+        return (torch.cat([content / self.rt, _velocity(content) / self.action_unit], dim=2),
+                torch.cat([generated / self.rt, _velocity(generated) / self.action_unit, offset / self.action_unit], dim=2))
+
+
 class WindowEncoder(nn.Module):
-    def __init__(self, channels: tuple[int, ...], kernel: int, length: int) -> None:
+    def __init__(self, channels: tuple[int, ...], kernel: int, length: int, inputs: int = 3) -> None:
         super().__init__()
         layers: list[nn.Module] = []
-        previous = 3
+        previous = inputs
         for width in channels:
             layers += [nn.Conv1d(previous, width, kernel), nn.ReLU()]
             previous = width
@@ -48,18 +86,26 @@ class Actor(nn.Module):
         self.max_action_mm = preset.action_scale * preset.robot_threshold_mm
         self.alignment = preset.input_alignment
         self.action_mode = preset.action_mode
+        self.offset_limit_mm = preset.offset_limit_mm
         self.window_steps = preset.window_steps
-        self.content_encoder = WindowEncoder(preset.conv_channels, preset.conv_kernel, preset.window_steps)
-        self.generated_encoder = WindowEncoder(preset.conv_channels, preset.conv_kernel, preset.window_steps)
+        self.inputs = InputFeatures(preset)
+        self.content_encoder = WindowEncoder(preset.conv_channels, preset.conv_kernel, preset.window_steps,
+                                             self.inputs.content_channels)
+        self.generated_encoder = WindowEncoder(preset.conv_channels, preset.conv_kernel, preset.window_steps,
+                                               self.inputs.generated_channels)
         widths = (2 * self.content_encoder.out_features, *preset.actor_hidden)
         self.hidden = nn.Sequential(*[_dense(a, b) for a, b in zip(widths[:-1], widths[1:])])
         self.output = _small_uniform_(nn.Linear(widths[-1], 3), preset.output_init)
         self.info: dict = {}  # style name, preset, loss network: filled in by the loader, not saved as weights
 
+    def pre_tanh(self, content: torch.Tensor, generated: torch.Tensor) -> torch.Tensor:
+        content_in, generated_in = self.inputs(content, generated)
+        trunk = torch.cat([self.content_encoder(content_in), self.generated_encoder(generated_in)], dim=1)
+        return self.output(self.hidden(trunk))
+
     def forward(self, content: torch.Tensor, generated: torch.Tensor) -> torch.Tensor:
-        """(B, 50, 3) mm windows -> (B, 3) velocity in mm per step."""
-        trunk = torch.cat([self.content_encoder(content / self.rt), self.generated_encoder(generated / self.rt)], dim=1)
-        return torch.tanh(self.output(self.hidden(trunk))) * self.max_action_mm
+        """(B, 50, 3) mm windows -> (B, 3) action in mm per step."""
+        return torch.tanh(self.pre_tanh(content, generated)) * self.max_action_mm
 
 
 class Critic(nn.Module):
@@ -67,8 +113,11 @@ class Critic(nn.Module):
         super().__init__()
         self.rt = preset.robot_threshold_mm
         self.max_action_mm = preset.action_scale * preset.robot_threshold_mm
-        self.content_encoder = WindowEncoder(preset.conv_channels, preset.conv_kernel, preset.window_steps)
-        self.generated_encoder = WindowEncoder(preset.conv_channels, preset.conv_kernel, preset.window_steps)
+        self.inputs = InputFeatures(preset)
+        self.content_encoder = WindowEncoder(preset.conv_channels, preset.conv_kernel, preset.window_steps,
+                                             self.inputs.content_channels)
+        self.generated_encoder = WindowEncoder(preset.conv_channels, preset.conv_kernel, preset.window_steps,
+                                               self.inputs.generated_channels)
         first, *rest = preset.actor_hidden
         self.first = _dense(2 * self.content_encoder.out_features, first)
         widths = (first + 3, *rest)
@@ -78,6 +127,7 @@ class Critic(nn.Module):
 
     def forward(self, content: torch.Tensor, generated: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
         """(B, 50, 3), (B, 50, 3), (B, 3) mm -> (B,) Q value."""
-        trunk = torch.cat([self.content_encoder(content / self.rt), self.generated_encoder(generated / self.rt)], dim=1)
+        content_in, generated_in = self.inputs(content, generated)
+        trunk = torch.cat([self.content_encoder(content_in), self.generated_encoder(generated_in)], dim=1)
         hidden = torch.cat([self.first(trunk), action / self.max_action_mm], dim=1)
         return self.output(self.extra(self.hidden(hidden))).squeeze(1)

@@ -26,7 +26,7 @@ import torch
 
 from policies.npst3.autoencoder import Autoencoder
 from policies.npst3.environment import next_generated_point
-from policies.npst3.losses import LOSS_NAMES, step_losses
+from policies.npst3.losses import LOSS_NAMES, kinematic_target, step_losses
 from policies.npst3.networks import Actor
 from policies.npst3.policy_file import PolicyFileError, load_policy
 from policies.npst3.trajectories import pad
@@ -76,6 +76,7 @@ class OnlineStyleTransfer:
         self.anchor_steps = anchor_steps or window_steps - 1
         self.alignment = getattr(policy, "alignment", "left")
         self.action_mode = getattr(policy, "action_mode", "velocity")
+        self.offset_limit_mm = getattr(policy, "offset_limit_mm", float("inf"))
         info = getattr(policy, "info", {}) or {}
         self.loss_network = loss_network if loss_network is not None else info.get("loss_network")
         self.style_window_mm = style_window_mm if style_window_mm is not None else _reference_style_window(policy)
@@ -117,7 +118,7 @@ class OnlineStyleTransfer:
 
     def _start_window(self, robot_mm: np.ndarray) -> None:
         self._content_start = self._previous_operator.copy()
-        if self.action_mode == "content_offset":
+        if self.action_mode != "velocity":
             self._generated_start = self._content_start.copy()
         else:
             self._generated_start = robot_mm.copy()
@@ -152,7 +153,9 @@ class OnlineStyleTransfer:
             as_tensor = lambda x: torch.as_tensor(x, dtype=torch.float32, device=self._device)[None]  # noqa: E731
             action = self.policy(as_tensor(content), as_tensor(generated))[0].cpu().numpy().astype(np.float64)
         self.last_action_mm = action
-        next_point = next_generated_point(self.action_mode, self._generated[-1], self._content[-1], action)
+        next_point = next_generated_point(self.action_mode, self._generated[-1], self._content[-1], action,
+                                          self._content[-2] if len(self._content) > 1 else self._content[-1],
+                                          self.offset_limit_mm)
         self._generated = np.vstack([self._generated, next_point])
         self._steps_in_window += 1
         self._update_losses()
@@ -168,6 +171,7 @@ class OnlineStyleTransfer:
         if self.loss_network is not None and self.style_window_mm is not None:
             as_batch = lambda x: torch.as_tensor(pad(x, self.window_steps), dtype=torch.float32)[None]  # noqa: E731
             computed = step_losses(self.loss_network, as_batch(c), as_batch(self.style_window_mm[:n]),
-                                   as_batch(g), n, final)
+                                   as_batch(g), n, final,
+                                   kinematic_target(torch.as_tensor(self.style_window_mm, dtype=torch.float32)[None]))
             losses = computed.as_floats()
         self.last_losses = losses

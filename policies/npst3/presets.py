@@ -18,6 +18,7 @@ class RewardWeights:
     position: float = 0.1  # L_p
     endpoint: float = 1.0  # L_ep
     velocity: float = 20.0  # L_v
+    kinematic: float = 0.0  # log speed/acceleration/jerk against the demonstration's (not in the thesis)
 
 
 @dataclass(frozen=True)
@@ -44,10 +45,12 @@ class Preset:
     critic_extra_hidden: int = 512
     output_init: float = 3e-3  # output layers uniform in +-output_init
     action_scale: float = 0.1  # tanh output times action_scale * RT, in mm per step
+    input_features: str = "positions"  # "kinematic": also velocities and the G-C offset (networks.py)
     input_alignment: str = "left"  # "left": samples from index 0, zeros after; "right": newest sample last
     # "velocity" (thesis): G[t+1] = G[t] + a.  "content_offset": G[t+1] = C[t+1] + a, i.e. the policy
     # learns only the stylistic deviation from the (one step ahead) content, bounded by the action scale
     action_mode: str = "velocity"
+    offset_limit_mm: float = float("inf")  # content_velocity: |G - C| per axis at most this
     initial_offset_mm: float = 0.0  # G[0] uniform in +-this per axis (C[0] = 0): online windows start off-content
     # -- TD3 (thesis Table 15)
     critic_lr: float = 1e-5
@@ -60,6 +63,7 @@ class Preset:
     noise_clip: float = 0.005  # target smoothing noise clip, times RT
     action_noise: float = 0.02  # exploration noise std, times RT
     policy_delay: int = 2
+    actor_saturation_penalty: float = 0.0  # times the mean squared pre-tanh output: keeps the actor off its bounds
     learning_starts: int = 1_000  # environment steps with random actions before updates begin
     episodes: int = 2_500
     episode_steps: int = 49
@@ -81,20 +85,30 @@ CPU = Preset(
     conv_channels=(16, 16, 16),
     actor_hidden=(128, 128),
     critic_extra_hidden=128,
+    input_features="kinematic",
     input_alignment="right",  # the current sample at a fixed index: far fewer updates to learn tracking
-    action_mode="content_offset",  # with ~20k updates, velocity actions drift off (far states cost ~1000x more)
-    action_scale=0.05,  # offsets within +-15 mm per axis of the operator's target; zig-zags up to 30 mm/step
+    # with ~20k updates, velocity actions drift off (far states cost ~1000x more); absolute offsets from the
+    # content saturate at the bounds. Velocities relative to the content's, within a bounded offset, learn.
+    action_mode="content_velocity",
+    action_scale=0.03,  # +-9 mm per step per axis on top of the content's own step
+    offset_limit_mm=15.0,  # the robot target stays within 15 mm per axis (26 mm) of the operator's
     initial_offset_mm=15.0,  # a window starts where the previous one's offset left the robot
+    action_noise=0.01,  # 3 mm: the calm and sad styles live in millimetre wobbles
+    actor_saturation_penalty=0.05,
     critic_lr=1e-3,
-    actor_lr=1e-4,
+    actor_lr=3e-4,
+    gamma=0.9,  # every loss but the Gram ones depends on the last few actions only: a short horizon suffices
     tau=5e-3,
     buffer_size=25_000,
     batch_size=64,
     learning_starts=2_000,
-    episodes=300,
+    episodes=400,
     ae_corpus_windows=3000,
     ae_epochs=15,
     checkpoint_every_episodes=25,
+    # the Gram style loss hardly separates the styles (see losses.py); the kinematic term carries the style,
+    # and L_p keeps the offsets no larger than the style needs
+    reward=RewardWeights(position=10.0, endpoint=10.0, kinematic=1.0),
 )
 
 PRESETS: dict[str, Preset] = {p.name: p for p in (THESIS, CPU)}

@@ -89,8 +89,11 @@ class TD3:
         if self.updates % p.policy_delay == 0:
             self.actor.train()
             self.qf1.eval()  # score the actor's actions with the critic's running statistics
-            actor_loss = -self.qf1(batch["content"], batch["generated"],
-                                   self.actor(batch["content"], batch["generated"])).mean()
+            pre_tanh = self.actor.pre_tanh(batch["content"], batch["generated"])
+            action = torch.tanh(pre_tanh) * self.max_action
+            actor_loss = -self.qf1(batch["content"], batch["generated"], action).mean()
+            if p.actor_saturation_penalty > 0:
+                actor_loss = actor_loss + p.actor_saturation_penalty * (pre_tanh ** 2).mean()
             self.actor_optimizer.zero_grad()
             actor_loss.backward()
             self.actor_optimizer.step()
