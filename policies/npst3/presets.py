@@ -90,9 +90,9 @@ CPU = Preset(
     # with ~20k updates, velocity actions drift off (far states cost ~1000x more); absolute offsets from the
     # content saturate at the bounds. Velocities relative to the content's, within a bounded offset, learn.
     action_mode="content_velocity",
-    action_scale=0.03,  # +-9 mm per step per axis on top of the content's own step
-    offset_limit_mm=15.0,  # the robot target stays within 15 mm per axis (26 mm) of the operator's
-    initial_offset_mm=15.0,  # a window starts where the previous one's offset left the robot
+    action_scale=0.06,  # +-18 mm per step per axis on top of the content's own step: angry needs ~20 mm/step
+    offset_limit_mm=17.0,  # the robot target stays within 17 mm per axis (29 mm) of the operator's
+    initial_offset_mm=17.0,  # a window starts where the previous one's offset left the robot
     action_noise=0.01,  # 3 mm: the calm and sad styles live in millimetre wobbles
     actor_saturation_penalty=0.05,
     critic_lr=1e-3,
