@@ -3,15 +3,15 @@
 Content C = operator targets, Generated G = the robot's end effector, both relative to the start of
 the current 5 s window (50 samples) and zero-padded while the window fills. The operator's target
 is one step ahead of the robot: each ``step`` adds the robot's measured position to G and the
-operator's new target to C, and returns G's next point, ``G[-1] + policy(C, G)`` (or ``C[-1] + policy(C, G)`` for policies
-with ``action_mode='content_offset'``), as the robot target.
+operator's new target to C, and returns G's next point as the robot target, from the policy's action
+as :func:`~policies.npst3.environment.next_generated_point` defines it for the policy's action mode.
 
 When a window is full the next one starts from the current points (the operator's last target and
 the robot's position), so consecutive windows join without a jump, and each window is anchored to
 the operator so the robot cannot drift away from it over any number of windows:
 
-- ``content_offset`` policies (G[t+1] = C[t+1] + a): G is measured from the operator's window start,
-  so the robot target is always the operator's target plus the bounded stylistic offset.
+- ``content_offset`` and ``content_velocity`` policies: G is measured from the operator's window start,
+  so the robot target is always the operator's target plus a bounded stylistic offset.
 - ``velocity`` policies (thesis): G is measured from the robot's window start, as in training; the
   offset between robot and operator at the window start (what is left of the endpoint error, L_ep)
   is removed linearly over the new window. The policy sees G without that correction.

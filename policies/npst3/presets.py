@@ -47,8 +47,8 @@ class Preset:
     action_scale: float = 0.1  # tanh output times action_scale * RT, in mm per step
     input_features: str = "positions"  # "kinematic": also velocities and the G-C offset (networks.py)
     input_alignment: str = "left"  # "left": samples from index 0, zeros after; "right": newest sample last
-    # "velocity" (thesis): G[t+1] = G[t] + a.  "content_offset": G[t+1] = C[t+1] + a, i.e. the policy
-    # learns only the stylistic deviation from the (one step ahead) content, bounded by the action scale
+    # "velocity" (thesis): G[t+1] = G[t] + a.  "content_offset": G[t+1] = C[t+1] + a.  "content_velocity":
+    # G[t+1] = G[t] + (C[t+1] - C[t]) + a, offset G - C clipped to offset_limit_mm (environment.py)
     action_mode: str = "velocity"
     offset_limit_mm: float = float("inf")  # content_velocity: |G - C| per axis at most this
     initial_offset_mm: float = 0.0  # G[0] uniform in +-this per axis (C[0] = 0): online windows start off-content
