@@ -80,6 +80,8 @@ class OnlineStyleTransfer:
         info = getattr(policy, "info", {}) or {}
         self.loss_network = loss_network if loss_network is not None else info.get("loss_network")
         self.style_window_mm = style_window_mm if style_window_mm is not None else _reference_style_window(policy)
+        self._kinematic_reference = None if self.style_window_mm is None else kinematic_target(
+            torch.as_tensor(self.style_window_mm, dtype=torch.float32)[None])
         self._device = next(policy.parameters()).device
         self.last_losses: dict[str, float] = dict.fromkeys(LOSS_NAMES, float("nan"))
         self.last_action_mm = np.zeros(3)
@@ -171,7 +173,6 @@ class OnlineStyleTransfer:
         if self.loss_network is not None and self.style_window_mm is not None:
             as_batch = lambda x: torch.as_tensor(pad(x, self.window_steps), dtype=torch.float32)[None]  # noqa: E731
             computed = step_losses(self.loss_network, as_batch(c), as_batch(self.style_window_mm[:n]),
-                                   as_batch(g), n, final,
-                                   kinematic_target(torch.as_tensor(self.style_window_mm, dtype=torch.float32)[None]))
+                                   as_batch(g), n, final, self._kinematic_reference)
             losses = computed.as_floats()
         self.last_losses = losses
