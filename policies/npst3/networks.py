@@ -79,47 +79,50 @@ def _small_uniform_(layer: nn.Linear, bound: float) -> nn.Linear:
     return layer
 
 
-class Actor(nn.Module):
+class _WindowNetwork(nn.Module):
+    """The shared front of actor and critic: input features, one encoder per window, concatenated."""
+
     def __init__(self, preset: Preset) -> None:
         super().__init__()
-        self.rt = preset.robot_threshold_mm
-        self.max_action_mm = preset.action_scale * preset.robot_threshold_mm
-        self.alignment = preset.input_alignment
-        self.action_mode = preset.action_mode
-        self.offset_limit_mm = preset.offset_limit_mm
-        self.window_steps = preset.window_steps
         self.inputs = InputFeatures(preset)
         self.content_encoder = WindowEncoder(preset.conv_channels, preset.conv_kernel, preset.window_steps,
                                              self.inputs.content_channels)
         self.generated_encoder = WindowEncoder(preset.conv_channels, preset.conv_kernel, preset.window_steps,
                                                self.inputs.generated_channels)
-        widths = (2 * self.content_encoder.out_features, *preset.actor_hidden)
+        self.trunk_features = self.content_encoder.out_features + self.generated_encoder.out_features
+
+    def trunk(self, content: torch.Tensor, generated: torch.Tensor) -> torch.Tensor:
+        content_in, generated_in = self.inputs(content, generated)
+        return torch.cat([self.content_encoder(content_in), self.generated_encoder(generated_in)], dim=1)
+
+
+class Actor(_WindowNetwork):
+    def __init__(self, preset: Preset) -> None:
+        super().__init__(preset)
+        self.max_action_mm = preset.action_scale * preset.robot_threshold_mm
+        self.alignment = preset.input_alignment
+        self.action_mode = preset.action_mode
+        self.offset_limit_mm = preset.offset_limit_mm
+        self.window_steps = preset.window_steps
+        widths = (self.trunk_features, *preset.actor_hidden)
         self.hidden = nn.Sequential(*[_dense(a, b) for a, b in zip(widths[:-1], widths[1:])])
         self.output = _small_uniform_(nn.Linear(widths[-1], 3), preset.output_init)
         self.info: dict = {}  # style name, preset, loss network: filled in by the loader, not saved as weights
 
     def pre_tanh(self, content: torch.Tensor, generated: torch.Tensor) -> torch.Tensor:
-        content_in, generated_in = self.inputs(content, generated)
-        trunk = torch.cat([self.content_encoder(content_in), self.generated_encoder(generated_in)], dim=1)
-        return self.output(self.hidden(trunk))
+        return self.output(self.hidden(self.trunk(content, generated)))
 
     def forward(self, content: torch.Tensor, generated: torch.Tensor) -> torch.Tensor:
         """(B, 50, 3) mm windows -> (B, 3) action in mm per step."""
         return torch.tanh(self.pre_tanh(content, generated)) * self.max_action_mm
 
 
-class Critic(nn.Module):
+class Critic(_WindowNetwork):
     def __init__(self, preset: Preset) -> None:
-        super().__init__()
-        self.rt = preset.robot_threshold_mm
+        super().__init__(preset)
         self.max_action_mm = preset.action_scale * preset.robot_threshold_mm
-        self.inputs = InputFeatures(preset)
-        self.content_encoder = WindowEncoder(preset.conv_channels, preset.conv_kernel, preset.window_steps,
-                                             self.inputs.content_channels)
-        self.generated_encoder = WindowEncoder(preset.conv_channels, preset.conv_kernel, preset.window_steps,
-                                               self.inputs.generated_channels)
         first, *rest = preset.actor_hidden
-        self.first = _dense(2 * self.content_encoder.out_features, first)
+        self.first = _dense(self.trunk_features, first)
         widths = (first + 3, *rest)
         self.hidden = nn.Sequential(*[_dense(a, b) for a, b in zip(widths[:-1], widths[1:])])
         self.extra = nn.Sequential(nn.Linear(widths[-1], preset.critic_extra_hidden), nn.ReLU())
@@ -127,7 +130,5 @@ class Critic(nn.Module):
 
     def forward(self, content: torch.Tensor, generated: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
         """(B, 50, 3), (B, 50, 3), (B, 3) mm -> (B,) Q value."""
-        content_in, generated_in = self.inputs(content, generated)
-        trunk = torch.cat([self.content_encoder(content_in), self.generated_encoder(generated_in)], dim=1)
-        hidden = torch.cat([self.first(trunk), action / self.max_action_mm], dim=1)
+        hidden = torch.cat([self.first(self.trunk(content, generated)), action / self.max_action_mm], dim=1)
         return self.output(self.extra(self.hidden(hidden))).squeeze(1)

@@ -156,8 +156,7 @@ class OnlineStyleTransfer:
             action = self.policy(as_tensor(content), as_tensor(generated))[0].cpu().numpy().astype(np.float64)
         self.last_action_mm = action
         next_point = next_generated_point(self.action_mode, self._generated[-1], self._content[-1], action,
-                                          self._content[-2] if len(self._content) > 1 else self._content[-1],
-                                          self.offset_limit_mm)
+                                          self._content[-2], self.offset_limit_mm)
         self._generated = np.vstack([self._generated, next_point])
         self._steps_in_window += 1
         self._update_losses()
