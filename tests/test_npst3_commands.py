@@ -70,6 +70,14 @@ def test_eval_styles_prints_confusion_and_updates_metadata(tmp_path, capsys):
     assert "Figure 28" in out and "procedural demonstrations" in out
     assert "recognised" in json.loads((tmp_path / "calm.json").read_text())["evaluation"]
     assert json.loads((tmp_path / "r.json").read_text())["styles"] == ["happy", "calm", "sad", "angry"]
+    assert _run("eval", "styles", "--weights", str(tmp_path), "--steps", "60", "--validation", "--styles", "calm") == 0
+    assert "validation shapes" in capsys.readouterr().out
+    before = (tmp_path / "calm.json").read_text()
+    assert _run("eval", "styles", "--weights", str(tmp_path), "--validation", "--update-metadata") == 2
+    assert "drop --validation" in capsys.readouterr().err
+    assert _run("eval", "styles", "--weights", str(tmp_path), "--steps", "10") == 2
+    assert "at least 50" in capsys.readouterr().err
+    assert (tmp_path / "calm.json").read_text() == before
     (tmp_path / "sad.pt").unlink()
     assert _run("eval", "styles", "--weights", str(tmp_path)) == 2
     assert "sad.pt" in capsys.readouterr().err

@@ -5,7 +5,7 @@ torch.set_num_threads(1)  # shared CI cores: no thread oversubscription
 
 from policies.npst3.autoencoder import Autoencoder
 from policies.npst3.evaluate import (content_shapes, evaluate_styles, format_evaluation, run_online,
-                                     velocity_profile_distance)
+                                     validation_shapes, velocity_profile_distance)
 from policies.npst3.networks import Actor
 from policies.npst3.presets import CPU
 from policies.npst3.style_data import style_set
@@ -15,6 +15,13 @@ def test_content_shapes_include_the_thesis_three():
     shapes = content_shapes(60)
     assert {"line", "sine", "square"} <= set(shapes)
     assert all(s.shape == (60, 3) for s in shapes.values())
+
+
+def test_validation_shapes_differ_from_the_evaluation_shapes():
+    evaluation, validation = content_shapes(60), validation_shapes(60)
+    assert len(validation) >= len(evaluation) and all(s.shape == (60, 3) for s in validation.values())
+    for shape in validation.values():
+        assert all(not np.allclose(shape, other) for other in evaluation.values())
 
 
 def test_velocity_distance():

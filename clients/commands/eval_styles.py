@@ -1,6 +1,7 @@
 """``npst eval styles``: the style-fidelity evaluation of the shipped NPST3 policies.
 
     npst eval styles [--data DIR] [--weights DIR] [--styles angry happy ...] [--json PATH] [--update-metadata]
+                     [--validation]
 """
 
 from __future__ import annotations
@@ -29,7 +30,9 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
     styles.add_argument("--update-metadata", action="store_true",
                         help="write each style's figures into its <style>.json")
     styles.add_argument("--seed", type=int, default=0)
-    styles.add_argument("--steps", type=int, default=150, help="length of each content trajectory (10 Hz samples)")
+    styles.add_argument("--steps", type=int, help="length of each content trajectory in 10 Hz samples (default 300)")
+    styles.add_argument("--validation", action="store_true",
+                        help="on the validation shapes: choose between seeds or checkpoints there, report on the default")
     styles.set_defaults(handler=run_eval_styles)
     return styles
 
@@ -37,11 +40,18 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
 def run_eval_styles(args: argparse.Namespace) -> int:
     import torch  # noqa: PLC0415
 
-    from policies.npst3.evaluate import evaluate_styles, format_evaluation  # noqa: PLC0415
+    from policies.npst3.evaluate import EVAL_STEPS, evaluate_styles, format_evaluation  # noqa: PLC0415
     from policies.npst3.online import PolicyFileError, load_style_policies  # noqa: PLC0415
     from policies.npst3.style_data import style_set  # noqa: PLC0415
 
     torch.set_num_threads(1)  # the daemon's policy worker runs on one thread too; timings are per step
+    if args.steps is not None and args.steps < 50:
+        print(f"npst eval styles: --steps must be at least 50 (one 5 s window), got {args.steps}", file=sys.stderr)
+        return 2
+    if args.validation and args.update_metadata:
+        print("npst eval styles: --update-metadata records the default shapes' figures; drop --validation",
+              file=sys.stderr)
+        return 2
     try:
         policies = load_style_policies(args.weights, list(args.styles))
         first = next(iter(policies.values()))
@@ -49,9 +59,12 @@ def run_eval_styles(args: argparse.Namespace) -> int:
     except (PolicyFileError, FileNotFoundError, ValueError) as error:
         print(f"npst eval styles: {error}", file=sys.stderr)
         return 2
-    evaluation = evaluate_styles(policies, data, first.info["loss_network"], seed=args.seed, steps=args.steps)
+    steps = args.steps if args.steps is not None else EVAL_STEPS
+    evaluation = evaluate_styles(policies, data, first.info["loss_network"], seed=args.seed, steps=steps,
+                                 validation=args.validation)
     source = f"recorded takes in {args.data}" if args.data else "procedural demonstrations (no --data given)"
-    print(f"demonstrations: {source}; weights: {args.weights}")
+    shapes = "validation shapes" if args.validation else "evaluation shapes"
+    print(f"demonstrations: {source}; weights: {args.weights}; {shapes}")
     print(format_evaluation(evaluation))
     report = evaluation.to_dict()
     if args.json:
@@ -64,6 +77,6 @@ def run_eval_styles(args: argparse.Namespace) -> int:
             meta["evaluation"] = {k: (round(v, 4) if isinstance(v, float) else v) for k, v in figures.items()
                                   if k != "per_shape"} | {
                 "demonstrations": source, "classifier_held_out_accuracy": report["classifier_held_out_accuracy"],
-                "command": "npst eval styles" + (f" --data {args.data}" if args.data else "")}
+                "command": "npst eval styles" + (f" --data {args.data}" if args.data else "") + f" --steps {steps}"}
             meta_path.write_text(json.dumps(meta, indent=2, sort_keys=True) + "\n")
     return 0

@@ -26,7 +26,7 @@ from policies.npst3.presets import CPU
 from policies.npst3.style_data import StyleData
 from policies.npst3.trajectories import cut_windows
 
-EVAL_STEPS = 150  # 15 s: three windows
+EVAL_STEPS = 300  # 30 s: six windows per shape, 36 per style (with 18, one window moved a figure by 5.6 points)
 
 
 def content_shapes(steps: int = EVAL_STEPS, seed: int = 7) -> dict[str, np.ndarray]:
@@ -44,6 +44,16 @@ def content_shapes(steps: int = EVAL_STEPS, seed: int = 7) -> dict[str, np.ndarr
     rng = np.random.default_rng(seed)
     walks = {f"walk{i}": content_walk(rng, CPU, steps) for i in (1, 2)}
     return {"line": line, "sine": sine, "square": square, "circle": circle, **walks}
+
+
+def validation_shapes(steps: int = EVAL_STEPS) -> dict[str, np.ndarray]:
+    """Shapes for choosing between trained policies (seeds, checkpoints): the evaluation's shapes turned
+    into other planes, and other random walks, so that a choice made on them does not flatter the
+    figures of :func:`content_shapes`."""
+    planes = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])  # x->y, y->z, z->x
+    turned = {f"{name}_turned": shape @ planes.T for name, shape in content_shapes(steps, seed=11).items()}
+    rng = np.random.default_rng(23)
+    return turned | {f"walk{i}_validation": content_walk(rng, CPU, steps) for i in range(1, 5)}
 
 
 @dataclass
@@ -159,13 +169,14 @@ def style_fidelity(policy: Actor, demonstrations: np.ndarray, loss_network: Auto
 
 
 def evaluate_styles(policies: dict[str, Actor], style_data: dict[str, StyleData], loss_network: Autoencoder,
-                    seed: int = 0, steps: int = EVAL_STEPS) -> StyleEvaluation:
+                    seed: int = 0, steps: int = EVAL_STEPS, validation: bool = False) -> StyleEvaluation:
+    """``validation``: on :func:`validation_shapes` instead of :func:`content_shapes`."""
     styles = tuple(policies)
     missing = [s for s in styles if s not in style_data]
     if missing:
         raise ValueError(f"no demonstration for style(s) {', '.join(missing)}")
     classifier, held_out = fit_classifier({s: style_data[s] for s in styles}, seed)
-    shapes = content_shapes(steps)
+    shapes = validation_shapes(steps) if validation else content_shapes(steps)
     operator_windows = np.concatenate([cut_windows(op, 50, 50) for op in shapes.values()])
     figures, true, predicted = {}, [], []
     for index, style in enumerate(styles):
