@@ -1,29 +1,45 @@
 import numpy as np
+import pytest
 import torch
 
 torch.set_num_threads(1)  # shared CI cores: no thread oversubscription
 
-from policies.npst3.classifier import (confusion_matrix, format_confusion, temporal_split, train_classifier,
+from policies.npst3.classifier import (confusion_matrix, cross_fitted_classifier, format_confusion, time_folds,
                                        window_features)
 from policies.npst3.presets import CPU
 from policies.npst3.style_data import style_set
 
 
-def test_features_and_split():
+def test_features_ignore_where_the_motion_goes():
     windows = np.cumsum(np.random.default_rng(0).normal(size=(40, 50, 3)), axis=1)
-    assert window_features(windows).shape[0] == 40
-    train, held = temporal_split(windows, 0.25, gap=10)
-    assert len(held) == 10 and len(train) == 20
+    features = window_features(windows)
+    assert features.shape[0] == 40 and np.all(np.isfinite(features))
+    turned_and_moved = windows[:, :, [2, 0, 1]] + np.array([100.0, -50.0, 7.0])
+    np.testing.assert_allclose(window_features(turned_and_moved), features)
+    faster = window_features(windows * 3.0)
+    assert np.all(faster[:, 0] > features[:, 0])  # mean speed
 
 
-def test_classifier_separates_procedural_styles_on_held_out_windows():
+def test_time_folds_hold_out_each_block_once_with_a_gap():
+    folds = time_folds(67, 4, gap=10)
+    held = np.concatenate([h for _, h in folds])
+    np.testing.assert_array_equal(np.sort(held), np.arange(67))
+    for train, held_out in folds:
+        assert len(train) > 0
+        nearest = np.min(np.abs(train[:, None] - held_out[None, :]))
+        assert nearest > 10
+    with pytest.raises(ValueError, match="folds"):
+        time_folds(3, 4, gap=1)
+
+
+def test_cross_fitted_classifier_separates_procedural_styles():
     data = style_set(None, CPU)
-    splits = {s: temporal_split(d.windows) for s, d in data.items()}
-    classifier = train_classifier({s: tr for s, (tr, _) in splits.items()}, seed=0)
-    true = np.concatenate([np.full(len(h), i) for i, (_, h) in enumerate(splits.values())])
-    predicted = classifier.predict(np.concatenate([h for _, h in splits.values()]))
-    assert np.mean(true == predicted) > 0.7
+    ensemble = cross_fitted_classifier({s: d.windows for s, d in data.items()}, folds=3, seeds=(0, 1))
+    assert len(ensemble.members) == 6
+    assert ensemble.held_out_accuracy > 0.7
+    true = np.concatenate([np.full(len(d.windows), i) for i, d in enumerate(data.values())])
+    predicted = ensemble.predict(np.concatenate([d.windows for d in data.values()]))
     matrix = confusion_matrix(true, predicted, 4)
-    assert matrix.sum() == len(true)
-    text = format_confusion(matrix, classifier.styles, "title")
-    assert "intended" in text and "diagonal" in text and all(s in text for s in classifier.styles)
+    assert matrix.sum() == len(true) and np.trace(matrix) > 0.7 * len(true)
+    text = format_confusion(matrix, ensemble.styles, "title")
+    assert "intended" in text and "diagonal" in text and all(s in text for s in ensemble.styles)

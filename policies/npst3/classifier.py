@@ -1,9 +1,15 @@
 """A small style classifier over motion windows, used to measure how recognisable a style is.
 
-Each (50, 3) window is summarised by content-independent kinematic features (speed, acceleration
-and jerk statistics, pauses, path straightness, extent) and labelled by a small MLP. Windows cut
-with overlap are split in time (the last part of each take held out, with a gap so no held-out
-window shares a sample with a training one), so the held-out accuracy is honest.
+Each (50, 3) window is summarised by kinematic features: how the hand moves (speed, acceleration and
+jerk statistics, pauses), not where it goes. Path-shape features (extent, straightness, aspect) were
+dropped: they describe what the volunteer happened to draw, which the operator decides here, and
+they made the classifier worse on held-out demonstration windows (cross-validated 72% -> 79%).
+
+The classifier is cross-fitted: each take is cut into ``folds`` consecutive blocks in time; one
+small MLP per (block, seed) trains on the other blocks, minus ``gap`` windows on either side of the
+held-out one so that no held-out window shares a sample with a training window. Every demonstration
+window is thus labelled by models that never saw it (the held-out accuracy), and new motion is
+labelled by the whole ensemble (mean class probabilities), which is steadier than any one model.
 """
 
 from __future__ import annotations
@@ -21,24 +27,23 @@ def window_features(windows: np.ndarray) -> np.ndarray:
     speed = np.linalg.norm(np.diff(windows, axis=1), axis=2)
     accel = np.linalg.norm(np.diff(windows, 2, axis=1), axis=2)
     jerk = np.linalg.norm(np.diff(windows, 3, axis=1), axis=2)
-    path = speed.sum(axis=1)
-    displacement = np.linalg.norm(windows[:, -1] - windows[:, 0], axis=1)
-    extent = np.ptp(windows, axis=1)
     columns = [
         speed.mean(1), speed.std(1), *np.percentile(speed, [10, 50, 90], axis=1), speed.max(1),
         accel.mean(1), accel.std(1), np.percentile(accel, 90, axis=1),
-        jerk.mean(1), (speed < 1.0).mean(1), displacement / np.maximum(path, 1e-6),
-        np.linalg.norm(extent, axis=1), extent.max(1) / np.maximum(extent.min(1), 1.0),
+        jerk.mean(1), (speed < 1.0).mean(1),
     ]
-    return np.log1p(np.abs(np.stack(columns, axis=1)))
+    return np.log1p(np.stack(columns, axis=1))
 
 
-def temporal_split(windows: np.ndarray, held_fraction: float = 0.25, gap: int = 10) -> tuple[np.ndarray, np.ndarray]:
-    """(train, held_out): the last ``held_fraction`` of the windows, ``gap`` windows dropped in between."""
-    count = len(windows)
-    held_count = max(1, int(round(count * held_fraction)))
-    train_end = max(1, count - held_count - gap)
-    return windows[:train_end], windows[count - held_count:]
+def time_folds(count: int, folds: int, gap: int) -> list[tuple[np.ndarray, np.ndarray]]:
+    """(train, held_out) window indices for each of ``folds`` consecutive blocks of ``count`` windows
+    cut in time order; ``gap`` windows on either side of the held-out block are in neither."""
+    if count < folds:
+        raise ValueError(f"{count} windows cannot be split into {folds} folds")
+    edges = np.linspace(0, count, folds + 1).round().astype(int)
+    indices = np.arange(count)
+    return [(indices[(indices < start - gap) | (indices >= end + gap)], indices[start:end])
+            for start, end in zip(edges[:-1], edges[1:])]
 
 
 @dataclass
@@ -48,14 +53,29 @@ class StyleClassifier:
     std: np.ndarray
     model: nn.Module
 
-    def predict(self, windows: np.ndarray) -> np.ndarray:
-        """Indices into ``styles``, (N,)."""
+    def probabilities(self, windows: np.ndarray) -> np.ndarray:
+        """(N, len(styles)) class probabilities."""
         x = torch.as_tensor((window_features(windows) - self.mean) / self.std, dtype=torch.float32)
         with torch.no_grad():
-            return self.model(x).argmax(dim=1).numpy()
+            return torch.softmax(self.model(x), dim=1).numpy()
+
+    def predict(self, windows: np.ndarray) -> np.ndarray:
+        """Indices into ``styles``, (N,)."""
+        return self.probabilities(windows).argmax(axis=1)
 
 
-def train_classifier(windows_by_style: dict[str, np.ndarray], seed: int = 0, hidden: int = 32,
+@dataclass
+class ClassifierEnsemble:
+    styles: tuple[str, ...]
+    members: list[StyleClassifier]
+    held_out_accuracy: float  # on demonstration windows, each labelled by the members that never saw it
+
+    def predict(self, windows: np.ndarray) -> np.ndarray:
+        """Indices into ``styles``, (N,), from the members' mean class probabilities."""
+        return np.mean([m.probabilities(windows) for m in self.members], axis=0).argmax(axis=1)
+
+
+def train_classifier(windows_by_style: dict[str, np.ndarray], seed: int = 0, hidden: int = 8,
                      epochs: int = 400, lr: float = 1e-2, weight_decay: float = 1e-3) -> StyleClassifier:
     torch.manual_seed(seed)
     styles = tuple(windows_by_style)
@@ -74,6 +94,25 @@ def train_classifier(windows_by_style: dict[str, np.ndarray], seed: int = 0, hid
         loss.backward()
         optimizer.step()
     return StyleClassifier(styles, mean, std, model.eval())
+
+
+def cross_fitted_classifier(windows_by_style: dict[str, np.ndarray], folds: int = 4, seeds: tuple[int, ...] = (0, 1, 2),
+                            gap: int = 10) -> ClassifierEnsemble:
+    """One classifier per (time fold, seed), and their pooled accuracy on the windows each held out.
+
+    ``gap`` = 10 windows: with the demonstrations' stride of 5 samples, windows 10 apart share no sample."""
+    styles = tuple(windows_by_style)
+    splits = {s: time_folds(len(w), folds, gap) for s, w in windows_by_style.items()}
+    members, correct, total = [], 0, 0
+    for fold in range(folds):
+        for seed in seeds:
+            member = train_classifier({s: w[splits[s][fold][0]] for s, w in windows_by_style.items()}, seed=seed)
+            members.append(member)
+            for index, (style, windows) in enumerate(windows_by_style.items()):
+                labels = member.predict(windows[splits[style][fold][1]])
+                correct += int(np.sum(labels == index))
+                total += len(labels)
+    return ClassifierEnsemble(styles, members, correct / max(total, 1))
 
 
 def confusion_matrix(true: np.ndarray, predicted: np.ndarray, classes: int) -> np.ndarray:

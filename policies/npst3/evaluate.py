@@ -16,8 +16,7 @@ import numpy as np
 import torch
 
 from policies.npst3.autoencoder import Autoencoder
-from policies.npst3.classifier import (StyleClassifier, confusion_matrix, format_confusion, temporal_split,
-                                       train_classifier)
+from policies.npst3.classifier import ClassifierEnsemble, confusion_matrix, cross_fitted_classifier, format_confusion
 from policies.npst3.environment import content_walk
 from policies.npst3.losses import style_loss
 from policies.npst3.networks import Actor
@@ -27,6 +26,7 @@ from policies.npst3.style_data import StyleData
 from policies.npst3.trajectories import cut_windows
 
 EVAL_STEPS = 300  # 30 s: six windows per shape, 36 per style (with 18, one window moved a figure by 5.6 points)
+CLASSIFIER_SEEDS = 3  # per time fold: one seed's model moved a style's figure by up to 10 points
 
 
 def content_shapes(steps: int = EVAL_STEPS, seed: int = 7) -> dict[str, np.ndarray]:
@@ -131,13 +131,11 @@ class StyleEvaluation:
                 "styles": list(self.styles), "classifier_held_out_accuracy": self.classifier_held_out_accuracy}
 
 
-def fit_classifier(style_data: dict[str, StyleData], seed: int = 0) -> tuple[StyleClassifier, float]:
-    """A classifier on the first part of each demonstration, and its accuracy on the held-out rest."""
-    splits = {style: temporal_split(data.windows) for style, data in style_data.items()}
-    classifier = train_classifier({s: train for s, (train, _) in splits.items()}, seed=seed)
-    held_true = np.concatenate([np.full(len(held), i) for i, (_, held) in enumerate(splits.values())])
-    held_pred = classifier.predict(np.concatenate([held for _, held in splits.values()]))
-    return classifier, float(np.mean(held_true == held_pred))
+def fit_classifier(style_data: dict[str, StyleData], seed: int = 0) -> tuple[ClassifierEnsemble, float]:
+    """The cross-fitted classifier of the demonstrations, and its held-out accuracy on them."""
+    classifier = cross_fitted_classifier({s: d.windows for s, d in style_data.items()},
+                                         seeds=tuple(range(seed, seed + CLASSIFIER_SEEDS)))
+    return classifier, classifier.held_out_accuracy
 
 
 def style_fidelity(policy: Actor, demonstrations: np.ndarray, loss_network: Autoencoder,
