@@ -11,7 +11,7 @@ torch.set_num_threads(1)  # shared CI cores: no thread oversubscription
 from clients.commands import eval_styles, train, train_ae  # noqa: E402
 from policies.npst3.autoencoder import Autoencoder, save_autoencoder  # noqa: E402
 from policies.npst3.networks import Actor  # noqa: E402
-from policies.npst3.policy_file import save_policy  # noqa: E402
+from policies.npst3.policy_file import load_policy, save_policy  # noqa: E402
 from policies.npst3.presets import CPU  # noqa: E402
 
 
@@ -34,12 +34,13 @@ def test_train_from_a_style_file(tmp_path, capsys):
     demo = tmp_path / "demo.csv"
     demo.write_text("t,x,y,z\n" + "\n".join(f"{v},{0.2 * np.sin(3 * v)},{0.1 * v},0" for v in t))
     code = _run("train", "--style-file", str(demo), "--name", "proud", "--steps", "98", "--seed", "4",
-                "--weights", str(tmp_path / "w"), "--checkpoints", str(tmp_path / "ck"), "--runs", str(tmp_path / "r"),
+                "--set", "offset_limit_mm=25", "--weights", str(tmp_path / "w"), "--checkpoints", str(tmp_path / "ck"), "--runs", str(tmp_path / "r"),
                 "--autoencoder", str(tmp_path / "ae.pt"), "--no-progress", "--device", "cpu")
     assert code == 0
     meta = json.loads((tmp_path / "w" / "proud.json").read_text())
     assert meta["style"] == "proud" and meta["steps"] == 98 and meta["seed"] == 4 and "demo.csv" in meta["data"]
-    assert "content_mean_mm" in meta["evaluation"]
+    assert "content_mean_mm" in meta["evaluation"] and meta["preset"] == "cpu+offset_limit_mm=25"
+    assert load_policy(tmp_path / "w" / "proud.pt").offset_limits_mm[0] == 25.0
     assert "wrote" in capsys.readouterr().out
 
 
@@ -49,6 +50,8 @@ def test_train_argument_errors(tmp_path, capsys):
     assert _run("train", "--style", "proud", "--autoencoder", str(tmp_path / "ae.pt")) == 2
     assert _run("train", "--style", "calm", "--preset", "gpu") == 2
     assert "unknown preset" in capsys.readouterr().err
+    assert _run("train", "--style", "calm", "--set", "offset_limit=25") == 2
+    assert "unknown preset field 'offset_limit'" in capsys.readouterr().err
 
 
 def test_train_ae_with_motion_file(tmp_path, capsys):

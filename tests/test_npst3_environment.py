@@ -8,7 +8,7 @@ torch.set_num_threads(1)  # shared CI cores: no thread oversubscription
 
 from policies.npst3.autoencoder import Autoencoder
 from policies.npst3.environment import StyleEpisode, content_walk, next_generated_point
-from policies.npst3.presets import CPU, THESIS
+from policies.npst3.presets import CPU, THESIS, offset_limits
 
 
 def _env(preset=THESIS, seed=0):
@@ -68,6 +68,19 @@ def test_content_velocity_actions_follow_the_content_within_the_offset_limit():
     np.testing.assert_allclose(pushed, [18.0, 0.0, 0])  # offset 11 clipped to the 5 mm limit
     with pytest.raises(ValueError, match="content_last"):
         next_generated_point("content_velocity", generated_last, content_next, np.zeros(3))
+
+
+def test_the_offset_limit_narrows_towards_the_end_of_an_episode():
+    env = _env(dataclasses.replace(CPU, offset_limit_mm=30.0, offset_limit_end_mm=12.0, offset_taper_steps=10,
+                                   initial_offset_mm=0.0))
+    env.reset()
+    widest = []
+    for _ in range(CPU.episode_steps):
+        env.step(np.array([18.0, -18.0, 18.0]))  # always pushing outwards, as hard as allowed
+        widest.append(np.abs(env.generated[-1] - env.content[len(env.generated) - 1]).max())
+    assert max(widest) == pytest.approx(30.0) and widest[-1] == pytest.approx(12.0)
+    assert np.all(np.diff(widest[-10:]) < 0)  # narrowing step by step, not at once
+    assert offset_limits(CPU) == (CPU.offset_limit_mm,) * CPU.window_steps  # the cpu preset does not narrow
 
 
 def test_seeded():

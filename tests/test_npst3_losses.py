@@ -56,7 +56,8 @@ def test_log_kinematics_of_a_known_motion():
     torch.testing.assert_close(k[0, 0], torch.log1p(torch.full((5,), 4.0)))
     assert torch.isnan(k[0, 1, 0]) and torch.isnan(k[0, 2, :2]).all()
     torch.testing.assert_close(k[0, 1, 1:], torch.zeros(4))
-    torch.testing.assert_close(kinematic_target(line), torch.tensor([float(torch.log1p(torch.tensor(4.0))), 0.0, 0.0]))
+    speed = float(torch.log1p(torch.tensor(4.0)))
+    torch.testing.assert_close(kinematic_target(line), torch.tensor([[[speed, 0.0], [0.0, 0.0], [0.0, 0.0]]]))
 
 
 def test_kinematic_loss_looks_at_the_newest_sample_only():
@@ -69,3 +70,17 @@ def test_kinematic_loss_looks_at_the_newest_sample_only():
     assert float(kinematic_loss(shaken, 10, target)[0]) > 1.0
     assert float(kinematic_loss(shaken, 9, target)[0]) < 1e-10  # the shake is not in G's first 9 samples
     assert float(kinematic_loss(shaken, 2, target)[0]) < 1e-10  # only the speed exists after two samples
+
+
+def test_kinematic_span_asks_for_the_demonstrations_variation_of_speed():
+    t = torch.arange(50, dtype=torch.float32)
+    alternating = torch.stack([torch.cumsum(torch.where(t % 2 == 0, 2.0, 8.0), 0), 0 * t, 0 * t], dim=1)[None]
+    steady = torch.stack([5.0 * t, 0 * t, 0 * t], dim=1)[None]
+    target = kinematic_target(alternating, span=10)
+    assert target.shape == (10, 3, 2)
+    assert float(target[0, 0, 1]) == 0.0 and float(target[9, 0, 1]) > 0.3  # one sample has no spread
+    assert float(kinematic_loss(alternating, 30, target)[0]) < 1e-6
+    # the steady motion lacks the speed's spread (0.55 in log scale): only a span of samples sees that
+    extra = float(kinematic_loss(steady, 30, target)[0] - kinematic_loss(steady, 30, target[:1])[0])
+    assert abs(extra - float(target[9, 0, 1]) ** 2) < 0.05
+    assert float(kinematic_loss(steady, 3, target)[0]) > 0.0  # a short G is compared with short demonstration runs

@@ -10,7 +10,7 @@ from policies.npst3.autoencoder import Autoencoder
 from policies.npst3.networks import Actor
 from policies.npst3.online import OnlineStyleTransfer, PolicyFileError, blend, load_style_policies
 from policies.npst3.policy_file import save_policy
-from policies.npst3.presets import CPU
+from policies.npst3.presets import CPU, with_overrides
 
 
 def _constant_actor(preset, action_mm):
@@ -68,6 +68,17 @@ def test_content_velocity_policy_stays_within_its_offset_limit_over_many_windows
     assert np.abs(offset_mm).max() <= CPU.offset_limit_mm + 1e-6
     np.testing.assert_allclose(offset_mm[-100:], np.tile([CPU.offset_limit_mm, 0, -CPU.offset_limit_mm], (100, 1)),
                                atol=1e-6)  # pinned at the limit, not drifting
+
+
+def test_a_tapered_offset_limit_hands_each_window_over_close_to_the_operator():
+    preset = with_overrides(CPU, ["offset_limit_mm=30", "offset_limit_end_mm=12"])
+    online = OnlineStyleTransfer(_constant_actor(preset, [5.0, 0, -2.0]))
+    operator = lambda t: np.array([0.4 + 0.1 * np.sin(t / 15), 0.05 * np.cos(t / 10), 0.3])  # noqa: E731
+    targets = _run(online, operator, operator(0), 300)
+    widest_mm = np.abs((targets - np.array([operator(t) for t in range(1, 301)])) * 1000.0).max(axis=1)
+    assert widest_mm.max() == pytest.approx(30.0)  # mid-window: the full limit
+    window_ends = np.flatnonzero(widest_mm[5:] <= 12.0 + 1e-6) + 5  # after the first window's start
+    assert len(window_ends) == 6 and np.all(np.diff(window_ends) == 49)  # every window ends within 12 mm
 
 
 def test_velocity_policy_does_not_drift_over_many_windows():

@@ -2,7 +2,7 @@ import dataclasses
 
 import pytest
 
-from policies.npst3.presets import CPU, PRESETS, THESIS, get_preset, preset_from_dict, preset_to_dict
+from policies.npst3.presets import CPU, PRESETS, THESIS, get_preset, preset_from_dict, preset_to_dict, with_overrides
 
 
 def test_thesis_preset_is_table_15():
@@ -28,3 +28,21 @@ def test_cpu_preset_is_smaller():
     assert sum(CPU.conv_channels) < sum(THESIS.conv_channels)
     assert CPU.episodes * CPU.episode_steps < THESIS.episodes * THESIS.episode_steps
     assert dataclasses.is_dataclass(CPU)
+
+
+def test_overrides_replace_fields_and_reward_weights_and_name_the_result():
+    preset = with_overrides(CPU, ["offset_limit_mm=30", "reward.endpoint=300", "actor_hidden=[64, 64]"])
+    assert (preset.offset_limit_mm, preset.reward.endpoint, preset.actor_hidden) == (30.0, 300.0, (64, 64))
+    assert preset.reward.kinematic == CPU.reward.kinematic and preset.gamma == CPU.gamma
+    assert preset.name == "cpu+offset_limit_mm=30+reward.endpoint=300+actor_hidden=[64,64]"
+    assert with_overrides(CPU, []) is CPU
+
+
+@pytest.mark.parametrize(("override", "message"), [
+    ("nosuchfield=1", "unknown preset field 'nosuchfield'"), ("reward.nosuch=1", "unknown reward weight 'nosuch'"),
+    ("offset_limit_mm=wide", "offset_limit_mm: 'wide' is not a float"), ("kinematic_span=1.5", "is not a int"),
+    ("actor_hidden=[1.5]", "is not a tuple"), ("name=mine", "unknown preset field 'name'"),
+    ("missing-equals", "is not KEY=VALUE")])
+def test_bad_overrides_are_refused_with_the_field_named(override, message):
+    with pytest.raises(ValueError, match=message.replace("[", r"\[")):
+        with_overrides(CPU, [override])

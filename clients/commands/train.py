@@ -1,6 +1,6 @@
 """``npst train``: train one NPST3 style policy with TD3.
 
-    npst train --style angry [--preset cpu|thesis] [--data DIR] [--resume] [--steps N] [--seed S]
+    npst train --style angry [--preset cpu|thesis] [--set KEY=VALUE ...] [--data DIR] [--resume] [--steps N] [--seed S]
     npst train --style-file demo.csv --name proud
 """
 
@@ -22,6 +22,8 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
     which.add_argument("--style-file", type=Path, help="a demonstration of your own (.csv/.npy/.log/.bvh/.c3d)")
     parser.add_argument("--name", help="the style name for --style-file")
     parser.add_argument("--preset", default="cpu", help="hyperparameter preset: cpu (default) or thesis")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="overrides",
+                        help="override a preset field, e.g. --set offset_limit_mm=30 --set reward.endpoint=300")
     parser.add_argument("--data", type=Path, help="folder of recorded style takes (e.g. ../shared/data/npst3-styles)")
     parser.add_argument("--resume", action="store_true", help="continue from the checkpoint of this style/preset/seed")
     parser.add_argument("--steps", type=int, help="environment steps (= TD3 updates) in total; default from the preset")
@@ -40,13 +42,13 @@ def run_train(args: argparse.Namespace) -> int:
     from policies.npst3.evaluate import style_fidelity  # noqa: PLC0415 - keep `npst --help` fast
     from policies.npst3.motion_generator import STYLES  # noqa: PLC0415
     from policies.npst3.policy_file import load_policy  # noqa: PLC0415
-    from policies.npst3.presets import get_preset  # noqa: PLC0415
+    from policies.npst3.presets import get_preset, with_overrides  # noqa: PLC0415
     from policies.npst3.style_data import load_style_file, load_style_set, procedural_style_data  # noqa: PLC0415
     from policies.npst3.train import TrainConfig, train_style  # noqa: PLC0415
     from policies.npst3.train_ae import load_or_train_autoencoder  # noqa: PLC0415
 
     try:
-        preset = get_preset(args.preset)
+        preset = with_overrides(get_preset(args.preset), args.overrides)
         if args.style_file is not None:
             if not args.name:
                 raise ValueError("--style-file needs --name (the new style's name)")

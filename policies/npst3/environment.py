@@ -14,7 +14,7 @@ import torch
 
 from policies.npst3.autoencoder import Autoencoder
 from policies.npst3.losses import kinematic_target, reward, step_losses
-from policies.npst3.presets import Preset
+from policies.npst3.presets import Preset, offset_limits
 from policies.npst3.trajectories import pad
 
 
@@ -74,7 +74,9 @@ class StyleEpisode:
         self.preset = preset
         self.loss_network = loss_network.eval()
         self.style_windows = style_windows
-        self.kinematic_reference = kinematic_target(torch.as_tensor(style_windows, dtype=torch.float32))
+        self.offset_limits_mm = offset_limits(preset)
+        self.kinematic_reference = kinematic_target(torch.as_tensor(style_windows, dtype=torch.float32),
+                                                     preset.kinematic_span)
         self.rng = np.random.default_rng(seed)
         self.content = np.zeros((preset.window_steps, 3))
         self.style = np.zeros((preset.window_steps, 3))
@@ -98,7 +100,7 @@ class StyleEpisode:
         action = np.clip(np.asarray(action_mm, dtype=np.float64), -limit, limit)
         n = len(self.generated) + 1
         point = next_generated_point(self.preset.action_mode, self.generated[-1], self.content[n - 1], action,
-                                     self.content[n - 2], self.preset.offset_limit_mm)
+                                     self.content[n - 2], self.offset_limits_mm[n - 1])
         self.generated = np.vstack([self.generated, point])
         done = n == self.preset.window_steps
         as_batch = lambda x: torch.as_tensor(pad(x, self.preset.window_steps), dtype=torch.float32)[None]  # noqa: E731

@@ -4,8 +4,8 @@ At a step where the generated trajectory G has ``n`` samples, C and S are cut to
 zero-padded (as G is) before they go through the loss network.
 
 Besides the thesis' five losses there is a sixth, ``kinematic`` (weight 0 in the thesis preset): how far
-the speed, acceleration and jerk of G's newest sample are, in log scale, from the demonstration's
-typical ones. The Gram style loss barely tells styles apart on these short windows (it varies by a
+the speed, acceleration and jerk of G's newest samples are, in log scale, from the demonstration's
+typical ones (their mean and, over several samples, their spread). The Gram style loss barely tells styles apart on these short windows (it varies by a
 few percent across actions); the kinematic term is what a viewer, and the evaluation's classifier,
 sees first: how fast, how abrupt and how shaky the motion is.
 """
@@ -68,16 +68,46 @@ def log_kinematics(trajectories: torch.Tensor, length: int | None = None) -> tor
     return out
 
 
-def kinematic_target(style_windows: torch.Tensor) -> torch.Tensor:
-    """The demonstration's mean log speed, acceleration and jerk, (3,), over all its samples."""
-    return torch.nanmean(log_kinematics(style_windows).transpose(0, 1).reshape(KINEMATIC_ORDERS, -1), dim=1)
+def _statistics(runs: torch.Tensor) -> torch.Tensor:
+    """Mean and spread of each row of (R, span) values: (R, 2)."""
+    return torch.stack([runs.mean(dim=1), runs.std(dim=1, unbiased=False)], dim=1)
+
+
+def _span_statistics(values: torch.Tensor, span: int) -> torch.Tensor:
+    """:func:`_statistics` of every run of ``span`` consecutive non-NaN values of (N, T): (R, 2)."""
+    runs = values.unfold(1, span, 1).reshape(-1, span)
+    return _statistics(runs[~torch.isnan(runs).any(dim=1)])
+
+
+def kinematic_target(style_windows: torch.Tensor, span: int = 1) -> torch.Tensor:
+    """The demonstration's typical log speed, acceleration and jerk over the newest 1 ... ``span`` samples:
+    (span, 3, 2), where [j - 1, k] = (mean, spread) of log(1 + |Δᵏx|) over j consecutive samples, averaged
+    over the demonstration. With ``span`` 1 the spread is 0 and the mean is that of all samples."""
+    logs = log_kinematics(style_windows)
+    target = torch.zeros(span, KINEMATIC_ORDERS, 2, dtype=logs.dtype)
+    for order in range(KINEMATIC_ORDERS):
+        for length in range(1, span + 1):
+            target[length - 1, order] = _span_statistics(logs[:, order], length).mean(dim=0)
+    return target
 
 
 def kinematic_loss(generated: torch.Tensor, length: int, target: torch.Tensor) -> torch.Tensor:
-    """Squared log-scale distance of G's newest speed, acceleration and jerk from ``target`` (3,) or (B, 3),
-    summed over the orders that exist at ``length`` samples; (B,)."""
-    newest = log_kinematics(generated, length)[:, :, -1]
-    return torch.nan_to_num((newest - target) ** 2).sum(dim=1)
+    """Squared log-scale distance of the mean and spread of G's speed, acceleration and jerk over its newest
+    samples (up to ``target``'s span, (span, 3, 2) from :func:`kinematic_target`) from the demonstration's,
+    summed over the orders that exist at ``length`` samples; (B,).
+
+    A span of one sample asks every step for the demonstration's average speed; a longer span also asks
+    for its variation (a happy hand speeds up and slows down; a calm one does not)."""
+    logs = log_kinematics(generated, length)
+    span = target.shape[0]
+    loss = torch.zeros(generated.shape[0], dtype=generated.dtype, device=generated.device)
+    for order in range(KINEMATIC_ORDERS):
+        newest = logs[:, order, -span:]
+        newest = newest[:, ~torch.isnan(newest[0])]
+        if newest.shape[1] == 0:
+            continue
+        loss += ((_statistics(newest) - target[newest.shape[1] - 1, order].to(generated.device)) ** 2).sum(dim=1)
+    return loss
 
 
 @dataclass
@@ -96,10 +126,11 @@ class StepLosses:
 @torch.no_grad()
 def step_losses(loss_network: Autoencoder, content: torch.Tensor, style: torch.Tensor,
                 generated: torch.Tensor, length: int, final: bool,
-                kinematic_reference: torch.Tensor | None = None) -> StepLosses:
+                kinematic_reference: torch.Tensor | None = None, kinematic_span: int = 1) -> StepLosses:
     """The losses once G holds ``length`` >= 2 samples; ``final`` adds L_ep (the last step).
 
-    ``kinematic_reference`` (3,): the demonstration's :func:`kinematic_target`; by default that of ``style``.
+    ``kinematic_reference``: the demonstration's :func:`kinematic_target`; by default that of ``style`` over
+    ``kinematic_span`` samples.
     """
     rt = loss_network.robot_threshold_mm
     batch = content.shape[0]
@@ -115,7 +146,7 @@ def step_losses(loss_network: Autoencoder, content: torch.Tensor, style: torch.T
         ep=p if final else torch.zeros_like(p),
         v=velocity_loss(generated[:, now] - generated[:, before], style[:, now] - style[:, before], rt),
         kinematic=kinematic_loss(generated, length,
-                                 kinematic_target(style) if kinematic_reference is None else kinematic_reference),
+                                 kinematic_target(style, kinematic_span) if kinematic_reference is None else kinematic_reference),
     )
 
 

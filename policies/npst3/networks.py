@@ -17,7 +17,7 @@ from __future__ import annotations
 import torch
 from torch import nn
 
-from policies.npst3.presets import Preset
+from policies.npst3.presets import Preset, offset_limits
 
 
 INPUT_FEATURES = ("positions", "kinematic")
@@ -102,7 +102,8 @@ class Actor(_WindowNetwork):
         self.max_action_mm = preset.action_scale * preset.robot_threshold_mm
         self.alignment = preset.input_alignment
         self.action_mode = preset.action_mode
-        self.offset_limit_mm = preset.offset_limit_mm
+        self.offset_limits_mm = offset_limits(preset)
+        self.kinematic_span = preset.kinematic_span
         self.window_steps = preset.window_steps
         widths = (self.trunk_features, *preset.actor_hidden)
         self.hidden = nn.Sequential(*[_dense(a, b) for a, b in zip(widths[:-1], widths[1:])])

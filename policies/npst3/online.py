@@ -76,12 +76,12 @@ class OnlineStyleTransfer:
         self.anchor_steps = anchor_steps or window_steps - 1
         self.alignment = getattr(policy, "alignment", "left")
         self.action_mode = getattr(policy, "action_mode", "velocity")
-        self.offset_limit_mm = getattr(policy, "offset_limit_mm", float("inf"))
+        self.offset_limits_mm = getattr(policy, "offset_limits_mm", (float("inf"),) * window_steps)
         info = getattr(policy, "info", {}) or {}
         self.loss_network = loss_network if loss_network is not None else info.get("loss_network")
         self.style_window_mm = style_window_mm if style_window_mm is not None else _reference_style_window(policy)
         self._kinematic_reference = None if self.style_window_mm is None else kinematic_target(
-            torch.as_tensor(self.style_window_mm, dtype=torch.float32)[None])
+            torch.as_tensor(self.style_window_mm, dtype=torch.float32)[None], getattr(policy, "kinematic_span", 1))
         self._device = next(policy.parameters()).device
         self.last_losses: dict[str, float] = dict.fromkeys(LOSS_NAMES, float("nan"))
         self.last_action_mm = np.zeros(3)
@@ -156,12 +156,15 @@ class OnlineStyleTransfer:
             action = self.policy(as_tensor(content), as_tensor(generated))[0].cpu().numpy().astype(np.float64)
         self.last_action_mm = action
         next_point = next_generated_point(self.action_mode, self._generated[-1], self._content[-1], action,
-                                          self._content[-2], self.offset_limit_mm)
+                                          self._content[-2], self._offset_limit_at(len(self._generated)))
         self._generated = np.vstack([self._generated, next_point])
         self._steps_in_window += 1
         self._update_losses()
         target_mm = self._generated_start + next_point - self._removed(self._steps_in_window)
         return target_mm / 1000.0
+
+    def _offset_limit_at(self, index: int) -> float:
+        return self.offset_limits_mm[min(index, len(self.offset_limits_mm) - 1)]
 
     def _update_losses(self) -> None:
         n = len(self._generated)

@@ -10,6 +10,8 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, field
 
+import yaml
+
 
 @dataclass(frozen=True)
 class RewardWeights:
@@ -51,6 +53,10 @@ class Preset:
     # G[t+1] = G[t] + (C[t+1] - C[t]) + a, offset G - C clipped to offset_limit_mm (environment.py)
     action_mode: str = "velocity"
     offset_limit_mm: float = float("inf")  # content_velocity: |G - C| per axis at most this
+    # ... narrowing linearly over the window's last offset_taper_steps samples to offset_limit_end_mm at its end,
+    # so that a style may swing wide mid-window yet hand over to the next window close to the operator
+    offset_limit_end_mm: float = float("inf")
+    offset_taper_steps: int = 10
     initial_offset_mm: float = 0.0  # G[0] uniform in +-this per axis (C[0] = 0): online windows start off-content
     # -- TD3 (thesis Table 15)
     critic_lr: float = 1e-5
@@ -73,8 +79,18 @@ class Preset:
     content_pause_probability: float = 0.1  # per direction change, the walk stands still instead
     # -- reward and bookkeeping
     reward: RewardWeights = field(default_factory=RewardWeights)
+    kinematic_span: int = 1  # samples whose kinematic mean and spread the kinematic loss compares (losses.py)
     checkpoint_every_episodes: int = 50
     log_every_episodes: int = 5
+
+
+def offset_limits(preset: Preset) -> tuple[float, ...]:
+    """The per-axis |G - C| limit at each sample index of a window (content_velocity actions)."""
+    end = min(preset.offset_limit_end_mm, preset.offset_limit_mm)
+    first_narrow = preset.window_steps - 1 - preset.offset_taper_steps
+    return tuple(preset.offset_limit_mm if i <= first_narrow or end == preset.offset_limit_mm else
+                 preset.offset_limit_mm + (end - preset.offset_limit_mm) * (i - first_narrow) / preset.offset_taper_steps
+                 for i in range(preset.window_steps))
 
 
 THESIS = Preset(name="thesis")
@@ -132,3 +148,43 @@ def preset_from_dict(data: dict) -> Preset:
         if key in values:
             values[key] = tuple(values[key])
     return Preset(**values)
+
+
+def _parse_value(key: str, text: str, current: object) -> object:
+    """``text`` as YAML, checked against the type of the field's ``current`` value."""
+    value = yaml.safe_load(text)
+    if isinstance(current, float) and isinstance(value, int) and not isinstance(value, bool):
+        value = float(value)
+    if isinstance(current, tuple) and isinstance(value, list) and all(type(v) is type(current[0]) for v in value):
+        value = tuple(value)
+    if type(value) is not type(current):
+        raise ValueError(f"preset field {key}: {text!r} is not a {type(current).__name__}")
+    return value
+
+
+def with_overrides(preset: Preset, overrides: list[str]) -> Preset:
+    """``preset`` with ``KEY=VALUE`` fields replaced (``offset_limit_mm=30``, ``reward.endpoint=300``).
+
+    The name records the overrides (``cpu+offset_limit_mm=30``), so checkpoints of different settings
+    never resume one another and a policy file says how it was trained."""
+    if not overrides:
+        return preset
+    fields, rewards = preset_to_dict(preset), dataclasses.asdict(preset.reward)
+    for item in overrides:
+        key, sep, text = item.partition("=")
+        key = key.strip()
+        if not sep or not key:
+            raise ValueError(f"preset override {item!r} is not KEY=VALUE")
+        if key.startswith("reward."):
+            name = key.removeprefix("reward.")
+            if name not in rewards:
+                raise ValueError(f"unknown reward weight {name!r}; known: {', '.join(rewards)}")
+            rewards[name] = _parse_value(key, text, rewards[name])
+        elif key in fields and key not in ("name", "reward"):
+            fields[key] = _parse_value(key, text, getattr(preset, key))
+        else:
+            known = ", ".join(k for k in fields if k not in ("name", "reward"))
+            raise ValueError(f"unknown preset field {key!r}; known: {known}, reward.<weight>")
+    fields["reward"] = rewards
+    fields["name"] = "+".join([preset.name, *(item.replace(" ", "") for item in overrides)])
+    return preset_from_dict(fields)
