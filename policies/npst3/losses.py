@@ -5,9 +5,10 @@ zero-padded (as G is) before they go through the loss network.
 
 Besides the thesis' five losses there is a sixth, ``kinematic`` (weight 0 in the thesis preset): how far
 the speed, acceleration and jerk of G's newest samples are, in log scale, from the demonstration's
-typical ones (their mean and, over several samples, their spread). The Gram style loss barely tells styles apart on these short windows (it varies by a
-few percent across actions); the kinematic term is what a viewer, and the evaluation's classifier,
-sees first: how fast, how abrupt and how shaky the motion is.
+typical ones (their mean and, over several samples, their spread). The Gram style loss barely tells
+styles apart on these short windows (it varies by a few percent across actions); the kinematic term
+is what a viewer, and the evaluation's classifier, sees first: how fast, how abrupt and how shaky the
+motion is.
 """
 
 from __future__ import annotations
@@ -126,11 +127,10 @@ class StepLosses:
 @torch.no_grad()
 def step_losses(loss_network: Autoencoder, content: torch.Tensor, style: torch.Tensor,
                 generated: torch.Tensor, length: int, final: bool,
-                kinematic_reference: torch.Tensor | None = None, kinematic_span: int = 1) -> StepLosses:
+                kinematic_reference: torch.Tensor | None = None) -> StepLosses:
     """The losses once G holds ``length`` >= 2 samples; ``final`` adds L_ep (the last step).
 
-    ``kinematic_reference``: the demonstration's :func:`kinematic_target`; by default that of ``style`` over
-    ``kinematic_span`` samples.
+    ``kinematic_reference``: the demonstration's :func:`kinematic_target`; by default that of ``style``.
     """
     rt = loss_network.robot_threshold_mm
     batch = content.shape[0]
@@ -146,7 +146,7 @@ def step_losses(loss_network: Autoencoder, content: torch.Tensor, style: torch.T
         ep=p if final else torch.zeros_like(p),
         v=velocity_loss(generated[:, now] - generated[:, before], style[:, now] - style[:, before], rt),
         kinematic=kinematic_loss(generated, length,
-                                 kinematic_target(style, kinematic_span) if kinematic_reference is None else kinematic_reference),
+                                 kinematic_target(style) if kinematic_reference is None else kinematic_reference),
     )
 
 

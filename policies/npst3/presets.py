@@ -86,11 +86,11 @@ class Preset:
 
 def offset_limits(preset: Preset) -> tuple[float, ...]:
     """The per-axis |G - C| limit at each sample index of a window (content_velocity actions)."""
-    end = min(preset.offset_limit_end_mm, preset.offset_limit_mm)
-    first_narrow = preset.window_steps - 1 - preset.offset_taper_steps
-    return tuple(preset.offset_limit_mm if i <= first_narrow or end == preset.offset_limit_mm else
-                 preset.offset_limit_mm + (end - preset.offset_limit_mm) * (i - first_narrow) / preset.offset_taper_steps
-                 for i in range(preset.window_steps))
+    widest, end, steps = preset.offset_limit_mm, preset.offset_limit_end_mm, max(preset.offset_taper_steps, 1)
+    if end >= widest:
+        return (widest,) * preset.window_steps
+    last = preset.window_steps - 1
+    return tuple(widest + (end - widest) * min(max(i - (last - steps), 0) / steps, 1.0) for i in range(last + 1))
 
 
 THESIS = Preset(name="thesis")
