@@ -93,3 +93,30 @@ def test_eval_reuses_an_existing_eval_command():
     other.add_subparsers(dest="eval_target").add_parser("cgda")
     eval_styles.register(sub)
     assert parser.parse_args(["eval", "styles"]).handler is eval_styles.run_eval_styles
+
+
+def test_eval_select_installs_the_best_candidate(tmp_path, capsys):
+    net = Autoencoder(channels=8)
+    for seed in (1, 2):
+        torch.manual_seed(seed)
+        save_policy(tmp_path / "runs" / f"calm-{seed}.pt", Actor(CPU), CPU, "calm", net, {"seed": seed})
+    save_policy(tmp_path / "other" / "sad.pt", Actor(CPU), CPU, "sad", net, {"seed": 3})
+    installed = tmp_path / "weights"
+    assert _run("eval", "select", "--style", "calm", str(tmp_path / "runs"), "--steps", "60",
+                "--install", str(installed)) == 0
+    out = capsys.readouterr().out
+    assert "best:" in out and "calm-1.pt" in out and "calm-2.pt" in out
+    meta = json.loads((installed / "calm.json").read_text())
+    assert meta["selection"]["candidates"] == 2 and meta["selection"]["chosen"] in ("calm-1.pt", "calm-2.pt")
+    assert meta["seed"] == int(meta["selection"]["chosen"][5]) and load_policy(installed / "calm.pt").info["style"] == "calm"
+
+    assert _run("eval", "select", "--style", "calm", str(tmp_path / "other"), "--install", str(installed)) == 2
+    assert "not calm policies" in capsys.readouterr().err
+    (tmp_path / "empty").mkdir()
+    assert _run("eval", "select", "--style", "calm", str(tmp_path / "empty")) == 2
+    assert "no candidate" in capsys.readouterr().err
+    assert _run("eval", "select", "--style", "calm", str(tmp_path / "missing.pt")) == 2
+    assert "missing.pt" in capsys.readouterr().err
+    assert _run("eval", "select", "--style", "calm", str(tmp_path / "runs"), "--max-content-mm", "-1") == 1
+    assert "nothing installed" in capsys.readouterr().err
+    assert json.loads((installed / "calm.json").read_text()) == meta

@@ -27,12 +27,15 @@ def test_train_resume_is_reproducible_and_writes_weights_and_rerun(tmp_path):
     torch.manual_seed(0)
     loss_network = Autoencoder(channels=8).eval()
     data = procedural_style_data("calm", TINY)
-    straight = train_style(_config(tmp_path, "a"), data, loss_network)
+    straight = train_style(_config(tmp_path, "a", snapshot_dir=tmp_path / "snap", snapshot_every=2), data, loss_network)
     assert straight.episodes == 3 and straight.steps == 147 and len(straight.episode_rewards) == 3
+    snapshots = sorted((tmp_path / "snap").rglob("*.pt"))
+    assert [p.name for p in snapshots] == ["calm-episode00002.pt"] and snapshots[0].parent.name == "calm-cpu-seed3"
+    assert json.loads(snapshots[0].with_suffix(".json").read_text())["steps"] == 98
 
     train_style(_config(tmp_path, "b", total_steps=49 * 2), data, loss_network)  # "stopped" after 2 episodes
     resumed = train_style(_config(tmp_path, "b", resume=True), data, loss_network)
-    assert resumed.episode_rewards == straight.episode_rewards
+    assert resumed.episode_rewards == straight.episode_rewards  # and writing snapshots changed nothing
     for a, b in zip(straight.agent.actor.state_dict().values(), resumed.agent.actor.state_dict().values()):
         torch.testing.assert_close(a, b)
 

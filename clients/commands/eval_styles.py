@@ -1,7 +1,9 @@
-"""``npst eval styles``: the style-fidelity evaluation of the shipped NPST3 policies.
+"""``npst eval styles``: the style-fidelity evaluation of the shipped NPST3 policies, and
+``npst eval select``: choose one of a style's candidate policies (seeds, snapshots) on the validation shapes.
 
     npst eval styles [--data DIR] [--weights DIR] [--styles angry happy ...] [--json PATH] [--update-metadata]
                      [--validation]
+    npst eval select --style sad CANDIDATE.pt|DIR ... [--data DIR] [--install WEIGHTS_DIR]
 """
 
 from __future__ import annotations
@@ -12,6 +14,7 @@ import sys
 from pathlib import Path
 
 DEFAULT_WEIGHTS = Path(__file__).resolve().parents[2] / "policies" / "weights"
+EVAL_STYLES = ("happy", "calm", "sad", "angry")  # the order pairs classifier seeds with classes: keep it fixed
 
 
 def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -25,7 +28,7 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
     styles = targets.add_parser("styles", help="content fidelity, style losses and recognisability of the style policies")
     styles.add_argument("--data", type=Path, help="folder of recorded style takes (default: procedural demonstrations)")
     styles.add_argument("--weights", type=Path, default=DEFAULT_WEIGHTS)
-    styles.add_argument("--styles", nargs="+", default=["happy", "calm", "sad", "angry"])
+    styles.add_argument("--styles", nargs="+", default=list(EVAL_STYLES))
     styles.add_argument("--json", type=Path, help="also write the figures as JSON here")
     styles.add_argument("--update-metadata", action="store_true",
                         help="write each style's figures into its <style>.json")
@@ -34,6 +37,18 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
     styles.add_argument("--validation", action="store_true",
                         help="on the validation shapes: choose between seeds or checkpoints there, report on the default")
     styles.set_defaults(handler=run_eval_styles)
+
+    select = targets.add_parser("select", help="choose one of a style's candidate policies on the validation shapes")
+    select.add_argument("candidates", nargs="+", type=Path, help="policy files, or folders searched for *.pt")
+    select.add_argument("--style", required=True)
+    select.add_argument("--data", type=Path, help="folder of recorded style takes (default: procedural demonstrations)")
+    select.add_argument("--max-content-mm", type=float, default=50.0, help="qualifying mean content distance")
+    select.add_argument("--max-endpoint-mm", type=float, default=30.0, help="qualifying endpoint error")
+    select.add_argument("--install", type=Path, metavar="WEIGHTS_DIR",
+                        help="copy the best qualifying candidate to WEIGHTS_DIR/<style>.pt and .json")
+    select.add_argument("--seed", type=int, default=0)
+    select.add_argument("--steps", type=int, help="length of each content trajectory in 10 Hz samples (default 300)")
+    select.set_defaults(handler=run_eval_select)
     return styles
 
 
@@ -79,4 +94,69 @@ def run_eval_styles(args: argparse.Namespace) -> int:
                 "demonstrations": source, "classifier_held_out_accuracy": report["classifier_held_out_accuracy"],
                 "command": "npst eval styles" + (f" --data {args.data}" if args.data else "") + f" --steps {steps}"}
             meta_path.write_text(json.dumps(meta, indent=2, sort_keys=True) + "\n")
+    return 0
+
+
+def _candidate_files(paths: list[Path]) -> list[Path]:
+    files = []
+    for path in paths:
+        if path.is_dir():
+            files += sorted(path.rglob("*.pt"))
+        else:
+            files.append(path)
+    return files
+
+
+def run_eval_select(args: argparse.Namespace) -> int:
+    import shutil  # noqa: PLC0415
+
+    import torch  # noqa: PLC0415
+
+    from policies.npst3.evaluate import EVAL_STEPS, fit_classifier  # noqa: PLC0415
+    from policies.npst3.online import PolicyFileError  # noqa: PLC0415
+    from policies.npst3.policy_file import load_policy  # noqa: PLC0415
+    from policies.npst3.selection import SelectionLimits, format_scores, score_candidates  # noqa: PLC0415
+    from policies.npst3.style_data import style_set  # noqa: PLC0415
+
+    torch.set_num_threads(1)
+    files = _candidate_files(args.candidates)
+    try:
+        if args.steps is not None and args.steps < 50:
+            raise ValueError(f"--steps must be at least 50 (one 5 s window), got {args.steps}")
+        if not files:
+            raise ValueError("no candidate policy files (*.pt) found")
+        candidates = {str(path): load_policy(path) for path in files}
+        wrong = [name for name, policy in candidates.items() if policy.info["style"] != args.style]
+        if wrong:
+            raise ValueError(f"not {args.style} policies: {', '.join(wrong)}")
+        first = next(iter(candidates.values()))
+        styles = tuple(dict.fromkeys([*EVAL_STYLES, args.style]))
+        data = style_set(args.data, first.info["preset"], styles)
+    except (PolicyFileError, FileNotFoundError, ValueError) as error:
+        print(f"npst eval select: {error}", file=sys.stderr)
+        return 2
+    classifier, _ = fit_classifier(data, args.seed)
+    scores = score_candidates(candidates, args.style, data, classifier, first.info["loss_network"],
+                              SelectionLimits(args.max_content_mm, args.max_endpoint_mm), args.steps or EVAL_STEPS)
+    print(format_scores(scores, args.style))
+    best = scores[0]
+    if not best.qualifies:
+        print("npst eval select: no candidate is within the content limits; nothing installed", file=sys.stderr)
+        return 1
+    print(f"best: {best.name}")
+    if args.install:
+        source = Path(best.name)
+        args.install.mkdir(parents=True, exist_ok=True)
+        target = args.install / f"{args.style}.pt"
+        shutil.copyfile(source, target.with_suffix(".pt.tmp"))
+        target.with_suffix(".pt.tmp").replace(target)
+        meta_path = source.with_suffix(".json")
+        meta = json.loads(meta_path.read_text()) if meta_path.is_file() else {}
+        meta.pop("evaluation", None)  # measured for the file it was; `npst eval styles --update-metadata` re-measures
+        meta["selection"] = {"candidates": len(scores), "chosen": source.name,
+                             "validation_recognised": round(best.recognised, 4),
+                             "validation_content_mean_mm": round(best.content_mean_mm, 2),
+                             "validation_endpoint_mm": round(best.endpoint_mm, 2)}
+        target.with_suffix(".json").write_text(json.dumps(meta, indent=2, sort_keys=True) + "\n")
+        print(f"installed {target}")
     return 0

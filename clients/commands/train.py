@@ -31,6 +31,10 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
     parser.add_argument("--weights", type=Path, default=DEFAULT_WEIGHTS, help="where <style>.pt and .json go")
     parser.add_argument("--checkpoints", type=Path, default=Path("checkpoints"))
     parser.add_argument("--runs", type=Path, default=Path("runs"), help="where the Rerun recording goes")
+    parser.add_argument("--snapshots", type=Path, metavar="DIR",
+                        help="also write the actor every --snapshot-every episodes under DIR/<run>/, "
+                             "to choose one with `npst eval select`")
+    parser.add_argument("--snapshot-every", type=int, default=25, metavar="EPISODES")
     parser.add_argument("--autoencoder", type=Path, help="loss network weights (default: the shipped one, trained if missing)")
     parser.add_argument("--device", help="torch device (default: cuda when available)")
     parser.add_argument("--no-progress", action="store_true")
@@ -64,6 +68,8 @@ def run_train(args: argparse.Namespace) -> int:
                 raise ValueError(f"style {style!r} has no procedural generator; give --data DIR or --style-file")
         if args.steps is not None and args.steps < 1:
             raise ValueError("--steps must be positive")
+        if args.snapshot_every < 1:
+            raise ValueError("--snapshot-every must be positive")
         loss_network = load_or_train_autoencoder(preset, args.autoencoder, progress=not args.no_progress)
     except (ValueError, FileNotFoundError) as error:
         print(f"npst train: {error}", file=sys.stderr)
@@ -71,7 +77,8 @@ def run_train(args: argparse.Namespace) -> int:
 
     config = TrainConfig(style=style, preset=preset, seed=args.seed, total_steps=args.steps,
                          checkpoint_dir=args.checkpoints, weights_dir=args.weights, run_dir=args.runs,
-                         resume=args.resume, device=args.device, progress=not args.no_progress)
+                         resume=args.resume, snapshot_dir=args.snapshots, snapshot_every=args.snapshot_every,
+                         device=args.device, progress=not args.no_progress)
     result = train_style(config, data, loss_network)
     policy = load_policy(result.weights_path)
     figures, _ = style_fidelity(policy, data.windows, loss_network)

@@ -40,6 +40,8 @@ class TrainConfig:
     weights_dir: Path | None = Path("policies/weights")  # None: do not write the shipped files
     run_dir: Path | None = Path("runs")  # Rerun recordings; None: no recording
     resume: bool = False
+    snapshot_dir: Path | None = None  # also write the actor every snapshot_every episodes, for choosing one later
+    snapshot_every: int = 25
     device: str | None = None
     progress: bool = True
     extra_metadata: dict = field(default_factory=dict)
@@ -50,8 +52,15 @@ class TrainConfig:
         return max(1, math.ceil(steps / self.preset.episode_steps))
 
     @property
+    def run_name(self) -> str:
+        return f"{self.style}-{self.preset.name}-seed{self.seed}"
+
+    @property
     def checkpoint_path(self) -> Path:
-        return Path(self.checkpoint_dir) / f"{self.style}-{self.preset.name}-seed{self.seed}.pt"
+        return Path(self.checkpoint_dir) / f"{self.run_name}.pt"
+
+    def snapshot_path(self, episode: int) -> Path:
+        return Path(self.snapshot_dir) / self.run_name / f"{self.style}-episode{episode:05d}.pt"
 
 
 @dataclass
@@ -75,6 +84,13 @@ def _save_checkpoint(path: Path, agent: TD3, buffer: ReplayBuffer, env: StyleEpi
     tmp = path.with_suffix(".tmp")
     torch.save(state, tmp)
     tmp.replace(path)
+
+
+def _metadata(config: TrainConfig, style_data: StyleData, agent: TD3, episode: int, step: int,
+              rewards: list[float], seconds: float) -> dict:
+    return {"seed": config.seed, "episodes": episode, "steps": step, "updates": agent.updates,
+            "train_seconds": round(seconds, 1), "data": style_data.source, "style_windows": int(len(style_data.windows)),
+            "final_episode_reward_mean10": float(np.mean(rewards[-10:])), **config.extra_metadata}
 
 
 def _recording(config: TrainConfig, first_episode: int) -> rr.RecordingStream | None:
@@ -139,6 +155,9 @@ def train_style(config: TrainConfig, style_data: StyleData, loss_network: Autoen
                 recording.log(f"train/loss/{name}", rr.Scalars(total / preset.episode_steps))
             for name, value in update_stats.items():
                 recording.log(f"train/td3/{name}", rr.Scalars(value))
+        if config.snapshot_dir is not None and episode % config.snapshot_every == 0:
+            save_policy(config.snapshot_path(episode), agent.actor, preset, config.style, loss_network,
+                        _metadata(config, style_data, agent, episode, step, rewards, time.perf_counter() - started))
         if episode % preset.checkpoint_every_episodes == 0 or episode == config.episodes:
             _save_checkpoint(config.checkpoint_path, agent, buffer, env, rng, episode, step, rewards,
                              time.perf_counter() - started)
@@ -150,9 +169,6 @@ def train_style(config: TrainConfig, style_data: StyleData, loss_network: Autoen
     weights_path = None
     if config.weights_dir is not None:
         weights_path = Path(config.weights_dir) / f"{config.style}.pt"
-        metadata = {"seed": config.seed, "episodes": episode, "steps": step, "updates": agent.updates,
-                    "train_seconds": round(seconds, 1), "data": style_data.source,
-                    "style_windows": int(len(style_data.windows)),
-                    "final_episode_reward_mean10": float(np.mean(rewards[-10:])), **config.extra_metadata}
-        save_policy(weights_path, agent.actor, preset, config.style, loss_network, metadata)
+        save_policy(weights_path, agent.actor, preset, config.style, loss_network,
+                    _metadata(config, style_data, agent, episode, step, rewards, seconds))
     return TrainResult(agent, episode, step, rewards, seconds, weights_path)

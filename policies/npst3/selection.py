@@ -1,0 +1,66 @@
+"""Choose one policy among candidates of a style (seeds, training snapshots) on the validation shapes.
+
+TD3 policies of the same settings differ a lot from seed to seed and from one snapshot of a run to
+the next. Choosing on :func:`~policies.npst3.evaluate.validation_shapes` (other planes, other random
+walks) keeps the evaluation shapes for reporting. A candidate qualifies when it meets the content
+targets there; among those, the most often recognised wins, then the smaller velocity distance.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from policies.npst3.autoencoder import Autoencoder
+from policies.npst3.classifier import ClassifierEnsemble
+from policies.npst3.evaluate import EVAL_STEPS, style_fidelity, validation_shapes
+from policies.npst3.networks import Actor
+from policies.npst3.style_data import StyleData
+
+
+@dataclass(frozen=True)
+class SelectionLimits:
+    content_mean_mm: float = 50.0
+    endpoint_mm: float = 30.0
+
+
+@dataclass
+class CandidateScore:
+    name: str
+    content_mean_mm: float
+    endpoint_mm: float
+    velocity_distance_mm: float
+    recognised: float
+    qualifies: bool
+
+    def rank_key(self) -> tuple:
+        return (self.qualifies, self.recognised, -self.velocity_distance_mm)
+
+
+def score_candidates(candidates: dict[str, Actor], style: str, style_data: dict[str, StyleData],
+                     classifier: ClassifierEnsemble, loss_network: Autoencoder,
+                     limits: SelectionLimits = SelectionLimits(), steps: int = EVAL_STEPS) -> list[CandidateScore]:
+    """Every candidate's validation figures, best first."""
+    if style not in classifier.styles:
+        raise ValueError(f"style {style!r} is not one the classifier knows ({', '.join(classifier.styles)})")
+    index = classifier.styles.index(style)
+    shapes = validation_shapes(steps)
+    scores = []
+    for name, policy in candidates.items():
+        figures, windows = style_fidelity(policy, style_data[style].windows, loss_network, shapes)
+        recognised = float(np.mean(classifier.predict(windows) == index))
+        qualifies = figures.content_mean_mm <= limits.content_mean_mm and figures.endpoint_mm <= limits.endpoint_mm
+        scores.append(CandidateScore(name, figures.content_mean_mm, figures.endpoint_mm,
+                                     figures.velocity_distance_mm, recognised, qualifies))
+    return sorted(scores, key=CandidateScore.rank_key, reverse=True)
+
+
+def format_scores(scores: list[CandidateScore], style: str) -> str:
+    width = max(9, *(len(s.name) for s in scores))
+    lines = [f"{style}: candidates on the validation shapes, best first",
+             f"{'candidate':{width}} {'content mean':>13} {'endpoint':>9} {'vel. dist':>10} {'recognised':>11}  within limits"]
+    for s in scores:
+        lines.append(f"{s.name:{width}} {s.content_mean_mm:13.1f} {s.endpoint_mm:9.1f} {s.velocity_distance_mm:10.2f} "
+                     f"{100 * s.recognised:10.0f}%  {'yes' if s.qualifies else 'no'}")
+    return "\n".join(lines)

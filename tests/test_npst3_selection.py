@@ -1,0 +1,34 @@
+import torch
+
+torch.set_num_threads(1)  # shared CI cores: no thread oversubscription
+
+from policies.npst3.autoencoder import Autoencoder  # noqa: E402
+from policies.npst3.evaluate import fit_classifier  # noqa: E402
+from policies.npst3.networks import Actor  # noqa: E402
+from policies.npst3.presets import CPU  # noqa: E402
+from policies.npst3.selection import SelectionLimits, format_scores, score_candidates  # noqa: E402
+from policies.npst3.style_data import style_set  # noqa: E402
+
+
+def _actor(push_mm: float) -> Actor:
+    """An actor whose output is a constant push along x (0: it follows the operator)."""
+    torch.manual_seed(0)
+    actor = Actor(CPU).eval()
+    with torch.no_grad():
+        actor.output.weight.zero_()
+        actor.output.bias.copy_(torch.tensor([torch.atanh(torch.tensor(push_mm / actor.max_action_mm)), 0.0, 0.0]))
+    return actor
+
+
+def test_candidates_outside_the_limits_rank_last():
+    data = style_set(None, CPU, ("happy", "calm", "sad", "angry"))
+    classifier, _ = fit_classifier(data)
+    candidates = {"follows": _actor(0.0), "drifts": _actor(10.0)}
+    scores = score_candidates(candidates, "calm", data, classifier, Autoencoder(channels=8).eval(),
+                              SelectionLimits(content_mean_mm=5.0, endpoint_mm=30.0), steps=60)
+    assert [s.name for s in scores] == ["follows", "drifts"]
+    follows, drifts = scores
+    assert follows.qualifies and follows.content_mean_mm < 1.0
+    assert not drifts.qualifies and drifts.content_mean_mm > 10.0  # pinned at the 17 mm offset limit
+    assert all(0.0 <= s.recognised <= 1.0 for s in scores)
+    assert "follows" in format_scores(scores, "calm")
