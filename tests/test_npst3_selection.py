@@ -6,7 +6,8 @@ from policies.npst3.autoencoder import Autoencoder  # noqa: E402
 from policies.npst3.evaluate import fit_classifier  # noqa: E402
 from policies.npst3.networks import Actor  # noqa: E402
 from policies.npst3.presets import CPU  # noqa: E402
-from policies.npst3.selection import SelectionLimits, format_scores, score_candidates  # noqa: E402
+from policies.npst3.selection import (CandidateScore, SelectionLimits, format_scores, score_candidates,  # noqa: E402
+                                       smooth_over_runs)
 from policies.npst3.style_data import style_set  # noqa: E402
 
 
@@ -32,3 +33,16 @@ def test_candidates_outside_the_limits_rank_last():
     assert not drifts.qualifies and drifts.content_mean_mm > 10.0  # pinned at the 17 mm offset limit
     assert all(0.0 <= s.recognised <= 1.0 for s in scores)
     assert "follows" in format_scores(scores, "calm")
+
+
+def test_a_lucky_snapshot_loses_to_one_with_good_neighbours():
+    def score(name, recognised):
+        return CandidateScore(name, 20.0, 20.0, 1.0, recognised, True)
+
+    run_a = [score(f"a/ep{i}.pt", r) for i, r in enumerate((0.2, 0.95, 0.3))]  # one spike
+    run_b = [score(f"b/ep{i}.pt", r) for i, r in enumerate((0.7, 0.9, 0.9, 0.6))]  # steady
+    ranked = sorted(smooth_over_runs(run_a + run_b + [score("alone.pt", 0.7)]), key=CandidateScore.rank_key,
+                    reverse=True)
+    assert ranked[0].name == "b/ep1.pt" and abs(ranked[0].smoothed - 2.5 / 3) < 1e-9
+    assert {s.name: s.smoothed for s in ranked}["alone.pt"] == 0.7
+    assert smooth_over_runs(run_a, neighbours=0)[1].smoothed == 0.95

@@ -46,6 +46,8 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
     select.add_argument("--max-endpoint-mm", type=float, default=30.0, help="qualifying endpoint error")
     select.add_argument("--install", type=Path, metavar="WEIGHTS_DIR",
                         help="copy the best qualifying candidate to WEIGHTS_DIR/<style>.pt and .json")
+    select.add_argument("--neighbours", type=int, default=1,
+                        help="average each snapshot's score with this many of its run's snapshots either side (0: off)")
     select.add_argument("--seed", type=int, default=0)
     select.add_argument("--steps", type=int, help="length of each content trajectory in 10 Hz samples (default 300)")
     select.set_defaults(handler=run_eval_select)
@@ -123,6 +125,8 @@ def run_eval_select(args: argparse.Namespace) -> int:
     try:
         if args.steps is not None and args.steps < 50:
             raise ValueError(f"--steps must be at least 50 (one 5 s window), got {args.steps}")
+        if args.neighbours < 0:
+            raise ValueError(f"--neighbours must be 0 or more, got {args.neighbours}")
         if not files:
             raise ValueError("no candidate policy files (*.pt) found")
         candidates = {str(path): load_policy(path) for path in files}
@@ -137,7 +141,8 @@ def run_eval_select(args: argparse.Namespace) -> int:
         return 2
     classifier, _ = fit_classifier(data, args.seed)
     scores = score_candidates(candidates, args.style, data, classifier, first.info["loss_network"],
-                              SelectionLimits(args.max_content_mm, args.max_endpoint_mm), args.steps or EVAL_STEPS)
+                              SelectionLimits(args.max_content_mm, args.max_endpoint_mm), args.steps or EVAL_STEPS,
+                              args.neighbours)
     print(format_scores(scores, args.style))
     best = scores[0]
     if not best.qualifies:
@@ -155,6 +160,7 @@ def run_eval_select(args: argparse.Namespace) -> int:
         meta.pop("evaluation", None)  # measured for the file it was; `npst eval styles --update-metadata` re-measures
         meta["selection"] = {"candidates": len(scores), "chosen": source.name,
                              "validation_recognised": round(best.recognised, 4),
+                             "validation_recognised_with_neighbours": round(best.smoothed, 4),
                              "validation_content_mean_mm": round(best.content_mean_mm, 2),
                              "validation_endpoint_mm": round(best.endpoint_mm, 2)}
         target.with_suffix(".json").write_text(json.dumps(meta, indent=2, sort_keys=True) + "\n")

@@ -107,4 +107,9 @@ class StyleEpisode:
         losses = step_losses(self.loss_network, as_batch(self.content), as_batch(self.style),
                              as_batch(self.generated), n, final=done, kinematic_reference=self.kinematic_reference)
         value = float(reward(losses, self.preset.reward)[0])
-        return self.observation(), value, done, losses.as_floats()
+        overflow = 0.0
+        if self.preset.action_mode == "content_velocity":
+            unclipped = self.generated[-2] + self.content[n - 1] - self.content[n - 2] + action
+            overflow = float(np.mean(((unclipped - point) / self.preset.robot_threshold_mm) ** 2))
+        value -= self.preset.reward.overflow * overflow
+        return self.observation(), value, done, losses.as_floats() | {"overflow": overflow}

@@ -21,6 +21,7 @@ class RewardWeights:
     endpoint: float = 1.0  # L_ep
     velocity: float = 20.0  # L_v
     kinematic: float = 0.0  # log speed/acceleration/jerk against the demonstration's (not in the thesis)
+    overflow: float = 0.0  # content_velocity: the part of an action the offset limit cuts off (not in the thesis)
 
 
 @dataclass(frozen=True)

@@ -3,12 +3,18 @@
 TD3 policies of the same settings differ a lot from seed to seed and from one snapshot of a run to
 the next. Choosing on :func:`~policies.npst3.evaluate.validation_shapes` (other planes, other random
 walks) keeps the evaluation shapes for reporting. A candidate qualifies when it meets the content
-targets there; among those, the most often recognised wins, then the smaller velocity distance.
+targets there; among those, the best recognised wins, then the smaller velocity distance.
+
+Snapshots of one run are ranked by their recognised fraction averaged with the run's snapshots just
+before and after (``neighbours``): the best of many noisy scores is usually a lucky one, and a
+policy whose neighbours in training also score well is the likelier to hold up on other shapes.
+Candidates are in the same run when they share a folder; their names sort in training order.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from pathlib import Path
 
 import numpy as np
 
@@ -33,15 +39,32 @@ class CandidateScore:
     velocity_distance_mm: float
     recognised: float
     qualifies: bool
+    smoothed: float = float("nan")  # recognised, averaged with the same run's neighbouring snapshots
 
     def rank_key(self) -> tuple:
-        return (self.qualifies, self.recognised, -self.velocity_distance_mm)
+        return (self.qualifies, self.smoothed, self.recognised, -self.velocity_distance_mm)
+
+
+def smooth_over_runs(scores: list[CandidateScore], neighbours: int = 1) -> list[CandidateScore]:
+    """Each score with ``smoothed`` = mean recognised over it and up to ``neighbours`` snapshots either side
+    in its run (the candidates sharing its folder, in name order)."""
+    runs: dict[Path, list[CandidateScore]] = {}
+    for score in scores:
+        runs.setdefault(Path(score.name).parent, []).append(score)
+    smoothed = {}
+    for run in runs.values():
+        run.sort(key=lambda s: s.name)
+        for i, score in enumerate(run):
+            near = run[max(i - neighbours, 0):i + neighbours + 1]
+            smoothed[score.name] = float(np.mean([s.recognised for s in near]))
+    return [replace(s, smoothed=smoothed[s.name]) for s in scores]
 
 
 def score_candidates(candidates: dict[str, Actor], style: str, style_data: dict[str, StyleData],
                      classifier: ClassifierEnsemble, loss_network: Autoencoder,
-                     limits: SelectionLimits = SelectionLimits(), steps: int = EVAL_STEPS) -> list[CandidateScore]:
-    """Every candidate's validation figures, best first."""
+                     limits: SelectionLimits = SelectionLimits(), steps: int = EVAL_STEPS,
+                     neighbours: int = 1) -> list[CandidateScore]:
+    """Every candidate's validation figures, best first (see :func:`smooth_over_runs` for ``neighbours``)."""
     if style not in classifier.styles:
         raise ValueError(f"style {style!r} is not one the classifier knows ({', '.join(classifier.styles)})")
     index = classifier.styles.index(style)
@@ -53,14 +76,15 @@ def score_candidates(candidates: dict[str, Actor], style: str, style_data: dict[
         qualifies = figures.content_mean_mm <= limits.content_mean_mm and figures.endpoint_mm <= limits.endpoint_mm
         scores.append(CandidateScore(name, figures.content_mean_mm, figures.endpoint_mm,
                                      figures.velocity_distance_mm, recognised, qualifies))
-    return sorted(scores, key=CandidateScore.rank_key, reverse=True)
+    return sorted(smooth_over_runs(scores, neighbours), key=CandidateScore.rank_key, reverse=True)
 
 
 def format_scores(scores: list[CandidateScore], style: str) -> str:
     width = max(9, *(len(s.name) for s in scores))
     lines = [f"{style}: candidates on the validation shapes, best first",
-             f"{'candidate':{width}} {'content mean':>13} {'endpoint':>9} {'vel. dist':>10} {'recognised':>11}  within limits"]
+             f"{'candidate':{width}} {'content mean':>13} {'endpoint':>9} {'vel. dist':>10} {'recognised':>11} "
+             f"{'with neighbours':>16}  within limits"]
     for s in scores:
         lines.append(f"{s.name:{width}} {s.content_mean_mm:13.1f} {s.endpoint_mm:9.1f} {s.velocity_distance_mm:10.2f} "
-                     f"{100 * s.recognised:10.0f}%  {'yes' if s.qualifies else 'no'}")
+                     f"{100 * s.recognised:10.0f}% {100 * s.smoothed:15.0f}%  {'yes' if s.qualifies else 'no'}")
     return "\n".join(lines)
