@@ -94,3 +94,21 @@ def test_initial_offset():
     _, generated = env.reset()
     assert 0 < np.abs(env.generated[0]).max() <= 15.0
     np.testing.assert_allclose(generated[-1], env.generated[0])
+
+
+def test_overflow_is_the_part_of_the_action_the_offset_limit_cut_off():
+    base = dataclasses.replace(CPU, offset_limit_mm=5.0, initial_offset_mm=0.0)
+    rewards = {}
+    for weight in (0.0, 100.0):
+        torch.manual_seed(0)  # the same loss network
+        env = _env(dataclasses.replace(base, reward=dataclasses.replace(CPU.reward, overflow=weight)), seed=2)
+        env.reset()
+        _, inside, _, losses = env.step(np.array([3.0, 0, 0]))
+        assert losses["overflow"] == 0.0
+        _, pushed, _, losses = env.step(np.array([9.0, 0, 0]))  # offset 3 + 9 = 12, cut to 5: 7 mm cut off
+        assert losses["overflow"] == pytest.approx((7.0 / 300.0) ** 2 / 3)
+        rewards[weight] = pushed
+    assert rewards[100.0] == pytest.approx(rewards[0.0] - 100.0 * (7.0 / 300.0) ** 2 / 3, abs=1e-5)
+    env = _env()
+    env.reset()
+    assert env.step(np.array([50.0, 0, 0]))[3]["overflow"] == 0.0  # velocity actions have no offset limit

@@ -13,12 +13,13 @@ import numpy as np
 import torch
 
 from policies.npst3.autoencoder import Autoencoder
-from policies.npst3.losses import kinematic_target, reward, step_losses
+from policies.npst3.losses import LOSS_NAMES, kinematic_target, reward, step_losses
 from policies.npst3.presets import Preset, offset_limits
 from policies.npst3.trajectories import pad
 
 
 ACTION_MODES = ("velocity", "content_offset", "content_velocity")
+ENVIRONMENT_LOSSES = (*LOSS_NAMES, "overflow")  # what StyleEpisode.step reports; overflow: see its docstring
 
 
 def next_generated_point(action_mode: str, generated_last: np.ndarray, content_next: np.ndarray,
@@ -96,6 +97,9 @@ class StyleEpisode:
         return self.observation()
 
     def step(self, action_mm: np.ndarray) -> tuple[tuple[np.ndarray, np.ndarray], float, bool, dict[str, float]]:
+        """The losses include ``overflow``: the mean squared part of the action, in RT units, that the
+        offset limit cut off (content_velocity; 0 otherwise). Weighted by ``reward.overflow``, it teaches
+        the actor that pushing against the limit buys nothing."""
         limit = self.preset.action_scale * self.preset.robot_threshold_mm
         action = np.clip(np.asarray(action_mm, dtype=np.float64), -limit, limit)
         n = len(self.generated) + 1

@@ -18,8 +18,7 @@ import torch
 from tqdm import tqdm
 
 from policies.npst3.autoencoder import Autoencoder
-from policies.npst3.environment import StyleEpisode
-from policies.npst3.losses import LOSS_NAMES
+from policies.npst3.environment import ENVIRONMENT_LOSSES, StyleEpisode
 from policies.npst3.policy_file import save_policy
 from policies.npst3.presets import Preset
 from policies.npst3.replay_buffer import ReplayBuffer
@@ -128,7 +127,7 @@ def train_style(config: TrainConfig, style_data: StyleData, loss_network: Autoen
     bar = tqdm(total=config.episodes, initial=episode, desc=f"train {config.style}", unit="ep", disable=not config.progress)
     while episode < config.episodes:
         obs = env.reset()
-        episode_reward, loss_sums, update_stats = 0.0, dict.fromkeys(LOSS_NAMES, 0.0), {}
+        episode_reward, loss_sums, update_stats = 0.0, dict.fromkeys(ENVIRONMENT_LOSSES, 0.0), {}
         done = False
         while not done:
             if step < preset.learning_starts:
@@ -140,7 +139,7 @@ def train_style(config: TrainConfig, style_data: StyleData, loss_network: Autoen
             obs = next_obs
             step += 1
             episode_reward += reward
-            for name in LOSS_NAMES:
+            for name in ENVIRONMENT_LOSSES:
                 loss_sums[name] += losses[name]
             if step >= preset.learning_starts:
                 update_stats.update(agent.update(buffer.sample(preset.batch_size, rng, agent.device)))
