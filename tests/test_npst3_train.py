@@ -27,11 +27,12 @@ def test_train_resume_is_reproducible_and_writes_weights_and_rerun(tmp_path):
     torch.manual_seed(0)
     loss_network = Autoencoder(channels=8).eval()
     data = procedural_style_data("calm", TINY)
-    straight = train_style(_config(tmp_path, "a", snapshot_dir=tmp_path / "snap", snapshot_every=2), data, loss_network)
+    straight = train_style(_config(tmp_path, "a", snapshot_dir=tmp_path / "snap", snapshot_every=1), data, loss_network)
     assert straight.episodes == 3 and straight.steps == 147 and len(straight.episode_rewards) == 3
     snapshots = sorted((tmp_path / "snap").rglob("*.pt"))
-    assert [p.name for p in snapshots] == ["calm-episode00002.pt"] and snapshots[0].parent.name == "calm-cpu-seed3"
-    assert json.loads(snapshots[0].with_suffix(".json").read_text())["steps"] == 98
+    assert [p.name for p in snapshots] == ["calm-episode00001.pt", "calm-episode00002.pt", "calm-episode00003.pt"]
+    assert snapshots[0].parent.name == "calm-cpu-seed3"
+    assert json.loads(snapshots[1].with_suffix(".json").read_text())["steps"] == 98
 
     train_style(_config(tmp_path, "b", total_steps=49 * 2), data, loss_network)  # "stopped" after 2 episodes
     resumed = train_style(_config(tmp_path, "b", resume=True), data, loss_network)
@@ -57,3 +58,10 @@ def test_thesis_preset_trains_a_few_updates(tmp_path):
     result = train_style(_config(tmp_path, "t", preset=preset, total_steps=49), procedural_style_data("sad", preset),
                          Autoencoder(channels=8).eval())
     assert result.agent.updates == 4 and result.weights_path.stat().st_size <= 15 * 1024 * 1024
+
+
+def test_no_snapshot_before_the_updates_begin(tmp_path):
+    preset = dataclasses.replace(TINY, learning_starts=60)  # inside the second episode
+    train_style(_config(tmp_path, "s", preset=preset, total_steps=98, snapshot_dir=tmp_path / "snap", snapshot_every=1),
+                procedural_style_data("calm", preset), Autoencoder(channels=8).eval())
+    assert [p.name for p in (tmp_path / "snap").rglob("*.pt")] == ["calm-episode00002.pt"]

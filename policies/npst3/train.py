@@ -39,7 +39,7 @@ class TrainConfig:
     weights_dir: Path | None = Path("policies/weights")  # None: do not write the shipped files
     run_dir: Path | None = Path("runs")  # Rerun recordings; None: no recording
     resume: bool = False
-    snapshot_dir: Path | None = None  # also write the actor every snapshot_every episodes, for choosing one later
+    snapshot_dir: Path | None = None  # also write the actor every snapshot_every episodes once updates began
     snapshot_every: int = 25
     device: str | None = None
     progress: bool = True
@@ -154,7 +154,8 @@ def train_style(config: TrainConfig, style_data: StyleData, loss_network: Autoen
                 recording.log(f"train/loss/{name}", rr.Scalars(total / preset.episode_steps))
             for name, value in update_stats.items():
                 recording.log(f"train/td3/{name}", rr.Scalars(value))
-        if config.snapshot_dir is not None and episode % config.snapshot_every == 0:
+        learning = step >= preset.learning_starts  # before, the actor is its random initialisation
+        if config.snapshot_dir is not None and learning and episode % config.snapshot_every == 0:
             save_policy(config.snapshot_path(episode), agent.actor, preset, config.style, loss_network,
                         _metadata(config, style_data, agent, episode, step, rewards, time.perf_counter() - started))
         if episode % preset.checkpoint_every_episodes == 0 or episode == config.episodes:
