@@ -26,7 +26,7 @@ from policies.npst3.style_data import StyleData
 from policies.npst3.trajectories import cut_windows
 
 EVAL_STEPS = 300  # 30 s: six windows per shape, 36 per style (with 18, one window moved a figure by 5.6 points)
-CLASSIFIER_SEEDS = 3  # per time fold: one seed's model moved a style's figure by up to 10 points
+CLASSIFIER_SEEDS = 10  # per time fold: with 3, ensembles of other seeds moved happy by up to 19 points (75-94 %)
 
 
 def content_shapes(steps: int = EVAL_STEPS, seed: int = 7) -> dict[str, np.ndarray]:
