@@ -17,6 +17,15 @@ DEFAULT_WEIGHTS = Path(__file__).resolve().parents[2] / "policies" / "weights"
 EVAL_STYLES = ("happy", "calm", "sad", "angry")  # the order pairs classifier seeds with classes: keep it fixed
 
 
+def _add_steps_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--steps", type=int, help="length of each content trajectory in 10 Hz samples (default 300)")
+
+
+def _check_steps(steps: int | None) -> None:
+    if steps is not None and steps < 50:
+        raise ValueError(f"--steps must be at least 50 (one 5 s window), got {steps}")
+
+
 def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
     """Add ``eval styles``; reuses an ``eval`` command another module already registered."""
     parser = subparsers.choices.get("eval")
@@ -33,7 +42,7 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
     styles.add_argument("--update-metadata", action="store_true",
                         help="write each style's figures into its <style>.json")
     styles.add_argument("--seed", type=int, default=0)
-    styles.add_argument("--steps", type=int, help="length of each content trajectory in 10 Hz samples (default 300)")
+    _add_steps_argument(styles)
     styles.add_argument("--validation", action="store_true",
                         help="on the validation shapes: choose between seeds or checkpoints there, report on the default")
     styles.set_defaults(handler=run_eval_styles)
@@ -49,7 +58,7 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
     select.add_argument("--neighbours", type=int, default=1,
                         help="average each snapshot's score with this many of its run's snapshots either side (0: off)")
     select.add_argument("--seed", type=int, default=0)
-    select.add_argument("--steps", type=int, help="length of each content trajectory in 10 Hz samples (default 300)")
+    _add_steps_argument(select)
     select.set_defaults(handler=run_eval_select)
     return styles
 
@@ -62,14 +71,12 @@ def run_eval_styles(args: argparse.Namespace) -> int:
     from policies.npst3.style_data import style_set  # noqa: PLC0415
 
     torch.set_num_threads(1)  # the daemon's policy worker runs on one thread too; timings are per step
-    if args.steps is not None and args.steps < 50:
-        print(f"npst eval styles: --steps must be at least 50 (one 5 s window), got {args.steps}", file=sys.stderr)
-        return 2
     if args.validation and args.update_metadata:
         print("npst eval styles: --update-metadata records the default shapes' figures; drop --validation",
               file=sys.stderr)
         return 2
     try:
+        _check_steps(args.steps)
         policies = load_style_policies(args.weights, list(args.styles))
         first = next(iter(policies.values()))
         data = style_set(args.data, first.info["preset"], tuple(args.styles))
@@ -123,8 +130,7 @@ def run_eval_select(args: argparse.Namespace) -> int:
     torch.set_num_threads(1)
     files = _candidate_files(args.candidates)
     try:
-        if args.steps is not None and args.steps < 50:
-            raise ValueError(f"--steps must be at least 50 (one 5 s window), got {args.steps}")
+        _check_steps(args.steps)
         if args.neighbours < 0:
             raise ValueError(f"--neighbours must be 0 or more, got {args.neighbours}")
         if not files:
