@@ -106,3 +106,43 @@ def test_load_style_policies_names_the_bad_file(tmp_path):
         load_style_policies(tmp_path, ["calm", "sad"])
     np.testing.assert_allclose(blend(np.zeros(3), np.ones(3), 0.25), [0.25] * 3)
     np.testing.assert_allclose(blend(np.zeros(3), np.ones(3), 2.0), [1.0] * 3)
+
+
+def test_sliding_policy_online_is_exactly_its_training_environment():
+    """The daemon's runtime and the training episode turn the same operator stream into the same points."""
+    from policies.npst3.environment import StyleEpisode, content_walk
+    from policies.npst3.presets import SLIDING
+
+    preset = dataclasses.replace(SLIDING, initial_offset_mm=0.0, episode_steps=79)
+    torch.manual_seed(3)
+    actor = Actor(preset).eval()
+    actor.info = {"style": "calm", "preset": preset, "loss_network": Autoencoder(channels=8).eval()}
+    styles = np.cumsum(np.random.default_rng(0).normal(size=(2, 50, 3)), axis=1)
+    env = StyleEpisode(preset, Autoencoder(channels=8), styles - styles[:, :1], seed=0)
+    obs = env.reset()
+    base = np.array([450.0, -20.0, 380.0])
+    content = content_walk(np.random.default_rng(4), preset, preset.episode_steps + 1)
+    env.content = content.copy()
+    obs = env.observation()
+    done = False
+    while not done:
+        with torch.no_grad():
+            action = actor(*(torch.as_tensor(x, dtype=torch.float32)[None] for x in obs))[0].numpy()
+        obs, _, done, _ = env.step(action.astype(np.float64))
+    online = OnlineStyleTransfer(actor)
+    online.reset((base + content[0]) / 1000.0, (base + content[0]) / 1000.0)
+    targets = [online.step((base + c) / 1000.0, np.zeros(3)) * 1000.0 for c in content[1:]]
+    np.testing.assert_allclose(np.asarray(targets) - base, env.generated[1:], atol=1e-3)
+    assert online.windows_started == 1  # a stream, never a window restart
+
+
+def test_sliding_policy_has_no_jump_where_a_window_would_restart():
+    from policies.npst3.presets import SLIDING
+
+    online = OnlineStyleTransfer(_constant_actor(SLIDING, [4.0, -3.0, 2.0]))
+    operator = lambda t: np.array([0.4 + 0.004 * t, 0.0, 0.3])  # noqa: E731
+    targets = _run(online, operator, operator(0), 160)
+    steps = np.linalg.norm(np.diff(targets, axis=0), axis=1)[30:]  # once the offset has settled
+    assert steps.max() <= 1.5 * np.median(steps)  # nothing happens at samples 49, 99, 149
+    offsets = targets - np.array([operator(t) for t in range(1, 161)])
+    assert np.all(np.abs(offsets) < SLIDING.offset_limit_mm / 1000.0)

@@ -15,6 +15,13 @@ the operator so the robot cannot drift away from it over any number of windows:
 - ``velocity`` policies (thesis): G is measured from the robot's window start, as in training; the
   offset between robot and operator at the window start (what is left of the endpoint error, L_ep)
   is removed linearly over the new window. The policy sees G without that correction.
+
+Policies trained with ``window_mode='sliding'`` have no windows to start: at every step the policy
+sees the newest 50 operator targets and the points it commanded, measured from the oldest operator
+target among them, exactly as in training, and its offset from the operator carries on from step to
+step. G is the commanded points here, not the measured robot: the policy's offset is its own state,
+so the smoother's lag does not feed back into it (the daemon's smoother and safety layer bring the
+robot to the commanded points).
 """
 
 from __future__ import annotations
@@ -25,7 +32,7 @@ import numpy as np
 import torch
 
 from policies.npst3.autoencoder import Autoencoder
-from policies.npst3.environment import next_generated_point
+from policies.npst3.actions import next_generated_point, sliding_window, squash
 from policies.npst3.losses import LOSS_NAMES, kinematic_target, step_losses
 from policies.npst3.networks import Actor
 from policies.npst3.policy_file import PolicyFileError, load_policy
@@ -94,6 +101,10 @@ class OnlineStyleTransfer:
         self._steps_in_window = 0
         self._previous_operator = np.zeros(3)
         self._start_pending = True
+        preset = info.get("preset")
+        self.sliding = getattr(preset, "window_mode", "restart") == "sliding"
+        self._operator_history: list[np.ndarray] = []
+        self._commanded_history: list[np.ndarray] = []
 
     # -- logging views
     @property
@@ -115,6 +126,10 @@ class OnlineStyleTransfer:
         self._generated = np.zeros((1, 3))
         self._start_pending = True
         self.windows_started = 0
+        limit = self.offset_limits_mm[-1]
+        operator_mm = self._previous_operator
+        self._operator_history = [operator_mm.copy()]
+        self._commanded_history = [operator_mm + squash(self._generated_start - operator_mm, limit)]
         self.last_losses = dict.fromkeys(LOSS_NAMES, float("nan"))
         self.last_action_mm = np.zeros(3)
 
@@ -139,6 +154,8 @@ class OnlineStyleTransfer:
         """The styled target position (m, base frame) for the next 0.1 s."""
         operator_mm = np.asarray(operator_pos_m, dtype=np.float64) * 1000.0
         robot_mm = np.asarray(robot_pos_m, dtype=np.float64) * 1000.0
+        if self.sliding:
+            return self._sliding_step(operator_mm) / 1000.0
         window_full = len(self._generated) >= self.window_steps
         content_left_rt = np.max(np.abs(self._content[-1])) > self.robot_threshold_mm
         if self._start_pending or window_full or content_left_rt:
@@ -162,6 +179,33 @@ class OnlineStyleTransfer:
         self._update_losses()
         target_mm = self._generated_start + next_point - self._removed(self._steps_in_window)
         return target_mm / 1000.0
+
+    def _sliding_step(self, operator_mm: np.ndarray) -> np.ndarray:
+        """The next commanded point (mm) of a sliding-window policy; see the module docstring."""
+        steps = self.window_steps
+        if self._start_pending:
+            self._start_pending = False
+            self.windows_started = 1
+        self._operator_history.append(operator_mm)
+        # the newest window_steps operator targets and window_steps - 1 commanded points, as in training
+        del self._operator_history[:-steps]
+        del self._commanded_history[:-(steps - 1)]
+        origin = self._operator_history[0]
+        content = np.asarray(self._operator_history) - origin
+        generated = np.asarray(self._commanded_history) - origin
+        with torch.no_grad():
+            as_tensor = lambda x: torch.as_tensor(pad(x, steps, self.alignment), dtype=torch.float32,  # noqa: E731
+                                                  device=self._device)[None]
+            action = self.policy(as_tensor(content), as_tensor(generated))[0].cpu().numpy().astype(np.float64)
+        self.last_action_mm = action
+        next_point = next_generated_point(self.action_mode, generated[-1], content[-1], action, content[-2],
+                                          self.offset_limits_mm[-1])
+        self._commanded_history.append(next_point + origin)
+        self._previous_operator = operator_mm
+        self._content = content
+        self._generated = np.vstack([generated, next_point])
+        self._update_losses()
+        return next_point + origin
 
     def _offset_limit_at(self, index: int) -> float:
         return self.offset_limits_mm[min(index, len(self.offset_limits_mm) - 1)]

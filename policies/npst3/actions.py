@@ -1,0 +1,93 @@
+"""What an NPST3 action means: the largest action, the next generated point, and the offset squash.
+
+Training (environment.py) and the daemon's online runtime (online.py) both turn an action into the
+next point of the Generated trajectory G through :func:`next_generated_point`, so the two can never
+disagree. Actions are millimetres per 10 Hz step, at most ``max_action_mm`` per axis.
+
+Action modes:
+
+- ``velocity`` (thesis): G[t+1] = G[t] + a.
+- ``content_offset``: G[t+1] = C[t+1] + a, an offset from the known next content point.
+- ``content_velocity``: G[t+1] = C[t+1] + clip(G[t] - C[t] + a, ±L). A velocity relative to the
+  content's within a box of half-width L per axis. The clip makes the box walls absorbing: a policy
+  that pushes into a wall stays there.
+- ``squashed_velocity``: G[t+1] = C[t+1] + L·tanh((G[t] - C[t] + a) / L). The same, but the limit is
+  a smooth squash: near zero an action moves the offset by itself, near the limit by less and less,
+  and with no action the offset relaxes towards the operator. Holding an offset near L costs a
+  steady push, and the largest offset a bounded action can hold is below L (:func:`held_offset_mm`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from policies.npst3.presets import Preset
+
+ACTION_MODES = ("velocity", "content_offset", "content_velocity", "squashed_velocity")
+WINDOW_MODES = ("restart", "sliding")
+OFFSET_MODES = ("content_velocity", "squashed_velocity")  # modes whose offset from the content is limited
+
+
+def max_action_mm(preset: Preset) -> float:
+    """The per-axis bound of an action: the actor's tanh output times this."""
+    return preset.action_scale * preset.robot_threshold_mm
+
+
+def squash(offset_mm: np.ndarray, limit_mm: float) -> np.ndarray:
+    """L·tanh(x / L): the identity near zero, never reaching ±L. An infinite limit is the identity."""
+    if math.isinf(limit_mm):
+        return offset_mm
+    return limit_mm * np.tanh(offset_mm / limit_mm)
+
+
+def held_offset_mm(limit_mm: float, action_mm: float) -> float:
+    """The largest offset that ``action_mm`` per step can hold against the squash (its fixed point)."""
+    offset = 0.0
+    for _ in range(200):
+        offset = float(squash(np.asarray(offset + action_mm), limit_mm))
+    return offset
+
+
+def next_generated_point(action_mode: str, generated_last: np.ndarray, content_next: np.ndarray,
+                         action_mm: np.ndarray, content_last: np.ndarray | None = None,
+                         offset_limit_mm: float = float("inf")) -> np.ndarray:
+    """G[t+1] from G[t], C[t+1], the action and (offset modes) C[t]; see the module docstring."""
+    if action_mode == "velocity":
+        return generated_last + action_mm
+    if action_mode == "content_offset":
+        return content_next + action_mm
+    if action_mode in OFFSET_MODES:
+        if content_last is None:
+            raise ValueError(f"action_mode {action_mode!r} needs content_last")
+        unlimited = generated_last - content_last + action_mm
+        if action_mode == "content_velocity":
+            return content_next + np.clip(unlimited, -offset_limit_mm, offset_limit_mm)
+        return content_next + squash(unlimited, offset_limit_mm)
+    raise ValueError(f"unknown action_mode {action_mode!r} (use one of {', '.join(ACTION_MODES)})")
+
+
+def check_modes(preset: Preset) -> None:
+    """A clear error for a preset whose action or window mode is unknown or cannot work."""
+    if preset.action_mode not in ACTION_MODES:
+        raise ValueError(f"action_mode must be one of {', '.join(ACTION_MODES)}, got {preset.action_mode!r}")
+    if preset.window_mode not in WINDOW_MODES:
+        raise ValueError(f"window_mode must be one of {', '.join(WINDOW_MODES)}, got {preset.window_mode!r}")
+    if preset.window_mode == "sliding":
+        if preset.action_mode not in OFFSET_MODES:
+            raise ValueError("window_mode 'sliding' needs an offset action mode "
+                             f"({', '.join(OFFSET_MODES)}): G is anchored to the operator, not to a window start")
+        if preset.input_alignment != "right":
+            raise ValueError("window_mode 'sliding' needs input_alignment 'right' (the newest sample at a fixed index)")
+        if preset.offset_limit_end_mm < preset.offset_limit_mm:
+            raise ValueError("window_mode 'sliding' has no window end to taper the offset limit towards: "
+                             "leave offset_limit_end_mm unset")
+        if preset.episode_steps < preset.window_steps:
+            raise ValueError(f"window_mode 'sliding' needs episode_steps >= window_steps ({preset.window_steps}), "
+                             f"got {preset.episode_steps}")
+
+
+def sliding_window(history: np.ndarray, end: int, steps: int) -> np.ndarray:
+    """``history[max(0, end - steps) : end]``: the newest ``steps`` samples before ``end``."""
+    return history[max(0, end - steps):end]
