@@ -1,3 +1,5 @@
+import dataclasses
+
 import numpy as np
 import torch
 
@@ -13,10 +15,33 @@ def test_thesis_architecture():
     assert [(c.out_channels, c.kernel_size[0]) for c in convs] == [(256, 5), (128, 5), (128, 5)]
     linears = [m for m in actor.hidden.modules() if isinstance(m, torch.nn.Linear)]
     assert [l.out_features for l in linears] == [512, 512, 400, 300]
-    assert sum(isinstance(m, torch.nn.BatchNorm1d) for m in actor.modules()) == 4
-    assert critic.first[0].out_features == 512 and critic.hidden[0][0].in_features == 512 + 3
-    assert critic.extra[0].out_features == 512 and critic.output.out_features == 1
+    # the original code: batch norm after each of the 3 + 3 'same' convolutions and the 4 dense layers
+    assert sum(isinstance(m, torch.nn.BatchNorm1d) for m in actor.modules()) == 10
+    assert all(c.padding == "same" for c in convs) and actor.content_encoder.out_features == 128 * 50
+    # the critic: the action through its own Dense 512 + BN, concatenated; the extra 512 before the 400
+    assert critic.first[0].out_features == 512 and critic.action_dense[0].in_features == 3
+    assert isinstance(critic.action_dense[1], torch.nn.BatchNorm1d) and critic.action_dense[0].out_features == 512
+    assert [l.out_features for l in critic.hidden.modules() if isinstance(l, torch.nn.Linear)] == [512, 400, 300]
+    assert critic.hidden[0][0].in_features == 1024 and critic.output.in_features == 300
     assert actor.output.weight.abs().max() <= 3e-3 and critic.output.bias.abs().max() <= 3e-3
+    assert actor.hidden[0][1].eps == 1e-3  # Keras' batch-norm epsilon
+
+
+def test_cpu_architecture_is_unchanged():
+    actor, critic = Actor(CPU), Critic(CPU)
+    assert not any(isinstance(m, torch.nn.BatchNorm1d) for m in actor.content_encoder.modules())
+    assert critic.first[0].out_features == 128 and critic.hidden[0][0].in_features == 128 + 3
+    assert critic.extra[0].out_features == 128 and actor.hidden[0][1].eps == 1e-5
+
+
+def test_thesis_inputs_are_millimetres():
+    from policies.npst3.networks import InputFeatures  # noqa: PLC0415
+
+    x = torch.randn(2, 50, 3) * 100
+    content_in, _ = InputFeatures(THESIS)(x, x)
+    torch.testing.assert_close(content_in, x)
+    content_in, _ = InputFeatures(dataclasses.replace(THESIS, inputs_in_mm=False))(x, x)
+    torch.testing.assert_close(content_in, x / 300.0)
 
 
 def test_output_bounds_and_shapes():

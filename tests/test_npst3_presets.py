@@ -46,3 +46,22 @@ def test_overrides_replace_fields_and_reward_weights_and_name_the_result():
 def test_bad_overrides_are_refused_with_the_field_named(override, message):
     with pytest.raises(ValueError, match=message.replace("[", r"\[")):
         with_overrides(CPU, [override])
+
+
+def test_thesis_preset_follows_the_original_code_and_cpu_keeps_its_behaviour():
+    assert (THESIS.gram_orientation, THESIS.velocity_loss, THESIS.conv_padding) == ("time", "axis", "same")
+    assert (THESIS.critic_action_path, THESIS.inputs_in_mm, THESIS.batch_norm_mode) == ("dense", True, "inference")
+    assert THESIS.noise_clip * THESIS.robot_threshold_mm == 15.0 and THESIS.action_noise_clip * 300.0 == 15.0
+    assert THESIS.learning_starts == 50 * THESIS.episode_steps and THESIS.target_update_every_step
+    assert (THESIS.content_process, THESIS.content_axis_step_mm, THESIS.content_turn_probability) == ("thesis", 6.0, 0.02)
+    assert THESIS.style_cut == 0 and THESIS.actor_critics == "mean"
+    # every field added for the thesis defaults to what the cpu preset and the shipped policies use
+    assert (CPU.gram_orientation, CPU.velocity_loss, CPU.conv_padding, CPU.critic_action_path) == (
+        "channels", "speed", "valid", "concat")
+    assert (CPU.inputs_in_mm, CPU.batch_norm_mode, CPU.style_cut, CPU.actor_critics) == (False, "batch", -1, "q1")
+
+
+@pytest.mark.parametrize("override", ["gram_orientation=diagonal", "batch_norm_mode=train", "action_noise_final=2.0"])
+def test_bad_thesis_choices_are_refused(override):
+    with pytest.raises(ValueError, match=override.partition("=")[0]):
+        with_overrides(THESIS, [override])

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import torch
 
 from policies.npst3.autoencoder import Autoencoder
-from policies.npst3.presets import RewardWeights
+from policies.npst3.presets import Preset, RewardWeights
 
 LOSS_NAMES = ("content", "style", "p", "ep", "v", "kinematic")
 KINEMATIC_ORDERS = 3  # speed, acceleration, jerk
@@ -31,17 +31,35 @@ def cut_and_pad(trajectories: torch.Tensor, length: int) -> torch.Tensor:
     return out
 
 
-def gram(features: torch.Tensor) -> torch.Tensor:
-    """F·Fᵀ over time, (B, C, L) -> (B, C, C)."""
-    return features @ features.transpose(1, 2)
+@dataclass(frozen=True)
+class LossForm:
+    """How the style and velocity losses are computed (preset fields ``gram_orientation``, ``velocity_loss``)."""
+
+    gram: str = "channels"
+    velocity: str = "speed"
+
+    @classmethod
+    def of(cls, preset: Preset) -> LossForm:
+        return cls(preset.gram_orientation, preset.velocity_loss)
+
+
+def gram(features: torch.Tensor, orientation: str = "channels") -> torch.Tensor:
+    """The Gram matrix of (B, C, L) features: summed over time, (B, C, C) ("channels"), or, as the original
+    code took F·Fᵀ of its (L, C) features, summed over channels, (B, L, L) ("time")."""
+    if orientation == "channels":
+        return features @ features.transpose(1, 2)
+    if orientation == "time":
+        return features.transpose(1, 2) @ features
+    raise ValueError(f"gram orientation must be 'channels' or 'time', got {orientation!r}")
 
 
 def content_loss(content_features: torch.Tensor, generated_features: torch.Tensor) -> torch.Tensor:
     return ((content_features - generated_features) ** 2).mean(dim=(1, 2))
 
 
-def style_loss(style_features: torch.Tensor, generated_features: torch.Tensor) -> torch.Tensor:
-    return ((gram(style_features) - gram(generated_features)) ** 2).mean(dim=(1, 2))
+def style_loss(style_features: torch.Tensor, generated_features: torch.Tensor,
+               orientation: str = "channels") -> torch.Tensor:
+    return ((gram(style_features, orientation) - gram(generated_features, orientation)) ** 2).mean(dim=(1, 2))
 
 
 def position_loss(generated_point: torch.Tensor, content_point: torch.Tensor, rt: float) -> torch.Tensor:
@@ -49,9 +67,14 @@ def position_loss(generated_point: torch.Tensor, content_point: torch.Tensor, rt
     return (((generated_point - content_point) / rt) ** 2).mean(dim=1)
 
 
-def velocity_loss(generated_step: torch.Tensor, style_step: torch.Tensor, rt: float) -> torch.Tensor:
-    """L_v: squared difference of the speeds of two (B, 3) displacements, in RT units."""
-    return ((generated_step.norm(dim=1) - style_step.norm(dim=1)) / rt) ** 2
+def velocity_loss(generated_step: torch.Tensor, style_step: torch.Tensor, rt: float, form: str = "speed") -> torch.Tensor:
+    """L_v of two (B, 3) displacements, in RT units: the squared difference of their speeds ("speed"), or
+    the mean over the axes of the squared differences of their absolute components ("axis")."""
+    if form == "speed":
+        return ((generated_step.norm(dim=1) - style_step.norm(dim=1)) / rt) ** 2
+    if form == "axis":
+        return ((generated_step.abs() - style_step.abs()) / rt).pow(2).mean(dim=1)
+    raise ValueError(f"velocity loss must be 'speed' or 'axis', got {form!r}")
 
 
 def log_kinematics(trajectories: torch.Tensor, length: int | None = None) -> torch.Tensor:
@@ -124,14 +147,12 @@ class StepLosses:
         return {name: float(getattr(self, name)[index]) for name in LOSS_NAMES}
 
 
-@torch.no_grad()
-def step_losses(loss_network: Autoencoder, content: torch.Tensor, style: torch.Tensor,
-                generated: torch.Tensor, length: int, final: bool,
-                kinematic_reference: torch.Tensor | None = None) -> StepLosses:
-    """The losses once G holds ``length`` >= 2 samples; ``final`` adds L_ep (the last step).
-
-    ``kinematic_reference``: the demonstration's :func:`kinematic_target`; by default that of ``style``.
-    """
+def differentiable_step_losses(loss_network: Autoencoder, content: torch.Tensor, style: torch.Tensor,
+                               generated: torch.Tensor, length: int, final: bool,
+                               kinematic_reference: torch.Tensor | None = None,
+                               form: LossForm | None = None) -> StepLosses:
+    """:func:`step_losses` with gradients (for optimising G directly)."""
+    form = form or LossForm()
     rt = loss_network.robot_threshold_mm
     batch = content.shape[0]
     stacked = torch.cat([cut_and_pad(content, length), cut_and_pad(style, length), cut_and_pad(generated, length)])
@@ -141,13 +162,26 @@ def step_losses(loss_network: Autoencoder, content: torch.Tensor, style: torch.T
     p = position_loss(generated[:, now], content[:, now], rt)
     return StepLosses(
         content=content_loss(fc, fg),
-        style=style_loss(fs, fg),
+        style=style_loss(fs, fg, form.gram),
         p=p,
         ep=p if final else torch.zeros_like(p),
-        v=velocity_loss(generated[:, now] - generated[:, before], style[:, now] - style[:, before], rt),
+        v=velocity_loss(generated[:, now] - generated[:, before], style[:, now] - style[:, before], rt, form.velocity),
         kinematic=kinematic_loss(generated, length,
                                  kinematic_target(style) if kinematic_reference is None else kinematic_reference),
     )
+
+
+@torch.no_grad()
+def step_losses(loss_network: Autoencoder, content: torch.Tensor, style: torch.Tensor,
+                generated: torch.Tensor, length: int, final: bool,
+                kinematic_reference: torch.Tensor | None = None, form: LossForm | None = None) -> StepLosses:
+    """The losses once G holds ``length`` >= 2 samples; ``final`` adds L_ep (the last step).
+
+    ``kinematic_reference``: the demonstration's :func:`kinematic_target`; by default that of ``style``.
+    ``form``: the Gram orientation and L_v form (:meth:`LossForm.of` a preset); by default the cpu preset's.
+    """
+    return differentiable_step_losses(loss_network, content, style, generated, length, final,
+                                      kinematic_reference, form)
 
 
 def reward(losses: StepLosses, weights: RewardWeights) -> torch.Tensor:

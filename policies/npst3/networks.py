@@ -1,10 +1,13 @@
 """TD3 execution networks: actor and critic over the padded Content and Generated windows.
 
-Each window, (B, 50, 3) in mm (divided by RT on entry), goes through its own stack of three Conv1d
-(+ ReLU, no padding); the two are flattened and concatenated. The actor then has fully connected
-layers with batch norm and ReLU, and a tanh output scaled to ±action_scale·RT mm per step. The
-critic has the same trunk, with the action entering after the first fully connected layer, one more
-hidden layer and a linear scalar output.
+Each window, (B, 50, 3) in mm (divided by RT on entry unless ``inputs_in_mm``), goes through its own
+stack of three Conv1d + ReLU (no padding; or, with ``conv_padding='same'`` as in the original code,
+'same' padding and batch norm after each); the two are flattened and concatenated. The actor then has
+fully connected layers with batch norm and ReLU, and a tanh output scaled to ±action_scale·RT mm per
+step. The critic has the same trunk and a linear scalar output; the action enters either raw after the
+first fully connected layer, with one more hidden layer after the last (``critic_action_path='concat'``),
+or, as in the original code, through its own dense layer with batch norm, concatenated with the state's
+first dense layer and followed by the extra layer, then actor_hidden[2:] (``'dense'``).
 
 With ``input_features='kinematic'`` (the CPU preset) each window also carries its per-step velocity,
 and the generated window its offset from the content, both in action units (``action_scale·RT``):
@@ -35,7 +38,7 @@ class InputFeatures(nn.Module):
         if preset.input_features not in INPUT_FEATURES:
             raise ValueError(f"input_features must be one of {INPUT_FEATURES}, got {preset.input_features!r}")
         self.kinematic = preset.input_features == "kinematic"
-        self.rt = preset.robot_threshold_mm
+        self.rt = 1.0 if preset.inputs_in_mm else preset.robot_threshold_mm
         self.action_unit = preset.action_scale * preset.robot_threshold_mm
         self.right_aligned = preset.input_alignment == "right"
         self.content_channels = 6 if self.kinematic else 3
@@ -54,14 +57,20 @@ class InputFeatures(nn.Module):
 
 
 class WindowEncoder(nn.Module):
-    def __init__(self, channels: tuple[int, ...], kernel: int, length: int, inputs: int = 3) -> None:
+    """Conv1d + ReLU per width; with ``padding='same'`` each is followed by batch norm and keeps the length."""
+
+    def __init__(self, channels: tuple[int, ...], kernel: int, length: int, inputs: int = 3,
+                 padding: str = "valid", batch_norm_eps: float = 1e-5) -> None:
         super().__init__()
         layers: list[nn.Module] = []
         previous = inputs
         for width in channels:
-            layers += [nn.Conv1d(previous, width, kernel), nn.ReLU()]
+            layers += [nn.Conv1d(previous, width, kernel, padding=padding), nn.ReLU()]
+            if padding == "same":
+                layers.append(nn.BatchNorm1d(width, eps=batch_norm_eps))
+            else:
+                length -= kernel - 1
             previous = width
-            length -= kernel - 1
         self.net = nn.Sequential(*layers, nn.Flatten())
         self.out_features = previous * length
 
@@ -69,8 +78,8 @@ class WindowEncoder(nn.Module):
         return self.net(window.transpose(1, 2))
 
 
-def _dense(inputs: int, outputs: int) -> nn.Sequential:
-    return nn.Sequential(nn.Linear(inputs, outputs), nn.BatchNorm1d(outputs), nn.ReLU())
+def _dense(inputs: int, outputs: int, eps: float = 1e-5) -> nn.Sequential:
+    return nn.Sequential(nn.Linear(inputs, outputs), nn.BatchNorm1d(outputs, eps=eps), nn.ReLU())
 
 
 def _small_uniform_(layer: nn.Linear, bound: float) -> nn.Linear:
@@ -86,9 +95,10 @@ class _WindowNetwork(nn.Module):
         super().__init__()
         self.inputs = InputFeatures(preset)
         self.content_encoder = WindowEncoder(preset.conv_channels, preset.conv_kernel, preset.window_steps,
-                                             self.inputs.content_channels)
+                                             self.inputs.content_channels, preset.conv_padding, preset.batch_norm_eps)
         self.generated_encoder = WindowEncoder(preset.conv_channels, preset.conv_kernel, preset.window_steps,
-                                               self.inputs.generated_channels)
+                                               self.inputs.generated_channels, preset.conv_padding,
+                                               preset.batch_norm_eps)
         self.trunk_features = self.content_encoder.out_features + self.generated_encoder.out_features
 
     def trunk(self, content: torch.Tensor, generated: torch.Tensor) -> torch.Tensor:
@@ -106,7 +116,7 @@ class Actor(_WindowNetwork):
         self.kinematic_span = preset.kinematic_span
         self.window_steps = preset.window_steps
         widths = (self.trunk_features, *preset.actor_hidden)
-        self.hidden = nn.Sequential(*[_dense(a, b) for a, b in zip(widths[:-1], widths[1:])])
+        self.hidden = nn.Sequential(*[_dense(a, b, preset.batch_norm_eps) for a, b in zip(widths[:-1], widths[1:])])
         self.output = _small_uniform_(nn.Linear(widths[-1], 3), preset.output_init)
         self.info: dict = {}  # style name, preset, loss network: filled in by the loader, not saved as weights
 
@@ -122,14 +132,28 @@ class Critic(_WindowNetwork):
     def __init__(self, preset: Preset) -> None:
         super().__init__(preset)
         self.max_action_mm = preset.action_scale * preset.robot_threshold_mm
+        self.action_unit = 1.0 if preset.inputs_in_mm else self.max_action_mm
+        eps = preset.batch_norm_eps
         first, *rest = preset.actor_hidden
-        self.first = _dense(self.trunk_features, first)
-        widths = (first + 3, *rest)
-        self.hidden = nn.Sequential(*[_dense(a, b) for a, b in zip(widths[:-1], widths[1:])])
-        self.extra = nn.Sequential(nn.Linear(widths[-1], preset.critic_extra_hidden), nn.ReLU())
-        self.output = _small_uniform_(nn.Linear(preset.critic_extra_hidden, 1), preset.output_init)
+        self.first = _dense(self.trunk_features, first, eps)
+        self.action_path = preset.critic_action_path
+        if self.action_path == "dense":
+            self.action_dense = _dense(3, first, eps)
+            widths = (2 * first, preset.critic_extra_hidden, *rest[1:])
+            self.hidden = nn.Sequential(*[_dense(a, b, eps) for a, b in zip(widths[:-1], widths[1:])])
+            self.extra = nn.Identity()
+            last = widths[-1]
+        else:
+            widths = (first + 3, *rest)
+            self.hidden = nn.Sequential(*[_dense(a, b, eps) for a, b in zip(widths[:-1], widths[1:])])
+            self.extra = nn.Sequential(nn.Linear(widths[-1], preset.critic_extra_hidden), nn.ReLU())
+            last = preset.critic_extra_hidden
+        self.output = _small_uniform_(nn.Linear(last, 1), preset.output_init)
 
     def forward(self, content: torch.Tensor, generated: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
         """(B, 50, 3), (B, 50, 3), (B, 3) mm -> (B,) Q value."""
-        hidden = torch.cat([self.first(self.trunk(content, generated)), action / self.max_action_mm], dim=1)
+        action_in = action / self.action_unit
+        if self.action_path == "dense":
+            action_in = self.action_dense(action_in)
+        hidden = torch.cat([self.first(self.trunk(content, generated)), action_in], dim=1)
         return self.output(self.extra(self.hidden(hidden))).squeeze(1)

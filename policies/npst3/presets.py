@@ -1,8 +1,12 @@
 """Every NPST3 hyperparameter, in one place: a frozen dataclass and the two named presets.
 
-``thesis`` is the architecture and training setup of the thesis (Table 15), meant for a GPU.
-``cpu`` is the same code with smaller networks, higher learning rates and fewer episodes, so a
-style trains in minutes on one CPU core.
+``thesis`` is the thesis' NPST3 as its original code ran it (Table 15 hyperparameters, the original
+networks, losses, exploration and content process), meant for a GPU. Where the thesis text and the
+original code differ, a named field says which one a preset follows, and ``thesis`` follows the code.
+``cpu`` is the project's own setup for one CPU core (see the README for every departure).
+
+Each field added for the thesis defaults to the behaviour the ``cpu`` preset and the shipped policies
+were trained with, so their files load and run unchanged.
 """
 
 from __future__ import annotations
@@ -47,6 +51,19 @@ class Preset:
     actor_hidden: tuple[int, ...] = (512, 512, 400, 300)
     critic_extra_hidden: int = 512
     output_init: float = 3e-3  # output layers uniform in +-output_init
+    # "valid": no padding, no batch norm in the convolution stacks; "same": 'same' padding with batch norm
+    # after each convolution (the original code)
+    conv_padding: str = "valid"
+    # "concat": the raw action joins the critic after its first dense layer, one more hidden layer comes
+    # after the last; "dense" (original code): the action enters through its own Dense + batch norm, the
+    # two branches are concatenated and go through critic_extra_hidden, then actor_hidden[2:]
+    critic_action_path: str = "concat"
+    inputs_in_mm: bool = False  # execution-network inputs in mm (original code), else divided by RT
+    # "batch": batch norm normalises minibatches while training, running statistics when acting; "inference":
+    # always the running statistics, which then never move from their initial 0 and 1 (the original code
+    # called its Keras models without training=True, so batch norm ran in inference mode throughout)
+    batch_norm_mode: str = "batch"
+    batch_norm_eps: float = 1e-5  # torch's default; Keras' is 1e-3
     action_scale: float = 0.1  # tanh output times action_scale * RT, in mm per step
     input_features: str = "positions"  # "kinematic": also velocities and the G-C offset (networks.py)
     input_alignment: str = "left"  # "left": samples from index 0, zeros after; "right": newest sample last
@@ -69,20 +86,61 @@ class Preset:
     policy_noise: float = 0.002  # target smoothing noise std, times RT
     noise_clip: float = 0.005  # target smoothing noise clip, times RT
     action_noise: float = 0.02  # exploration noise std, times RT
+    action_noise_clip: float = float("inf")  # exploration noise clipped to +-this, times RT
+    # the exploration std falls linearly from action_noise to action_noise * action_noise_final over the run's
+    # episodes after the random ones (1: constant). The thesis says the noise decays without a schedule: a guess
+    action_noise_final: float = 1.0
     policy_delay: int = 2
+    # "q1": the actor maximises the first critic (Fujimoto et al.); "mean": the mean of both critics
+    actor_critics: str = "q1"
+    target_update_every_step: bool = False  # soft target updates at every critic update, not with the actor
     actor_saturation_penalty: float = 0.0  # times the mean squared pre-tanh output: keeps the actor off its bounds
     learning_starts: int = 1_000  # environment steps with random actions before updates begin
     episodes: int = 2_500
     episode_steps: int = 49
-    # -- content walk of the training episodes
+    # -- content of the training episodes (content.py)
+    # "walk": a piecewise constant-velocity walk (speed uniform in content_speed_mm, a new direction with
+    # content_turn_probability, a pause with content_pause_probability). "thesis" (original code): each axis
+    # steps by U(+-content_axis_step_mm) per step, all three re-drawn with content_turn_probability per step
+    content_process: str = "walk"
     content_speed_mm: tuple[float, float] = (1.0, 6.0)  # per step, uniform
     content_turn_probability: float = 0.08  # per step, a new random direction and speed
     content_pause_probability: float = 0.1  # per direction change, the walk stands still instead
+    content_axis_step_mm: float = 6.0  # "thesis" content process
+    # -- style demonstration
+    # "resample": the take resampled on its timestamps at rate_hz; "every_tenth" (original code): every 10th
+    # line of the file, whatever its timestamps
+    style_sampling: str = "resample"
+    style_cut: int = -1  # -1: a random demonstration window per episode; N >= 0: always window N (original: one fixed 5 s cut)
     # -- reward and bookkeeping
     reward: RewardWeights = field(default_factory=RewardWeights)
+    # "channels": Gram = Fᵀ·F over time, channels x channels (256 x 256); "time" (original code): F·Fᵀ of the
+    # pooled 25 x 256 features, time x time (25 x 25)
+    gram_orientation: str = "channels"
+    # "speed": L_v = (|ΔG| - |ΔS|)² of the speeds; "axis" (original code): the per-axis mean of (|ΔG_k| - |ΔS_k|)²
+    velocity_loss: str = "speed"
     kinematic_span: int = 1  # samples whose kinematic mean and spread the kinematic loss compares (losses.py)
     checkpoint_every_episodes: int = 50
     log_every_episodes: int = 5
+
+    def __post_init__(self) -> None:
+        for name, allowed in CHOICES.items():
+            if getattr(self, name) not in allowed:
+                raise ValueError(f"preset field {name} must be one of {', '.join(allowed)}, got {getattr(self, name)!r}")
+        if not 0.0 <= self.action_noise_final <= 1.0:
+            raise ValueError(f"preset field action_noise_final must be within [0, 1], got {self.action_noise_final}")
+        if self.action_noise_clip <= 0 or self.content_axis_step_mm < 0 or self.batch_norm_eps <= 0:
+            raise ValueError("preset fields action_noise_clip and batch_norm_eps must be positive, "
+                             "content_axis_step_mm not negative")
+
+
+# the named choices of the preset's string fields (the modules that read them say what each means)
+CHOICES: dict[str, tuple[str, ...]] = {
+    "conv_padding": ("valid", "same"), "critic_action_path": ("concat", "dense"),
+    "batch_norm_mode": ("batch", "inference"), "actor_critics": ("q1", "mean"),
+    "content_process": ("walk", "thesis"), "style_sampling": ("resample", "every_tenth"),
+    "gram_orientation": ("channels", "time"), "velocity_loss": ("speed", "axis"),
+}
 
 
 def offset_limits(preset: Preset) -> tuple[float, ...]:
@@ -94,7 +152,26 @@ def offset_limits(preset: Preset) -> tuple[float, ...]:
     return tuple(widest + (end - widest) * min(max(i - (last - steps), 0) / steps, 1.0) for i in range(last + 1))
 
 
-THESIS = Preset(name="thesis")
+THESIS = Preset(
+    name="thesis",
+    conv_padding="same",
+    critic_action_path="dense",
+    inputs_in_mm=True,
+    batch_norm_mode="inference",
+    batch_norm_eps=1e-3,
+    noise_clip=0.05,  # +-15 mm
+    action_noise_clip=0.05,  # +-15 mm
+    action_noise_final=0.0,
+    actor_critics="mean",
+    target_update_every_step=True,
+    learning_starts=50 * 49,  # 50 episodes of random actions
+    content_process="thesis",
+    content_turn_probability=0.02,
+    style_sampling="every_tenth",
+    style_cut=0,
+    gram_orientation="time",
+    velocity_loss="axis",
+)
 
 CPU = Preset(
     name="cpu",

@@ -49,12 +49,29 @@ def find_take(data_dir: str | Path, style: str) -> Path:
 
 
 def _windows_of(path: Path, preset: Preset) -> np.ndarray:
+    """The take's windows in mm: resampled on its timestamps, or (``style_sampling='every_tenth'``, the
+    original code) every 10th sample of the file, whatever the timestamps say."""
     motion = load_motion(path)
-    windows = motion_to_windows(motion.times_s, motion.positions_m, rate_hz=preset.rate_hz, max_gap_s=preset.max_gap_s,
-                                length=preset.window_steps, stride=preset.style_window_stride)
+    if preset.style_sampling == "every_tenth":
+        windows = cut_windows(np.asarray(motion.positions_m)[::10] * 1000.0, preset.window_steps,
+                              preset.style_window_stride)
+    else:
+        windows = motion_to_windows(motion.times_s, motion.positions_m, rate_hz=preset.rate_hz,
+                                    max_gap_s=preset.max_gap_s, length=preset.window_steps,
+                                    stride=preset.style_window_stride)
     if len(windows) == 0:
         raise ValueError(f"{path}: shorter than one {preset.window_steps}-sample window after resampling")
     return windows
+
+
+def training_windows(data: StyleData, preset: Preset) -> np.ndarray:
+    """The windows a training run draws its style from: all of them, or only window ``style_cut``."""
+    if preset.style_cut < 0:
+        return data.windows
+    if preset.style_cut >= len(data.windows):
+        raise ValueError(f"style_cut {preset.style_cut}: the {data.style!r} demonstration has only "
+                         f"{len(data.windows)} windows")
+    return data.windows[preset.style_cut:preset.style_cut + 1]
 
 
 def load_style_set(data_dir: str | Path, preset: Preset, styles: tuple[str, ...] = STYLES) -> dict[str, StyleData]:

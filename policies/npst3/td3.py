@@ -1,9 +1,15 @@
 """TD3 (Fujimoto et al. 2018) for NPST3, top to bottom: twin critics, delayed actor, target smoothing.
 
-Batch norm needs care: the online networks train in train mode on minibatches and act in eval mode
-(one sample at a time); the target networks always stay in eval mode, and their batch-norm running
-statistics are copied from the online networks at every soft update (they are buffers, not
-parameters, so Polyak averaging alone would never move them).
+Batch norm needs care. With ``batch_norm_mode='batch'`` the online networks train in train mode on
+minibatches and act in eval mode (one sample at a time). With ``'inference'`` (the original code, whose
+Keras models were called without ``training=True``) every network stays in eval mode throughout, so
+batch norm is the affine map of its initial running statistics. The target networks always stay in
+eval mode, and their batch-norm running statistics are copied from the online networks at every soft
+update (they are buffers, not parameters, so Polyak averaging alone would never move them).
+
+The actor maximises the first critic (``actor_critics='q1'``, Fujimoto et al.) or the mean of both
+(``'mean'``); the targets follow the actor's delayed updates or every critic update
+(``target_update_every_step``).
 """
 
 from __future__ import annotations
@@ -54,14 +60,28 @@ class TD3:
         self.updates = 0
 
     @torch.no_grad()
-    def act(self, content: np.ndarray, generated: np.ndarray, noise_rng: np.random.Generator | None = None) -> np.ndarray:
-        """The policy's action (mm per step) for one observation, plus exploration noise if a rng is given."""
+    def act(self, content: np.ndarray, generated: np.ndarray, noise_rng: np.random.Generator | None = None,
+            noise_std_mm: float | None = None) -> np.ndarray:
+        """The policy's action (mm per step) for one observation, plus exploration noise if a rng is given:
+        normal with ``noise_std_mm`` (default action_noise·RT), clipped to ±action_noise_clip·RT."""
         self.actor.eval()
         as_tensor = lambda x: torch.as_tensor(x, dtype=torch.float32, device=self.device)[None]  # noqa: E731
         action = self.actor(as_tensor(content), as_tensor(generated))[0].cpu().numpy().astype(np.float64)
         if noise_rng is not None:
-            action += noise_rng.normal(scale=self.preset.action_noise * self.preset.robot_threshold_mm, size=3)
+            rt = self.preset.robot_threshold_mm
+            std = self.preset.action_noise * rt if noise_std_mm is None else noise_std_mm
+            clip = self.preset.action_noise_clip * rt
+            action += np.clip(noise_rng.normal(scale=std, size=3), -clip, clip)
         return np.clip(action, -self.max_action, self.max_action)
+
+    def _training_mode(self, *networks: torch.nn.Module) -> None:
+        for network in networks:
+            network.train(self.preset.batch_norm_mode == "batch")
+
+    def _soft_update_targets(self) -> None:
+        soft_update(self.actor_target, self.actor, self.preset.tau)
+        soft_update(self.qf1_target, self.qf1, self.preset.tau)
+        soft_update(self.qf2_target, self.qf2, self.preset.tau)
 
     def update(self, batch: dict[str, torch.Tensor]) -> dict[str, float]:
         p = self.preset
@@ -74,8 +94,7 @@ class TD3:
             next_q = torch.min(self.qf1_target(batch["next_content"], batch["next_generated"], next_action),
                                self.qf2_target(batch["next_content"], batch["next_generated"], next_action))
             target_q = batch["reward"] + (1.0 - batch["done"]) * p.gamma * next_q
-        self.qf1.train()
-        self.qf2.train()
+        self._training_mode(self.qf1, self.qf2)
         q1 = self.qf1(batch["content"], batch["generated"], batch["action"])
         q2 = self.qf2(batch["content"], batch["generated"], batch["action"])
         q_loss = F.mse_loss(q1, target_q) + F.mse_loss(q2, target_q)
@@ -84,24 +103,29 @@ class TD3:
         self.q_optimizer.step()
         stats = {"qf_loss": q_loss.item(), "q1": q1.mean().item()}
 
-        # --- actor and targets: every policy_delay critic updates
+        # --- actor (and targets, unless they move every step): every policy_delay critic updates
         self.updates += 1
         if self.updates % p.policy_delay == 0:
-            self.actor.train()
-            self.qf1.eval()  # score the actor's actions with the critic's running statistics
+            self._training_mode(self.actor)
+            self.qf1.eval()  # score the actor's actions with the critics' running statistics
+            self.qf2.eval()
             pre_tanh = self.actor.pre_tanh(batch["content"], batch["generated"])
             action = torch.tanh(pre_tanh) * self.max_action
-            actor_loss = -self.qf1(batch["content"], batch["generated"], action).mean()
+            q = self.qf1(batch["content"], batch["generated"], action)
+            if p.actor_critics == "mean":
+                q = 0.5 * (q + self.qf2(batch["content"], batch["generated"], action))
+            actor_loss = -q.mean()
             if p.actor_saturation_penalty > 0:
                 actor_loss = actor_loss + p.actor_saturation_penalty * (pre_tanh ** 2).mean()
             self.actor_optimizer.zero_grad()
             actor_loss.backward()
             self.actor_optimizer.step()
             self.actor.eval()
-            soft_update(self.actor_target, self.actor, p.tau)
-            soft_update(self.qf1_target, self.qf1, p.tau)
-            soft_update(self.qf2_target, self.qf2, p.tau)
             stats["actor_loss"] = actor_loss.item()
+            if not p.target_update_every_step:
+                self._soft_update_targets()
+        if p.target_update_every_step:
+            self._soft_update_targets()
         return stats
 
     def state_dict(self) -> dict:
