@@ -16,7 +16,7 @@ os.environ.setdefault("RERUN_ANALYTICS", "0")
 DEFAULT_CONFIG = "config/default.yaml"
 # Subcommands that live in their own modules; each module exposes ``register(subparsers)``.
 PLUGIN_COMMANDS = ("clients.commands.train", "clients.commands.train_ae", "clients.commands.eval_styles",
-                   "clients.commands.paint")
+                   "clients.commands.paint", "clients.commands.import_ae", "clients.commands.optimize")
 
 
 def _endpoints(parser: argparse.ArgumentParser) -> None:
