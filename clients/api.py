@@ -29,9 +29,12 @@ class NoReply(TimeoutError):
     """The daemon did not answer in time (is it running, and are the endpoints right?)."""
 
 
-def client_config(connect: Sequence[str], listen: Sequence[str] = (), multicast_scouting: bool = False) -> zenoh.Config:
+def client_config(connect: Sequence[str], listen: Sequence[str] = (), multicast_scouting: bool = False,
+                  config_file: str | None = None) -> zenoh.Config:
+    """A client session's config; ``config_file`` is Zenoh's own JSON5 (certificates, credentials), whose
+    ``connect`` endpoints are used when ``connect`` is empty."""
     return zenoh_config(ZenohConfig(mode="peer", listen=list(listen), connect=list(connect),
-                                    multicast_scouting=multicast_scouting))
+                                    multicast_scouting=multicast_scouting, config_file=config_file))
 
 
 def decode(payload: bytes) -> object:
@@ -42,13 +45,18 @@ def decode(payload: bytes) -> object:
 
 
 class NpstClient:
-    def __init__(self, robot: str = "panda", connect: Sequence[str] = (DEFAULT_ENDPOINT,),
-                 listen: Sequence[str] = (), key_prefix: str = "npst", encoding: str = "msgpack") -> None:
+    def __init__(self, robot: str = "panda", connect: Sequence[str] | None = None,
+                 listen: Sequence[str] = (), key_prefix: str = "npst", encoding: str = "msgpack",
+                 zenoh_config: str | None = None) -> None:
+        """``connect`` defaults to the file's endpoints with ``zenoh_config`` (Zenoh's own JSON5 config:
+        TLS certificates, user/password), else to tcp/127.0.0.1:7447."""
         if encoding not in ("msgpack", "json"):
             raise ValueError("encoding must be 'msgpack' or 'json'")
         self.prefix = f"{key_prefix}/{robot}"
         self._encoding = encoding
-        self._session = zenoh.open(client_config(connect, listen))
+        if connect is None:
+            connect = () if zenoh_config else (DEFAULT_ENDPOINT,)
+        self._session = zenoh.open(client_config(connect, listen, config_file=zenoh_config))
         self._publishers: dict[str, zenoh.Publisher] = {}
         self._declared: list = []
         self._state: dict | None = None
@@ -57,6 +65,7 @@ class NpstClient:
         self._events_lock = threading.Lock()
         self._seq = 0
         self._watching = False
+        self._operator: tuple[str, object] | None = None  # (id, liveliness token)
 
     # --- context management ---------------------------------------------------------------
     def __enter__(self) -> "NpstClient":
@@ -68,7 +77,9 @@ class NpstClient:
     def close(self) -> None:
         if self._session is None:
             return
-        close_session(self._session, [*self._publishers.values(), *self._declared])
+        tokens = [self._operator[1]] if self._operator is not None else []
+        close_session(self._session, [*self._publishers.values(), *self._declared, *tokens])
+        self._operator = None
         self._session = None
 
     # --- sending --------------------------------------------------------------------------
@@ -96,6 +107,8 @@ class NpstClient:
         """Send an operator target (metres, robot base frame); returns its sequence number."""
         self._seq += 1
         message = {"pos": [float(v) for v in position], "seq": self._seq, "stamp": time.time()}
+        if self._operator is not None:
+            message["operator"] = self._operator[0]
         if velocity is not None:
             message["vel"] = [float(v) for v in velocity]
         self.put("cmd", message)
@@ -151,11 +164,18 @@ class NpstClient:
         return events
 
     def become_operator(self, operator_id: str | None = None) -> str:
-        """Hold the operator liveliness token; returns its id."""
+        """Hold the operator liveliness token; returns its id, which ``send`` puts in every command."""
+        self.release_operator()
         operator_id = operator_id or uuid.uuid4().hex[:8]
         token = self._session.liveliness().declare_token(f"{self.prefix}/operator/{operator_id}")
-        self._declared.append(token)
+        self._operator = (operator_id, token)
         return operator_id
+
+    def release_operator(self) -> None:
+        """Withdraw the operator token: an explicit hand-over under ``control.operator_policy: exclusive``."""
+        if self._operator is not None:
+            self._operator[1].undeclare()
+            self._operator = None
 
     def daemon_alive(self, timeout: float = 1.0) -> bool:
         replies = self._session.liveliness().get(f"{self.prefix}/alive", timeout=timeout)

@@ -1,7 +1,11 @@
 """The transport: one Zenoh session and everything declared on it, under ``<prefix>/<robot>/``.
 
 Callbacks run on Zenoh's threads and only hand data over (store, enqueue); queries are answered
-from a worker thread of our own, never from inside a Zenoh callback.
+from a worker thread of our own, never from inside a Zenoh callback, and wait in a bounded queue.
+
+Zenoh's own JSON5 config (``zenoh.config_file``) is the base when given: TLS, mTLS, user/password,
+access control and downsampling are all Zenoh's. Our keys fill in what it leaves at Zenoh's defaults,
+and override it only where they differ from our own defaults (a ``--listen`` on the command line).
 """
 
 from __future__ import annotations
@@ -15,17 +19,40 @@ import zenoh
 
 from service.commands import encode_payload
 from service.config import ZenohConfig
+from service.config_schema import ConfigError
 
 MSGPACK = zenoh.Encoding("application/msgpack")
 QueryHandler = Callable[[bytes | None, str], dict]
+OversizeHandler = Callable[[int], None]
 
 
-def zenoh_config(config: ZenohConfig) -> zenoh.Config:
-    conf = zenoh.Config()
-    conf.insert_json5("mode", json.dumps(config.mode))
-    conf.insert_json5("scouting/multicast/enabled", json.dumps(config.multicast_scouting))
-    conf.insert_json5("listen/endpoints", json.dumps(list(config.listen)))
-    conf.insert_json5("connect/endpoints", json.dumps(list(config.connect)))
+def load_zenoh_file(path: str) -> zenoh.Config:
+    try:
+        return zenoh.Config.from_file(path)
+    except Exception as error:  # noqa: BLE001 - zenoh raises its own ZError for a missing or invalid file
+        raise ConfigError(f"config key 'zenoh.config_file': cannot use {path}: {error}") from None
+
+
+def zenoh_config(config: ZenohConfig, robot: str | None = None) -> zenoh.Config:
+    """The session's config: Zenoh's file (if any), then ours. With ``robot`` (the daemon), incoming
+    ``cmd`` puts are downsampled and oversized messages refused, unless the file says otherwise."""
+    conf = load_zenoh_file(config.config_file) if config.config_file else zenoh.Config()
+    ours, zenoh_defaults = ZenohConfig(), zenoh.Config()
+
+    def apply(key: str, value, our_default) -> None:
+        file_sets_it = config.config_file is not None and conf.get_json(key) != zenoh_defaults.get_json(key)
+        if not file_sets_it or value != our_default:
+            conf.insert_json5(key, json.dumps(value))
+
+    apply("mode", config.mode, ours.mode)
+    apply("scouting/multicast/enabled", config.multicast_scouting, ours.multicast_scouting)
+    apply("listen/endpoints", list(config.listen), ours.listen)
+    apply("connect/endpoints", list(config.connect), ours.connect)
+    if robot is not None:
+        cmd_limit = [{"id": "npst-cmd", "flows": ["ingress"], "messages": ["put"],
+                      "rules": [{"key_expr": f"{config.key_prefix}/{robot}/cmd", "freq": config.cmd_max_rate_hz}]}]
+        apply("downsampling", cmd_limit, cmd_limit)
+        apply("transport/link/rx/max_message_size", config.max_message_bytes, config.max_message_bytes)
     return conf
 
 
@@ -43,30 +70,54 @@ class Bus:
         self._session: zenoh.Session | None = None
         self._declared: list = []  # undeclared in reverse order on close
         self._publishers: dict[str, zenoh.Publisher] = {}
-        self._queries: queue.SimpleQueue = queue.SimpleQueue()
+        self._robot = robot
+        self._queries: queue.Queue = queue.Queue(maxsize=config.style_queue)
         self._query_handlers: dict[str, QueryHandler] = {}
         self._query_thread: threading.Thread | None = None
+        self._tokens: dict[str, object] = {}
+        self.queries_dropped = 0
 
     def key(self, suffix: str) -> str:
         return f"{self.prefix}/{suffix}"
 
     def open(self) -> None:
-        self._session = zenoh.open(zenoh_config(self._config))
+        self._session = zenoh.open(zenoh_config(self._config, self._robot))
         self._query_thread = threading.Thread(target=self._serve_queries, name="zenoh-queries", daemon=True)
         self._query_thread.start()
 
-    def subscribe(self, suffix: str, on_sample: Callable[[bytes, str], None]) -> None:
-        """``on_sample(payload, encoding)`` runs on a Zenoh thread: keep it short, never block."""
+    def subscribe(self, suffix: str, on_sample: Callable[[bytes, str], None], max_bytes: int | None = None,
+                  on_oversize: OversizeHandler | None = None) -> None:
+        """``on_sample(payload, encoding)`` runs on a Zenoh thread: keep it short, never block. A payload
+        over ``max_bytes`` is never copied out of Zenoh: ``on_oversize(size)`` is told instead."""
         def callback(sample: zenoh.Sample) -> None:
+            if max_bytes is not None:
+                size = len(sample.payload)
+                if size > max_bytes:
+                    if on_oversize is not None:
+                        on_oversize(size)
+                    return
             on_sample(sample.payload.to_bytes(), str(sample.encoding))
 
         self._declared.append(self._session.declare_subscriber(self.key(suffix), callback))
 
     def serve(self, suffix: str, handler: QueryHandler) -> None:
-        """Answer gets on ``suffix``: ``handler(payload or None, encoding)`` returns the reply map."""
+        """Answer gets on ``suffix``: ``handler(payload or None, encoding)`` returns the reply map. When
+        ``zenoh.style_queue`` queries wait already, more are dropped unanswered (the querier times out)."""
         key = self.key(suffix)
         self._query_handlers[key] = handler
-        self._declared.append(self._session.declare_queryable(key, self._queries.put))
+
+        def enqueue(query: zenoh.Query) -> None:
+            try:
+                self._queries.put_nowait(query)
+            except queue.Full:
+                self.queries_dropped += 1
+
+        self._declared.append(self._session.declare_queryable(key, enqueue))
+
+    def other_holders(self, suffix: str, timeout: float) -> list[str]:
+        """Keys of liveliness tokens under ``suffix`` held by anyone (before we declare ours)."""
+        replies = self._session.liveliness().get(self.key(suffix), timeout=timeout)
+        return [str(reply.ok.key_expr) for reply in replies if reply.ok is not None]
 
     def publish(self, suffix: str, message: dict) -> None:
         publisher = self._publishers.get(suffix)
@@ -76,7 +127,12 @@ class Bus:
         publisher.put(encode_payload(message))
 
     def hold_token(self, suffix: str) -> None:
-        self._declared.append(self._session.liveliness().declare_token(self.key(suffix)))
+        self._tokens[suffix] = self._session.liveliness().declare_token(self.key(suffix))
+
+    def withdraw_token(self, suffix: str) -> None:
+        token = self._tokens.pop(suffix, None)
+        if token is not None:
+            token.undeclare()
 
     def watch_tokens(self, suffix_pattern: str, on_join: Callable[[str], None], on_leave: Callable[[str], None]) -> None:
         def callback(sample: zenoh.Sample) -> None:
@@ -89,13 +145,25 @@ class Bus:
     def close(self) -> None:
         if self._session is None:
             return
-        self._queries.put(None)
-        close_session(self._session, [*self._declared, *self._publishers.values()])
+        self._put_stop()
+        close_session(self._session, [*self._declared, *self._tokens.values(), *self._publishers.values()])
+        self._tokens.clear()
         if self._query_thread is not None:
             self._query_thread.join(timeout=2.0)
         self._declared.clear()
         self._publishers.clear()
         self._session = None
+
+    def _put_stop(self) -> None:
+        while True:  # the stop marker must get in even when the queue is full
+            try:
+                self._queries.put_nowait(None)
+                return
+            except queue.Full:
+                try:
+                    self._queries.get_nowait()
+                except queue.Empty:
+                    pass
 
     def _serve_queries(self) -> None:
         while True:

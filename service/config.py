@@ -26,6 +26,17 @@ class ZenohConfig:
     connect: list[str] = field(default_factory=list)
     multicast_scouting: bool = False
     key_prefix: str = "npst"
+    config_file: str | None = None
+    """Zenoh's own JSON5 config (TLS, mTLS, user/password, access control, ...), merged in: what it sets
+    wins over ``mode``/``listen``/``connect``/``multicast_scouting`` left at their defaults here."""
+    cmd_max_rate_hz: float = bounded(2000.0, min=1.0, max=100_000.0)
+    """Zenoh downsampling of incoming ``cmd`` puts, per link: a flood is dropped before Python sees it."""
+    max_message_bytes: int = bounded(1 << 20, min=4096, max=1 << 30)
+    """Zenoh refuses larger messages on receipt (``transport/link/rx/max_message_size``)."""
+    style_queue: int = bounded(16, min=1, max=10_000)
+    """Style queries waiting for an answer; more are dropped (the querier times out)."""
+    duplicate_check_s: float = bounded(1.0, min=0.0, max=30.0)
+    """How long to look for a daemon already serving this robot name before starting (0: don't)."""
 
 
 @dataclass
@@ -91,6 +102,12 @@ class CommandConfig:
     """Operator velocity hints are clipped to this (m/s) before Ruckig sees them."""
     velocity_filter: float = bounded(0.3, min=0.0, max=1.0)
     """Smoothing factor of the target-velocity estimate from consecutive commands (1 = no smoothing)."""
+    max_age_s: float | None = bounded(None, min=0.001, max=3600.0)
+    """Reject a command whose ``stamp`` (sender wall clock) is older than this, reason ``late``; None: off."""
+    seq_reset_s: float = bounded(1.0, min=0.0, max=3600.0)
+    """A ``seq`` lower than the sender's last is rejected, unless the sender was silent this long (a restart)."""
+    max_rate_hz: float = bounded(2000.0, min=1.0, max=100_000.0)
+    """Commands per second the inbox looks at; the rest are rejected unread (reason ``rate_limited``)."""
 
 
 @dataclass
@@ -99,6 +116,11 @@ class ControlConfig:
     state_rate_hz: float = bounded(100.0, min=1.0, max=1000.0)
     watchdog_timeout_s: float = bounded(0.1, min=0.005, max=10.0)
     require_operator: bool = False
+    operator_policy: Literal["any", "exclusive", "takeover"] = "any"
+    """``any``: every command counts; ``exclusive``: only the active operator's (until its token is lost);
+    ``takeover``: any live operator's command makes it the active one."""
+    fault_exit_after_s: float = bounded(2.0, min=0.1, max=600.0)
+    """After a fault the arm is braked to rest, ``alive`` withdrawn, and the daemon exits non-zero this much later."""
     tick_stats_window: int = bounded(5000, min=10, max=1_000_000)
 
 
@@ -110,6 +132,10 @@ class PolicyConfig:
     window_s: float = bounded(5.0, min=0.5, max=60.0)
     weights_dir: str = "policies/weights"
     styles: list[str] = field(default_factory=lambda: ["angry", "happy", "calm", "sad"])
+    max_offset_m: float = bounded(0.1, min=0.001, max=1.0)
+    """A policy target farther than this from the operator's (or not finite) is dropped for the operator's."""
+    step_timeout_s: float = bounded(1.0, min=0.01, max=60.0)
+    """Longest wait for the worker's answer to one step; a later answer is recognised by its id and dropped."""
 
 
 @dataclass
@@ -125,6 +151,12 @@ class RecordingConfig:
     """Longest wait for a live viewer (--rerun-connect) when flushing; the file never waits on it."""
     rotate_after_s: float = bounded(600.0, min=1.0, max=86_400.0)
     """A long run starts a new segment file after this long so the footer index stays bounded."""
+    max_total_mb: float = bounded(10_000.0, min=0.0, max=1e9)
+    """Retention: the oldest ``.rrd`` files in the directory are deleted beyond this total (0: no limit)."""
+    max_age_h: float = bounded(0.0, min=0.0, max=1e6)
+    """Retention: ``.rrd`` files older than this are deleted (0: no limit). Never the file being written."""
+    min_free_mb: float = bounded(200.0, min=0.0, max=1e9)
+    """Recording stops with an error event when the disk has less free space than this; control goes on."""
 
 
 @dataclass

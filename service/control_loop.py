@@ -1,7 +1,11 @@
 """The real-time control loop: operator target -> policy stage -> Ruckig -> IK -> joint actuators.
 
-One ``tick`` is one physics step. ``run`` paces ticks against the wall clock and keeps the
-statistics the daemon reports (tick compute time, overruns, real-time factor).
+One ``tick`` is one physics step. ``run`` paces ticks against the monotonic clock (a wall-clock
+step can neither disable nor trip the watchdog) and keeps the statistics the daemon reports (tick
+compute time, overruns, real-time factor).
+
+After a fault the arm is braked, never let coast nor stopped dead: through Ruckig while the
+Cartesian pipeline still works, else joint by joint within the joint acceleration limits.
 """
 
 from __future__ import annotations
@@ -97,6 +101,9 @@ class ControlLoop:
         self._operator_velocity = np.zeros(3)
         self._last_latency: float | None = None
         self._last_compute = 0.0
+        self._now = 0.0
+        self._joint_brake: tuple[np.ndarray, np.ndarray] | None = None  # (q, dq) once the IK is not trusted
+        self.fault_reason: str | None = None
         self.reset()
 
     def reset(self) -> None:
@@ -110,12 +117,14 @@ class ControlLoop:
         self._take_snapshot()
 
     # --- one physics step -----------------------------------------------------------------
-    def tick(self, wall_now: float) -> None:
+    def tick(self, now: float) -> None:
+        """One physics step at monotonic time ``now`` (the clock the inbox stamps ``received`` with)."""
         started = time.perf_counter()
+        self._now = now
         command = self.inbox.latest
         if command is not None and command is not self._command:
-            self._accept(command, wall_now)
-        self._update_status(wall_now)
+            self._accept(command, now)
+        self._update_status(now)
         if self.status == Status.TRACKING:
             position, velocity = self.stage.target(self.operator_target, self._operator_velocity)
             if position is not self.policy_target or self.smoother.stopping:
@@ -134,16 +143,46 @@ class ControlLoop:
         self._last_compute = time.perf_counter() - started
         self.statistics.add(self._last_compute)
 
+    def fault(self, reason: str) -> None:
+        """Stop obeying commands and brake the arm to rest (any thread may call this)."""
+        if self.status in (Status.FAULT, Status.STOPPED):
+            return
+        self.fault_reason = reason
+        self.events.put("error", f"fault, braking the arm to rest: {reason}", code=int(Status.FAULT))
+        self.events.put("status", f"{self.status.name.lower()} -> fault", previous=self.status.name.lower(),
+                        status="fault", code=int(Status.FAULT))
+        self.status = Status.FAULT
+
+    @property
+    def at_rest(self) -> bool:
+        return float(np.abs(self.robot.joint_velocities()).max()) < 1e-3
+
     def _hold_after_fault(self) -> None:
-        """Keep simulating with the joints held at their current positions until the daemon restarts."""
-        if self.ticks % self._snapshot_every == 0:
-            self._take_snapshot()
-        self.robot.command(self.robot.joint_positions())
+        """Brake to rest and stay there until the daemon restarts: with Ruckig while the Cartesian
+        pipeline works, else per joint within its acceleration limit."""
+        if self._joint_brake is None:
+            try:
+                if not self.smoother.stopping:
+                    self.smoother.hold()
+                setpoint = self.smoother.step()
+                self.robot.command(self.ik.step(setpoint), self.ik.dq)
+            except Exception:  # noqa: BLE001 - the IK or the smoother is what failed: brake the joints
+                self._joint_brake = (self.robot.joint_positions().copy(), self.robot.joint_velocities().copy())
+        if self._joint_brake is not None:
+            q, dq = self._joint_brake
+            joints = self.config.robot.joints
+            step = np.asarray(joints.max_acceleration) * self.config.robot.ik.velocity_scale * self.dt
+            dq = dq - np.clip(dq, -step, step)
+            q = np.clip(q + dq * self.dt, joints.lower, joints.upper)
+            self._joint_brake = (q, dq)
+            self.robot.command(q, dq)
         self.robot.step()
         self.sim_time += self.dt
         self.ticks += 1
+        if self.ticks % self._snapshot_every == 0:
+            self._take_snapshot()
 
-    def _accept(self, command, wall_now: float) -> None:
+    def _accept(self, command, now: float) -> None:
         previous = self._command
         if command.velocity is not None:
             velocity = command.velocity
@@ -158,11 +197,13 @@ class ControlLoop:
         self._operator_velocity = velocity * (limit / speed) if speed > limit else velocity
         self._command = command
         self.operator_target = command.position
-        sent = command.stamp if command.stamp is not None else command.received
-        self._last_latency = wall_now - sent
+        waited = now - command.received  # in the inbox, on the monotonic clock
+        # the sender's stamp is on its wall clock: compare it with ours at receipt only
+        transit = command.received_wall - command.stamp if command.stamp is not None else 0.0
+        self._last_latency = transit + waited
         self.latencies.add(self._last_latency)
 
-    def _update_status(self, wall_now: float) -> None:
+    def _update_status(self, now: float) -> None:
         command = self._command
         if self.status == Status.FAULT:
             return
@@ -170,14 +211,14 @@ class ControlLoop:
             status = Status.IDLE
         elif self.config.control.require_operator and self.inbox.operator_count == 0:
             status = Status.NO_OPERATOR
-        elif wall_now - command.received > self.config.control.watchdog_timeout_s:
+        elif now - command.received > self.config.control.watchdog_timeout_s:
             status = Status.STALE
         else:
             status = Status.TRACKING
         if status != self.status:
             if status == Status.STALE:
-                self.events.put("watchdog", f"no command for {wall_now - command.received:.3f} s: stopping",
-                                age=wall_now - command.received)
+                self.events.put("watchdog", f"no command for {now - command.received:.3f} s: stopping",
+                                age=now - command.received)
             self.events.put("status", f"{self.status.name.lower()} -> {status.name.lower()}",
                             previous=self.status.name.lower(), status=status.name.lower(), code=int(status))
             self.status = status
@@ -186,7 +227,7 @@ class ControlLoop:
         """Keep references to what a snapshot shows (cheap, on the control thread); the Snapshot is
         built by whichever thread reads ``latest_snapshot``. Nothing referenced here is mutated later."""
         self._raw_snapshot = (
-            self.sim_time, time.time(), self.robot.joint_positions(), self.robot.joint_velocities(),
+            self.sim_time, time.time(), self._now, self.robot.joint_positions(), self.robot.joint_velocities(),
             self.robot.tool_position(), self.operator_target, self.policy_target, self.smoother.position,
             self.status, self._command, self._last_latency, self._last_compute, self.real_time_factor,
             self.overruns, self.inbox.accepted, self.inbox.rejected, self.robot.link_poses(),
@@ -198,7 +239,7 @@ class ControlLoop:
         cached = self._built_snapshot
         if cached is not None and cached[0] is raw:
             return cached[1]
-        (sim_time, wall_time, q, dq, ee, operator, policy, setpoint, status, command, latency, compute, rtf,
+        (sim_time, wall_time, now, q, dq, ee, operator, policy, setpoint, status, command, latency, compute, rtf,
          overruns, accepted, rejected, (names, positions, rotations)) = raw
         style = self.stage.state
         snapshot = Snapshot(
@@ -214,7 +255,7 @@ class ControlLoop:
             strength=style.strength,
             mode=self.mode,
             status=status,
-            command_age=(wall_time - command.received) if command is not None else float("inf"),
+            command_age=(now - command.received) if command is not None else float("inf"),
             accepted=accepted,
             rejected=rejected,
             last_seq=command.seq if command is not None else None,
@@ -234,13 +275,13 @@ class ControlLoop:
         while not stop.is_set():
             clock.wait()
             if self.status == Status.FAULT:
+                self._now = time.monotonic()
                 self._hold_after_fault()
             else:
                 try:
-                    self.tick(time.time())
+                    self.tick(time.monotonic())
                 except Exception as error:  # noqa: BLE001 - a bug must stop the arm, not end the thread
-                    self.status = Status.FAULT
-                    self.events.put("error", f"control fault, arm held where it is: {error!r}", code=int(Status.FAULT))
+                    self.fault(f"control tick failed: {error!r}")
             self.overruns, self.real_time_factor = clock.overruns, clock.real_time_factor
         self.status = Status.STOPPED
         self._take_snapshot()
@@ -251,5 +292,5 @@ def build_panda_loop(config: DaemonConfig, events: EventQueue) -> ControlLoop:
     dt = 1.0 / config.control.physics_rate_hz
     robot = MujocoPanda(config.robot, dt)
     ik = DifferentialIK(robot.model, robot.tcp_site_id, config.robot.joints, config.robot.ik, dt, config.robot.home)
-    inbox = CommandInbox(config.robot.workspace, config.command, events)
+    inbox = CommandInbox(config.robot.workspace, config.command, events, config.control.operator_policy)
     return ControlLoop(config, robot, ik, inbox, PolicyStage(config.policy, events), events)

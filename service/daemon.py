@@ -3,14 +3,20 @@
 Threads: ``control`` ticks the mode's physics in real time; ``io`` publishes state and events and
 feeds the recorder; Zenoh's own threads only hand data over. Style inference and planning run in the
 mode's own worker process or thread.
+
+Both threads are supervised: an exception (or a control fault) brakes the arm to rest, publishes an
+error event, withdraws ``alive``, and the daemon exits non-zero. A failing recorder (disk full, a
+write error) only stops the recording, with an error event: control goes on.
 """
 
 from __future__ import annotations
 
 import os
 import signal
+import socket
 import sys
 import threading
+import time
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -26,6 +32,10 @@ GIL_SWITCH_INTERVAL_S = 0.0002
 def default_recording_path(directory: str, robot: str) -> Path:
     stamp = datetime.now(timezone.utc).strftime("%Y%m%dT%H%M%SZ")
     return Path(directory) / f"{stamp}-{robot}.rrd"
+
+
+class DuplicateDaemon(RuntimeError):
+    """Another daemon already serves this robot name on the network."""
 
 
 def make_mode(config: DaemonConfig) -> DaemonMode:
@@ -52,21 +62,69 @@ class Daemon:
             self.recorder = Recorder(config.recording, record_path, viewer_url, self.mode.blueprint(),
                                      self.mode.log_static)
         self._stop = threading.Event()
+        self._failed = threading.Event()
         self._threads: list[threading.Thread] = []
+        self.instance = f"{socket.gethostname()}-{os.getpid()}"
+        self.exit_code = 0
+        self.failure: str | None = None
 
     def start(self) -> None:
+        """Open the bus, refuse to run beside another daemon of the same robot name, then start."""
         sys.setswitchinterval(GIL_SWITCH_INTERVAL_S)
-        if self.recorder is not None:
-            self.recorder.start()
-        self.mode.start()
         self.bus.open()
-        self.mode.declare(self.bus)
+        try:
+            self._refuse_duplicates()
+            if self.recorder is not None:
+                self.recorder.start()
+                self._recorder_notices()
+            self.mode.start()
+            self.mode.declare(self.bus)
+        except BaseException:
+            self.bus.close()
+            raise
         self.bus.hold_token("alive")
+        self.bus.hold_token(f"daemon/{self.instance}")
         for name, target in (("control", self.mode.run), ("io", self._io)):
-            thread = threading.Thread(target=target, args=(self._stop,), name=name, daemon=True)
+            thread = threading.Thread(target=self._supervised, args=(name, target), name=name, daemon=True)
             thread.start()
             self._threads.append(thread)
-        self.events.put("info", f"daemon started: robot {self.robot_name}")
+        self.events.put("info", f"daemon started: robot {self.robot_name} ({self.instance})")
+
+    def _refuse_duplicates(self) -> None:
+        timeout = self.config.zenoh.duplicate_check_s
+        if timeout <= 0:
+            return
+        holders = self.bus.other_holders("alive", timeout) + self.bus.other_holders("daemon/*", timeout)
+        if holders:
+            names = sorted({h.rsplit("/", 1)[-1] for h in holders if "/daemon/" in h}) or ["(name unknown)"]
+            raise DuplicateDaemon(f"robot '{self.robot_name}' is already served by daemon {', '.join(names)} "
+                                  f"(keys {self.bus.prefix}/*); refusing to start a second one")
+
+    def _supervised(self, name: str, target) -> None:
+        try:
+            target(self._stop)
+        except Exception as error:  # noqa: BLE001 - any thread's failure must stop the arm and be seen
+            self.fail(f"thread '{name}' failed: {error!r}")
+        else:
+            if not self._stop.is_set():
+                self.fail(f"thread '{name}' ended on its own")
+
+    def fail(self, reason: str) -> None:
+        """Unrecoverable: brake the arm, report, withdraw ``alive``; ``wait`` returns and the daemon exits 1."""
+        if self._failed.is_set():
+            return
+        self.failure = reason
+        self.exit_code = 1
+        fault = getattr(self.mode, "fault", None)
+        if fault is not None:
+            fault(reason)
+        self.events.put("error", f"daemon failed, exiting: {reason}")
+        try:
+            self.bus.withdraw_token("alive")
+            self.bus.withdraw_token(f"daemon/{self.instance}")
+        except Exception as error:  # noqa: BLE001 - the session may be what failed
+            print(f"npst daemon: could not withdraw alive: {error}", file=sys.stderr)
+        self._failed.set()
 
     def stop(self) -> None:
         if self._stop.is_set():
@@ -93,13 +151,24 @@ class Daemon:
 
         for signum in (signal.SIGINT, signal.SIGTERM):
             signal.signal(signum, on_signal)
-        stop.wait(duration)
+        deadline = None if duration is None else time.monotonic() + duration
+        while not stop.is_set() and not self._failed.is_set():
+            left = None if deadline is None else deadline - time.monotonic()
+            if left is not None and left <= 0:
+                break
+            stop.wait(0.1 if left is None else min(0.1, left))
+        if self._failed.is_set():  # let the control thread brake the arm to rest first
+            give_up = time.monotonic() + self.config.control.fault_exit_after_s
+            while time.monotonic() < give_up and not stop.is_set() and not getattr(self.mode, "at_rest", True):
+                stop.wait(0.02)
         stop.set()
 
     def _io(self, stop: threading.Event) -> None:
         period = 1.0 / self.config.control.state_rate_hz
         while not stop.wait(period):
             self._publish_and_record()
+            if getattr(self.mode, "faulted", False):
+                self.fail(getattr(getattr(self.mode, "loop", None), "fault_reason", None) or "control fault")
 
     def _publish_and_record(self) -> None:
         events = self.events.drain()
@@ -110,16 +179,41 @@ class Daemon:
         except Exception as error:  # noqa: BLE001 - a failed publish must not end the daemon
             print(f"npst daemon: publish failed: {error}", file=sys.stderr)
         if self.recorder is not None:
-            self.recorder.at(max(self.mode.sim_time, self.recorder.time))
-            for event in events:
-                self.recorder.event(event)
-            self.mode.record(self.recorder)
+            try:
+                self.recorder.at(max(self.mode.sim_time, self.recorder.time))
+                for event in events:
+                    self.recorder.event(event)
+                self.mode.record(self.recorder)
+                self._recorder_notices()
+            except Exception as error:  # noqa: BLE001 - recording is not worth the arm: control goes on
+                self._stop_recording(f"recording failed: {error!r}")
+
+    def _recorder_notices(self) -> None:
+        """Retention deletions and the free-space check, reported as events."""
+        for notice in self.recorder.take_notices():
+            self.events.put("recording", notice)
+        problem = self.recorder.disk_problem()
+        if problem is not None:
+            self._stop_recording(problem)
+
+    def _stop_recording(self, reason: str) -> None:
+        recorder, self.recorder = self.recorder, None
+        self.events.put("error", f"{reason}; recording stopped, control goes on")
+        try:
+            recorder.close()
+        except Exception as error:  # noqa: BLE001 - closing a broken sink may fail too
+            print(f"npst daemon: closing the recording failed: {error}", file=sys.stderr)
 
 
 def run_daemon(config: DaemonConfig, record_path: Path | None, viewer_url: str | None,
                duration: float | None = None) -> int:
     daemon = Daemon(config, record_path, viewer_url)
-    daemon.start()
+    try:
+        daemon.start()
+    except DuplicateDaemon as error:
+        print(f"npst daemon: {error}", file=sys.stderr, flush=True)
+        daemon.mode.stop()
+        return 3
     where = ", ".join(config.zenoh.listen) or "default endpoints"
     print(f"npst daemon: robot '{daemon.robot_name}' ready on {where}; keys {daemon.bus.prefix}/*", flush=True)
     if daemon.recorder is not None and daemon.recorder.path is not None:
@@ -129,4 +223,6 @@ def run_daemon(config: DaemonConfig, record_path: Path | None, viewer_url: str |
     finally:
         daemon.stop()
         print(f"npst daemon: stopped after {daemon.mode.summary()}", flush=True)
-    return 0
+    if daemon.failure is not None:
+        print(f"npst daemon: {daemon.failure}", file=sys.stderr, flush=True)
+    return daemon.exit_code

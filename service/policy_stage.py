@@ -74,6 +74,7 @@ class PolicyStage:
         self._blend: tuple[np.ndarray, np.ndarray] | None = None
         self.latest_step: PolicyStep | None = None
         self.steps = 0
+        self.fallbacks = 0
         self._worker: _PolicyWorker | None = None
 
     # --- control thread -------------------------------------------------------------------
@@ -145,7 +146,8 @@ class PolicyStage:
                 self.request(self._config.style)
             except StyleError as error:
                 self._events.put("error", f"configured style unavailable: {error}")
-        self._thread = threading.Thread(target=self._run, args=(snapshot_source,), name="policy", daemon=True)
+        self._thread = threading.Thread(target=self._supervised_run, args=(snapshot_source,), name="policy",
+                                        daemon=True)
         self._stop = threading.Event()
         self._thread.start()
 
@@ -156,6 +158,15 @@ class PolicyStage:
         self._thread.join(timeout=5.0)
         self._worker.stop()
         self._worker = None
+
+    def _supervised_run(self, snapshot_source: Callable[[], Snapshot | None]) -> None:
+        """The policy thread; if it fails, styles are switched off (the operator's targets pass) and said so."""
+        try:
+            self._run(snapshot_source)
+        except Exception as error:  # noqa: BLE001 - recoverable: teleoperation goes on without styles
+            with self._lock:
+                self._styled, self._available, self._style = None, [NO_STYLE], NO_STYLE
+            self._events.put("error", f"style policy thread failed, only style 'none' is available now: {error!r}")
 
     def _run(self, snapshot_source: Callable[[], Snapshot | None]) -> None:
         period = 1.0 / self._config.rate_hz
@@ -173,7 +184,8 @@ class PolicyStage:
                 continue
             started = time.perf_counter()
             fresh = style != window_style
-            reply = self._worker.step(style, snapshot.operator_target, snapshot.ee_position, fresh)
+            reply = self._worker.step(style, snapshot.operator_target, snapshot.ee_position, fresh,
+                                      self._config.step_timeout_s)
             if reply is None:
                 window_style, previous, self._styled = None, None, None
                 if not self._worker.alive:
@@ -183,7 +195,15 @@ class PolicyStage:
                     return
                 self._events.put("error", "style policy did not answer; passing operator targets through")
                 continue
-            target = reply["target"]
+            target = np.asarray(reply["target"], dtype=float)
+            problem = check_policy_target(target, snapshot.operator_target, self._config.max_offset_m)
+            if problem is not None:
+                # Start a fresh window next step: the policy's own history led it here.
+                window_style, previous, self._styled = None, None, None
+                self.fallbacks += 1
+                self._events.put("policy_fallback", f"style {style}: {problem}; using the operator's target",
+                                 style=style, problem=problem)
+                continue
             velocity = np.zeros(3) if previous is None else (target - previous) / period
             previous, window_style = target, style
             if self._style == style:
@@ -193,8 +213,20 @@ class PolicyStage:
                                           reply["generated"], (time.perf_counter() - started) * 1e3)
 
 
+def check_policy_target(target: np.ndarray, operator: list[float], max_offset: float) -> str | None:
+    """Why a policy's target may not be used (not finite, too far from the operator's), or None."""
+    if target.shape != (3,) or not np.all(np.isfinite(target)):
+        return f"target {np.asarray(target).tolist()} is not 3 finite numbers"
+    offset = float(np.linalg.norm(target - np.asarray(operator, dtype=float)))
+    if offset > max_offset:
+        return f"target is {offset * 1000:.0f} mm from the operator's (max {max_offset * 1000:.0f} mm)"
+    return None
+
+
 class _PolicyWorker:
-    """A child process that owns torch and the style networks; talks over a pipe."""
+    """A child process that owns torch and the style networks; talks over a pipe. Each request carries
+    an id that the reply echoes, so an answer that comes after its timeout is recognised and dropped
+    instead of being taken for the answer to the next request."""
 
     def __init__(self, config: PolicyConfig, weights_dir: Path) -> None:
         self._config = config
@@ -202,6 +234,8 @@ class _PolicyWorker:
         self._context = multiprocessing.get_context("spawn")
         self._conn = None
         self._process = None
+        self._request_id = 0
+        self.late_replies = 0
 
     def start(self, styles: list[str], timeout: float = 120.0) -> tuple[list[str], list[str]]:
         from service.policy_worker import serve
@@ -222,14 +256,19 @@ class _PolicyWorker:
 
     def step(self, style: str, operator: list[float], robot: list[float], fresh: bool,
              timeout: float = 1.0) -> dict | None:
+        self._request_id += 1
+        request_id = self._request_id
+        deadline = time.monotonic() + timeout
         try:
-            self._conn.send(("step", style, np.asarray(operator), np.asarray(robot), fresh))
-            if not self._conn.poll(timeout):
-                return None
-            kind, payload = self._conn.recv()
+            self._conn.send(("step", request_id, style, np.asarray(operator), np.asarray(robot), fresh))
+            while self._conn.poll(max(0.0, deadline - time.monotonic())):
+                kind, reply_id, payload = self._conn.recv()
+                if reply_id == request_id:
+                    return payload if kind == "ok" else None
+                self.late_replies += 1  # the answer to a request that timed out
         except (EOFError, OSError, BrokenPipeError):
             return None
-        return payload if kind == "ok" else None
+        return None
 
     @property
     def alive(self) -> bool:

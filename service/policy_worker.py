@@ -34,13 +34,14 @@ def serve(conn, weights_dir: str, styles: list[str], config: PolicyConfig) -> No
             return
         if request[0] == "stop":
             return
-        _, style, operator, robot, fresh = request
+        _, request_id, style, operator, robot, fresh = request
         try:
             runner = runners[style]
             if fresh:
                 runner.reset(operator, robot)
             target = runner.step(operator, robot)
-            conn.send(("ok", {"target": target, "losses": dict(runner.last_losses),
-                              "content": runner.window_content.copy(), "generated": runner.window_generated.copy()}))
+            conn.send(("ok", request_id, {"target": target, "losses": dict(runner.last_losses),
+                                          "content": runner.window_content.copy(),
+                                          "generated": runner.window_generated.copy()}))
         except Exception:  # noqa: BLE001 - a failing step must not kill the worker
-            conn.send(("error", traceback.format_exc(limit=3)))
+            conn.send(("error", request_id, traceback.format_exc(limit=3)))

@@ -5,12 +5,18 @@ long run is also split into segment files (``<name>.rrd``, ``<name>.part2.rrd``,
 ``rotate_after_s`` of simulated time; they share one recording id, so each file's footer index stays
 bounded and the viewer still shows one recording. What to log is up to the daemon's mode: see
 ``teleop_recording.py`` and ``paint_recording.py``.
+
+Retention keeps a daemon that runs for days from filling its disk: at start and at each rotation the
+oldest ``.rrd`` files of the recording directory go once their total or their age passes the limits,
+never the segment being written. Below ``min_free_mb`` of free disk the daemon stops recording.
 """
 
 from __future__ import annotations
 
 import os
+import shutil
 import sys
+import time
 import uuid
 from pathlib import Path
 from typing import Callable
@@ -31,6 +37,39 @@ EVENT_LEVELS = {"error": "ERROR", "rejected": "WARN", "watchdog": "WARN", "clamp
 
 def segment_path(path: Path, index: int) -> Path:
     return path if index == 1 else path.with_name(f"{path.stem}.part{index}{path.suffix}")
+
+
+def apply_retention(directory: Path, keep: Path | None, max_total_mb: float, max_age_h: float,
+                    now: float | None = None) -> list[str]:
+    """Delete the oldest ``*.rrd`` files in ``directory`` until they total at most ``max_total_mb`` and
+    none is older than ``max_age_h`` (a limit of 0 is off); ``keep`` is never deleted. Returns notices."""
+    now = time.time() if now is None else now
+    files = []
+    for path in Path(directory).glob("*.rrd"):
+        try:
+            stat = path.stat()
+        except OSError:
+            continue  # gone meanwhile
+        files.append((stat.st_mtime, stat.st_size, path))
+    files.sort()
+    total = sum(size for _, size, _ in files)
+    notices = []
+    for mtime, size, path in files:
+        if keep is not None and path.resolve() == Path(keep).resolve():
+            continue
+        too_old = max_age_h > 0 and now - mtime > max_age_h * 3600.0
+        too_much = max_total_mb > 0 and total > max_total_mb * 2**20
+        if not (too_old or too_much):
+            continue
+        try:
+            path.unlink()
+        except OSError as error:
+            notices.append(f"retention could not delete {path}: {error}")
+            continue
+        total -= size
+        why = f"older than {max_age_h:g} h" if too_old else f"recordings over {max_total_mb:g} MB"
+        notices.append(f"retention deleted {path} ({size / 2**20:.1f} MB, {why})")
+    return notices
 
 
 def _z_to(direction: np.ndarray) -> list[float]:
@@ -79,9 +118,26 @@ class Recorder:
         self._points = _ColumnBuffer()
         self._transforms = _ColumnBuffer()
         self.segments: list[Path] = []
+        self._notices: list[str] = []
+        self._next_disk_check = 0.0
 
     def start(self) -> None:
         self._open_segment(0.0)
+
+    def take_notices(self) -> list[str]:
+        notices, self._notices = self._notices, []
+        return notices
+
+    def disk_problem(self) -> str | None:
+        """Why recording must stop now (the disk is nearly full), or None."""
+        if self.path is None or self._config.min_free_mb <= 0 or time.monotonic() < self._next_disk_check:
+            return None
+        self._next_disk_check = time.monotonic() + 1.0  # statvfs is cheap, but not at 100 Hz
+        free = shutil.disk_usage(self.path.parent).free / 2**20
+        if free < self._config.min_free_mb:
+            return f"disk nearly full: {free:.0f} MB free under {self.path.parent} (recording.min_free_mb " \
+                   f"{self._config.min_free_mb:g})"
+        return None
 
     def _open_segment(self, sim_time: float) -> None:
         """Start the next segment file on the same stream (a new stream per segment would leak)."""
@@ -100,6 +156,8 @@ class Recorder:
             target = segment_path(self.path, self._segment)
             sinks.append(rr.FileSink(str(target)))
             self.segments.append(target)
+            self._notices += apply_retention(self.path.parent, target, self._config.max_total_mb,
+                                             self._config.max_age_h)
         if self._viewer_url:
             sinks.append(rr.GrpcSink(self._viewer_url))
         stream.set_sinks(*sinks, default_blueprint=self._blueprint)

@@ -3,12 +3,17 @@
 Ruckig's community edition has no position limits, so the workspace box is enforced here: the
 target velocity handed to Ruckig never points at a wall faster than the arm can brake before it,
 and the set-point itself is clipped into the box as the last line of defence.
+
+A target velocity is only a feed-forward: Ruckig reaches the target position *with* that velocity
+and then carries on along it, so an unchecked hint drives the arm away from a held position. Each
+axis keeps a hint only towards the target and only as fast as the arm can brake within the distance
+still to go; once a target is reached the velocity target drops to zero so the arm settles on it.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from ruckig import ControlInterface, InputParameter, OutputParameter, Result, Ruckig, RuckigError, Synchronization
+from ruckig import ControlInterface, InputParameter, OutputParameter, Result, Ruckig, RuckigError
 
 from service.config import CartesianLimits, Workspace
 
@@ -16,6 +21,7 @@ from service.config import CartesianLimits, Workspace
 class CartesianSmoother:
     def __init__(self, limits: CartesianLimits, workspace: Workspace, dt: float) -> None:
         self._ruckig = Ruckig(3, dt)
+        self._dt = dt
         self._input = InputParameter(3)
         self._output = OutputParameter(3)
         self._input.max_velocity = [limits.max_velocity] * 3
@@ -27,11 +33,14 @@ class CartesianSmoother:
         self._high = np.asarray(workspace.max, dtype=float)
         self.position = np.zeros(3)
         self.velocity = np.zeros(3)
+        self.acceleration = np.zeros(3)
         self.stopping = False
+        self.recoveries = 0
 
     def reset(self, position: np.ndarray) -> None:
         self.position = np.clip(np.asarray(position, dtype=float), self._low, self._high)
         self.velocity = np.zeros(3)
+        self.acceleration = np.zeros(3)
         self._input.current_position = self.position.tolist()
         self._input.current_velocity = [0.0, 0.0, 0.0]
         self._input.current_acceleration = [0.0, 0.0, 0.0]
@@ -42,7 +51,8 @@ class CartesianSmoother:
         target = np.clip(position, self._low, self._high)
         self._input.control_interface = ControlInterface.Position
         self._input.target_position = target.tolist()
-        self._input.target_velocity = self._safe_target_velocity(target, velocity).tolist()
+        feed_forward = self._bounded_by_distance(target, self._safe_target_velocity(target, velocity))
+        self._input.target_velocity = feed_forward.tolist()
         self._input.target_acceleration = [0.0, 0.0, 0.0]
         self.stopping = False
 
@@ -60,21 +70,23 @@ class CartesianSmoother:
         except RuckigError:
             result = Result.Error
         if result not in (Result.Working, Result.Finished):
-            self._recover()
-            return self.position
+            return self._recover()
         self._output.pass_to_input(self._input)
+        if result == Result.Finished and not self.stopping and any(self._input.target_velocity):
+            # Reached the target with the feed-forward velocity: settle on it instead of coasting on.
+            self._input.target_velocity = [0.0, 0.0, 0.0]
         position = np.array(self._output.new_position)
         clipped = np.clip(position, self._low, self._high)
         velocity = np.array(self._output.new_velocity)
+        acceleration = np.array(self._output.new_acceleration)
         if not np.array_equal(clipped, position):
             # Pinned against a wall: drop the motion into it so Ruckig's state stays consistent.
             velocity[clipped != position] = 0.0
-            acceleration = np.array(self._output.new_acceleration)
             acceleration[clipped != position] = 0.0
             self._input.current_position = clipped.tolist()
             self._input.current_velocity = velocity.tolist()
             self._input.current_acceleration = acceleration.tolist()
-        self.position, self.velocity = clipped, velocity
+        self.position, self.velocity, self.acceleration = clipped, velocity, acceleration
         return clipped
 
     @property
@@ -88,56 +100,38 @@ class CartesianSmoother:
         room_down = np.sqrt(2.0 * self._max_acceleration * 0.5 * np.maximum(target - self._low, 0.0))
         return np.clip(v, -room_down, room_up)
 
-    def _recover(self) -> None:
-        """Ruckig refused the input: restart from the last good set-point at rest and stop there."""
+    def _bounded_by_distance(self, target: np.ndarray, velocity: np.ndarray) -> np.ndarray:
+        """Keep a hint only towards the target, and no faster than braking at half the acceleration
+        limit stops within the distance still to go, so it can never carry the arm past the target
+        by more than that distance."""
+        to_go = target - self.position
+        towards = np.sign(velocity) == np.sign(to_go)
+        brake = np.sqrt(self._max_acceleration * np.abs(to_go))
+        return np.where(towards, np.clip(velocity, -brake, brake), 0.0)
+
+    def _recover(self) -> np.ndarray:
+        """Ruckig refused the input: brake from the last good state (its velocity and acceleration
+        kept, so the stop stays within the limits), with Ruckig if it accepts that, else by hand."""
+        self.recoveries += 1
         self._input.current_position = self.position.tolist()
-        self._input.current_velocity = [0.0, 0.0, 0.0]
-        self._input.current_acceleration = [0.0, 0.0, 0.0]
-        self.velocity = np.zeros(3)
+        self._input.current_velocity = self.velocity.tolist()
+        self._input.current_acceleration = self.acceleration.tolist()
         self.hold()
-
-
-class JointSmoother:
-    """Jerk-limited motion of a few joints to a target position (waypoint execution)."""
-
-    def __init__(self, max_velocity, max_acceleration, max_jerk, lower, upper, dt: float) -> None:
-        dof = len(max_velocity)
-        self._ruckig = Ruckig(dof, dt)
-        self._input = InputParameter(dof)
-        self._output = OutputParameter(dof)
-        self._input.max_velocity = list(max_velocity)
-        self._input.max_acceleration = list(max_acceleration)
-        self._input.max_jerk = list(max_jerk)
-        # Phase synchronisation moves on a straight line in joint space, as the mental executions assume.
-        self._input.synchronization = Synchronization.Phase
-        self._lower = np.asarray(lower, dtype=float)
-        self._upper = np.asarray(upper, dtype=float)
-        self.position = np.zeros(dof)
-        self.finished = True
-
-    def reset(self, position: np.ndarray) -> None:
-        self.position = np.clip(np.asarray(position, dtype=float), self._lower, self._upper)
-        self._input.current_position = self.position.tolist()
-        self._input.current_velocity = [0.0] * len(self.position)
-        self._input.current_acceleration = [0.0] * len(self.position)
-        self.finished = True
-
-    def move_to(self, target: np.ndarray) -> None:
-        self._input.target_position = np.clip(np.asarray(target, dtype=float), self._lower, self._upper).tolist()
-        self._input.target_velocity = [0.0] * len(self.position)
-        self.finished = False
-
-    def step(self) -> np.ndarray:
-        if self.finished:
-            return self.position
         try:
             result = self._ruckig.update(self._input, self._output)
         except RuckigError:
             result = Result.Error
-        if result not in (Result.Working, Result.Finished):
-            self.reset(self.position)  # refuse the move and stay where we are
-            return self.position
-        self._output.pass_to_input(self._input)
-        self.position = np.clip(np.array(self._output.new_position), self._lower, self._upper)
-        self.finished = result == Result.Finished
+        if result in (Result.Working, Result.Finished):
+            self._output.pass_to_input(self._input)
+            self.position = np.clip(np.array(self._output.new_position), self._low, self._high)
+            self.velocity = np.array(self._output.new_velocity)
+            self.acceleration = np.array(self._output.new_acceleration)
+        else:
+            step = self._max_acceleration * self._dt
+            self.velocity = self.velocity - np.clip(self.velocity, -step, step)
+            self.acceleration = np.zeros(3)
+            self.position = np.clip(self.position + self.velocity * self._dt, self._low, self._high)
+            self._input.current_position = self.position.tolist()
+            self._input.current_velocity = self.velocity.tolist()
+            self._input.current_acceleration = [0.0, 0.0, 0.0]
         return self.position

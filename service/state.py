@@ -65,8 +65,13 @@ class Event:
         return {"kind": self.kind, "message": self.message, "data": self.data, "stamp": self.wall_time}
 
 
+# Kinds a client's safety logic relies on: never dropped, whatever else floods the queue.
+ESSENTIAL_KINDS = frozenset({"status", "watchdog", "error", "operator"})
+
+
 class EventQueue:
-    """Thread-safe, non-blocking queue of events; producers never wait (events past the cap are counted)."""
+    """Thread-safe, non-blocking queue of events; producers never wait. Past the cap, events are dropped
+    (and counted) except the essential kinds, which the cap does not apply to."""
 
     def __init__(self, capacity: int = 10_000) -> None:
         self._queue: queue.SimpleQueue[Event] = queue.SimpleQueue()
@@ -74,7 +79,7 @@ class EventQueue:
         self.dropped = 0
 
     def put(self, kind: str, message: str, **data: object) -> None:
-        if self._queue.qsize() >= self._capacity:
+        if kind not in ESSENTIAL_KINDS and self._queue.qsize() >= self._capacity:
             self.dropped += 1
             return
         self._queue.put(Event(kind, message, data))

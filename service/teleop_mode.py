@@ -12,7 +12,7 @@ from service.control_loop import build_panda_loop
 from service.mode import DaemonMode
 from service.policy_stage import StyleError
 from service.recording import Recorder
-from service.state import EventQueue
+from service.state import EventQueue, Status
 from service.teleop_recording import TeleopRecording, teleop_blueprint
 
 
@@ -29,7 +29,9 @@ class TeleopMode(DaemonMode):
         self._tick_stats_at = 0.0
 
     def declare(self, bus: Bus) -> None:
-        bus.subscribe("cmd", self.inbox.offer)
+        limit = self.config.command.max_payload_bytes
+        bus.subscribe("cmd", self.inbox.offer, max_bytes=limit,
+                      on_oversize=lambda size: self.inbox.reject("oversize", f"payload of {size} bytes exceeds {limit}"))
         bus.serve("style", self.on_style_query)
         bus.watch_tokens("operator/**", self.inbox.operator_joined, self.inbox.operator_left)
 
@@ -47,7 +49,20 @@ class TeleopMode(DaemonMode):
     def sim_time(self) -> float:
         return self.loop.sim_time
 
+    def fault(self, reason: str) -> None:
+        """Brake the arm to rest and obey no more commands (another thread of the daemon failed)."""
+        self.loop.fault(reason)
+
+    @property
+    def faulted(self) -> bool:
+        return self.loop.status == Status.FAULT
+
+    @property
+    def at_rest(self) -> bool:
+        return self.loop.at_rest
+
     def state_message(self) -> dict:
+        self.inbox.flush_reports()
         message = self.loop.latest_snapshot.to_message()
         now = time.monotonic()
         if now - self._tick_stats_at >= 1.0:  # percentiles are costly: refresh them once a second

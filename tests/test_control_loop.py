@@ -84,10 +84,11 @@ def test_required_operator_halts_without_a_token():
 
 def test_latency_is_measured_from_the_command_stamp():
     loop = build_loop()
-    loop.inbox.offer(packed([0.5, 0.0, 0.4], stamp=99.995, seq=1), "", received=99.999)
-    loop.tick(100.0)
+    # 4 ms in transit by the wall clocks, then 1 ms in the inbox by the monotonic clock
+    loop.inbox.offer(packed([0.5, 0.0, 0.4], stamp=99.995, seq=1), "", received=7.0, received_wall=99.999)
+    loop.tick(7.001)
     assert abs(loop.latencies[-1] - 0.005) < 1e-9
-    loop.tick(100.001)
+    loop.tick(7.002)
     assert len(loop.latencies) == 1
 
 
