@@ -14,6 +14,7 @@ import time
 
 import numpy as np
 
+from policies.cgda.motion import MotionLimits, WaypointStepper
 from policies.cgda.oet import OetPlanner, PerceivedState
 from policies.cgda.paint import PAINTERS, LiveWall, PaintWall
 from service.bus import Bus
@@ -24,7 +25,6 @@ from service.pacing import RealTimeClock
 from service.paint_recording import PaintRecording
 from service.recording import Recorder
 from service.robots.teo import TeoBackend, TeoMentalSimulator
-from service.smoothing import JointSmoother
 from service.state import EventQueue
 
 
@@ -35,13 +35,9 @@ class PaintMode(DaemonMode):
         self.wall = PaintWall(config.cgda.paint)
         self.live = LiveWall(self.wall)
         self.robot = TeoBackend(config.teo, wall_cells=self.wall.centres)
-        self._search = config.teo.search_indices()
-        limits = config.teo.limits
         low, high = config.teo.search_box()
-        self.smoother = JointSmoother([limits.max_velocity[i] for i in self._search],
-                                      [limits.max_acceleration[i] for i in self._search],
-                                      [limits.max_jerk[i] for i in self._search], low, high, self.robot.timestep)
-        self.smoother.reset(self.robot.search_positions())
+        indices = config.teo.search_indices()
+        self.motion = WaypointStepper(self.robot, indices, MotionLimits.of(config.teo.limits, indices), low, high)
         self.planner = OetPlanner.from_config(TeoMentalSimulator(config.teo), self.wall, config.cgda,
                                               rng=np.random.default_rng(config.paint.seed))
         self.sim_seconds = 0.0
@@ -112,19 +108,16 @@ class PaintMode(DaemonMode):
         waypoint = self._waypoint
         if waypoint is not None:
             self._waypoint = None
-            self.smoother.move_to(waypoint)
+            self.motion.start(waypoint)
             self._motion_started = self.sim_seconds
             self._painted_before_motion = int(np.count_nonzero(self.live.state))
             self.status = "moving"
-        was_moving = not self.smoother.finished
-        targets = self.robot.full_targets(self.smoother.step())
-        self.robot.command(targets)
-        self.robot.step()
+        finished = self.motion.tick()
         self.sim_seconds += self.robot.timestep
         self._ticks += 1
-        if self._ticks % self.config.paint.paint_check_every == 0 or (was_moving and self.smoother.finished):
+        if self._ticks % self.config.paint.paint_check_every == 0 or finished:
             self._paint(self.robot.tool_position())
-        if was_moving and self.smoother.finished:
+        if finished:
             self.planner.record_motion(self.sim_seconds - self._motion_started)
             if int(np.count_nonzero(self.live.state)) == self._painted_before_motion:
                 self.wasted_waypoints += 1

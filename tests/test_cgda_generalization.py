@@ -6,11 +6,16 @@ from policies.cgda.features import FeatureTrajectory
 from policies.cgda.generalization import action_from_goals, generalize, goal_count, interval_averages, linear_action
 
 
-def test_goal_count_is_floor_of_d_time_over_t_min():
-    assert goal_count(130.2, 10.0) == 13  # the thesis' paint figures
-    assert goal_count(28.1, 3.0) == 9  # and iron's
-    assert goal_count(30.0, 10.0) == 3
-    assert goal_count(5.0, 10.0) == 1
+def test_goal_count_rounds_each_duration_up_before_the_mean():
+    assert goal_count([30.0, 30.0], 10.0) == 3
+    assert goal_count([5.0], 10.0) == 1
+    # mean 26.6 s gives 8 goals of 3 s; each rounded up first (27, 26, 27, 27 -> 26.75 -> 26) still 8,
+    # but (27, 27, 27, 28 -> 27.25 -> 27) gives 9
+    assert goal_count([26.9, 25.5, 26.1, 26.6], 3.0) == 8
+    assert goal_count([26.1, 26.2, 26.3, 27.4], 3.0) == 9
+    assert goal_count([26.1, 26.2, 26.3, 27.4], 3.0) > int(np.mean([26.1, 26.2, 26.3, 27.4]) // 3)
+    with pytest.raises(ValueError):
+        goal_count([], 3.0)
 
 
 def _staircase(duration: float, rate_hz: float, levels: np.ndarray, noise: float, rng) -> FeatureTrajectory:

@@ -56,8 +56,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="folder of the cgda-icra2018 demonstrations (skipped when absent)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the first repetition")
     parser.add_argument("--repetitions", type=int, default=0, help="override the repetition count of every table")
-    parser.add_argument("--tables", default="4,3,7,8,9,collab,data",
-                        help="comma-separated subset of: 4, 3, 7, 8, 9, collab, data")
+    parser.add_argument("--tables", default="4,3,7,8,9,collab,data,10",
+                        help="comma-separated subset of: 4, 3, 7, 8, 9, collab, data, 10")
 
 
 # -- set-up ------------------------------------------------------------------------------------------
@@ -74,13 +74,13 @@ class Teo:
         return cls(config, TeoMentalSimulator(config))
 
     def world(self, task, wall_cells: np.ndarray | None = None) -> ExecutedWorld:
-        robot = TeoBackend(self.config, wall_cells)
+        return ExecutedWorld(self.motion(TeoBackend(self.config, wall_cells)), task)
+
+    def motion(self, robot: TeoBackend) -> JointMotion:
+        """The daemon's joint executor (``WaypointStepper``) on ``robot``."""
         indices = self.config.search_indices()
-        limits = self.config.limits
-        motion = JointMotion(robot, indices, MotionLimits(np.array(limits.max_velocity)[indices],
-                                                          np.array(limits.max_acceleration)[indices],
-                                                          np.array(limits.max_jerk)[indices]))
-        return ExecutedWorld(motion, task)
+        low, high = self.config.search_box()
+        return JointMotion(robot, indices, MotionLimits.of(self.config.limits, indices), low, high)
 
 
 @dataclass
@@ -270,6 +270,18 @@ def table_data(teo: Teo, config: CgdaConfig, data: Path, reps: int, seed: int) -
           f" waypoints {_stats([r.waypoints for r in row.results])}, median planning {np.median(planning) * 1e3:.1f} ms")
 
 
+def table_iron_run(teo: Teo, config: CgdaConfig, data: Path, reps: int, seed: int) -> None:
+    from clients.commands.bench_cgda_iron import IronBench, table_iron
+
+    bench = IronBench.build(config)
+    try:
+        action, source = bench.demonstrated(data), "the 4 demonstrations generalized"
+    except (DemonstrationsMissing, OSError) as error:
+        print(f"\nIron demonstrations: skipped ({error}); Table 10 runs on the built-in descend-press-ascend action")
+        action, source = bench.task.action(), "built-in action"
+    table_iron(bench, action, reps, seed, teo.motion, _stats, _print_table, source)
+
+
 def reachability(teo: Teo, config: CgdaConfig) -> None:
     wall = PaintWall(config.paint)
     points, _ = teo.simulator.workspace_samples(5.0)
@@ -314,6 +326,8 @@ def run(args: argparse.Namespace) -> int:
         table_collaboration(teo, config, 3 if quick and not args.repetitions else reps, seed, CollaboratorConfig())
     if "data" in tables:
         table_data(teo, config, Path(args.data), 1 if quick and not args.repetitions else reps, seed)
+    if "10" in tables:
+        table_iron_run(teo, config, Path(args.data), 3 if not args.repetitions else reps, seed)
     print(f"\ndone in {time.perf_counter() - began:.1f} s")
     return 0
 

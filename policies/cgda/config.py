@@ -40,6 +40,11 @@ class StopConfig:
     """0 means no evaluation budget beyond ``max_generations``."""
     tolerance: float = bounded(1e-6, min=0.0, max=1e9)
     """A goal is met when its fitness is within this of the goal's target fitness."""
+    stagnation_generations: int = bounded(0, min=0, max=1_000_000)
+    """Stop after this many generations without a better fitness; 0 never does."""
+    stagnation_delta: float = bounded(0.0, min=0.0, max=1e9)
+    """(ours) A better fitness counts as an improvement for ``stagnation_generations`` only when it
+    is better by more than this."""
 
 
 @dataclass
@@ -172,6 +177,45 @@ class OetConfig:
 
 
 @dataclass
+class IronConfig:
+    """The iron task (thesis Table 10): features x, y, z of the iron's sole and the pressing force Fz.
+
+    The thesis' values: per-goal fitness sqrt(dx^2 + dy^2 + dz^2 + (dFz / 300)^2), T_min = 3 s, a
+    target force of about 30 N, SST with population 10 / tournament 3 / mutation 0.6, FTE stopping at
+    300 generations or 75 without improvement, IET and OET at 300 / n or 75 / n per goal, localization
+    over goals j..j+2, 3 repetitions. The rest is ours."""
+
+    force_scale: float = bounded(300.0, min=1e-6, max=1e6)
+    """Newtons per feature unit: the force enters every distance as Fz / force_scale."""
+    target_force: float = bounded(30.0, min=0.0, max=1000.0)
+    t_min_s: float = bounded(3.0, min=1e-3, max=1e4)
+    generations: int = bounded(300, min=1, max=1_000_000)
+    stagnation: int = bounded(75, min=1, max=1_000_000)
+    stagnation_delta: float = bounded(0.001, min=0.0, max=10.0)
+    """(ours) Improvements smaller than this (1 mm, or 0.3 N) do not reset the stagnation count."""
+    localization_window: int = bounded(2, min=0, max=1_000_000)
+    goal_tolerance: float = bounded(0.01, min=0.0, max=10.0)
+    """(ours) A goal is met within this distance (features' units: 1 cm, or 3 N): IET's and OET's
+    evolution of it stops there, and OET ends there at the last goal."""
+    demo_offset_xy: list[float] = bounded(default_factory=lambda: [0.0, 0.0], length=2, min=-10.0, max=10.0)
+    """(ours) Added to the demonstrations' x and y (their frame's origin below TEO's mid-plane, as ours).
+    Their z is shifted so that the lowest generalized z lies on the board, where the demonstrator pressed."""
+    hover: float = bounded(0.08, min=0.0, max=1.0)
+    """(ours) The built-in action (no demonstrations): starts and ends this high above the board."""
+    stroke: list[float] = bounded(default_factory=lambda: [0.27, -0.50, 0.34, -0.56], length=4, min=-10.0, max=10.0)
+    """(ours) The built-in action's stroke on the board: x, y where the iron lands, x, y where it lifts."""
+    goals: int = bounded(9, min=3, max=10_000)
+    """(ours) The built-in action's goals: 2 descending, the stroke pressing at ``target_force``, 2 ascending."""
+    sensing_s: float = bounded(0.05, min=0.0, max=10.0)
+    """(ours) The perceived force is the mean of the wrist sensor over the last this much of a move."""
+    contact_slack: float = bounded(0.005, min=0.0, max=0.1)
+    """(ours) A sole perceived this little below the board's surface is on it (MuJoCo's soft contact
+    lets it sink a fraction of a millimetre): a move from there presses rather than hits a side."""
+    compliance_grid_deg: float = bounded(5.0, min=0.5, max=45.0)
+    """(ours) Joint grid on which the mental model samples the arm's vertical compliance over the board."""
+
+
+@dataclass
 class CgdaConfig:
     generalization: GeneralizationConfig = field(default_factory=GeneralizationConfig)
     optimizer: OptimizerConfig = field(default_factory=OptimizerConfig)
@@ -180,6 +224,7 @@ class CgdaConfig:
     paint: PaintConfig = field(default_factory=PaintConfig)
     wax: WaxConfig = field(default_factory=WaxConfig)
     oet: OetConfig = field(default_factory=OetConfig)
+    iron: IronConfig = field(default_factory=IronConfig)
 
 
 @dataclass

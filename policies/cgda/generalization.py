@@ -1,7 +1,8 @@
 """CGDA generalization: from a few demonstrations to one feature trajectory over n intermediate goals.
 
 1. Normalise each demonstration in time onto [0, 1].
-2. n = floor(D_time / T_min), D_time the mean demonstration duration.
+2. n as the original code counts it: the integer part of the mean of the demonstrations' durations,
+   each rounded up to a whole second, divided by T_min (and rounded down); D_time is the plain mean.
 3. Average each feature over all the demonstrations' samples that fall in each of the n equal intervals
    (the i-th average sits at the interval's centre (i + 1/2) / n).
 4. Interpolate the averages with radial basis functions; the intermediate goals X_1..X_n are the
@@ -20,9 +21,13 @@ from policies.cgda.features import FeatureTrajectory, mean_duration
 from policies.cgda.rbf import RbfInterpolator
 
 
-def goal_count(d_time: float, t_min: float) -> int:
-    """n = floor(D_time / T_min), at least 1."""
-    return max(1, int(math.floor(d_time / t_min + 1e-12)))
+def goal_count(durations: list[float] | np.ndarray, t_min: float) -> int:
+    """n = floor(floor(mean(ceil(d_i))) / T_min), at least 1: each duration rounded up to whole
+    seconds first, as the original generalization does (it can give one goal more than D_time / T_min)."""
+    seconds = np.ceil(np.asarray(durations, dtype=float) - 1e-9)
+    if seconds.size == 0:
+        raise ValueError("no demonstrations")
+    return max(1, int(math.floor(math.floor(float(np.mean(seconds)) + 1e-9) / t_min + 1e-12)))
 
 
 def interval_averages(demonstrations: list[FeatureTrajectory], n: int) -> np.ndarray:
@@ -74,7 +79,7 @@ def generalize(demonstrations: list[FeatureTrajectory],
                config: GeneralizationConfig | None = None) -> GeneralizedAction:
     config = config or GeneralizationConfig()
     d_time = mean_duration(demonstrations)
-    n = goal_count(d_time, config.t_min_s)
+    n = goal_count([d.duration for d in demonstrations], config.t_min_s)
     averages = interval_averages(demonstrations, n)
     nodes = (np.arange(n) + 0.5) / n
     rbf = RbfInterpolator(nodes, averages, config.rbf_kernel, config.rbf_epsilon)

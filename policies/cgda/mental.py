@@ -30,7 +30,9 @@ class TaskModel(Protocol):
 
     def empty(self) -> Any: ...
 
-    def advance(self, state: Any, tool_points: np.ndarray) -> Any: ...
+    def advance(self, state: Any, tool_points: np.ndarray) -> Any:
+        """The task's state after the tool followed ``tool_points``; None if the task forbids the move."""
+        ...
 
     def features(self, state: Any) -> np.ndarray: ...
 
@@ -67,7 +69,8 @@ class MentalExecutor:
         self.executions += 1
         if not self.constraints.allows_path(path):
             return None
-        return WorldState(target, self.task.advance(state.task, path))
+        task = self.task.advance(state.task, path)
+        return None if task is None else WorldState(target, task)
 
     def execute_all(self, state: WorldState, waypoints: np.ndarray) -> tuple[list[WorldState], bool]:
         """States after each waypoint in turn; stops at the first forbidden one (second value False)."""

@@ -57,10 +57,17 @@ class ExecutedWorld:
         state = self.state.copy() if hasattr(self.state, "copy") else self.state
         return PerceivedState(features=self.features(), joints=self.searched_joints(), task=state, perceived_at=began)
 
+    def on_step(self) -> None:
+        """Called after every physics step of a move (a world with sensors reads them here)."""
+
+    def observe(self, motion: MotionResult) -> Any:
+        """The task's state after ``motion``: by default, the task advanced along the real tool path."""
+        return self.task.advance(self.state, motion.tool_points)
+
     def execute(self, waypoint: np.ndarray) -> ExecutedStep:
         before = self.features()
         began = time.perf_counter()
-        motion = self.motion.move(waypoint)
+        motion = self.motion.move(waypoint, on_step=self.on_step)
         wall_s = time.perf_counter() - began
-        self.state = self.task.advance(self.state, motion.tool_points)
+        self.state = self.observe(motion)
         return ExecutedStep(motion, before, self.features(), wall_s)

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Literal
 
 import mujoco
 import numpy as np
@@ -83,6 +84,29 @@ class TeoServoConfig:
 
 
 @dataclass
+class TeoIronScene:
+    """The iron scene (ours, sized to TEO's reach with the searched joints in their box): an ironing
+    board in front of the right arm and an iron in the right hand instead of the brush. The iron's sole
+    is a sphere (its contact does not depend on the arm's orientation); the tool centre point is the
+    sole's centre. A force sensor between the wrist and the hand plays the JR3."""
+
+    board_centre: list[float] = field(default_factory=lambda: [0.35, -0.5, 0.18])
+    """Centre of the board's top surface (m, world frame)."""
+    board_half_size: list[float] = field(default_factory=lambda: [0.20, 0.20])
+    """Half length (x) and half width (y) of the board."""
+    iron_length: float = 0.2
+    """From the wrist to the sole's centre, along the hand."""
+    sole_radius: float = 0.02
+    iron_mass: float = 0.3
+    path_resolution: float = 0.08
+    """Replaces ``TeoConfig.path_resolution`` in this scene: pressing depends on where a move ends and
+    on whether it comes onto the board from above, which coarser samples still tell."""
+    sole_friction: float = 0.05
+    """Sole and board (MuJoCo takes the larger of the two): the sole glides on the cloth. Higher values
+    stiffen the arm's answer to pressing, since the servos then also push sideways against the contact."""
+
+
+@dataclass
 class TeoConfig:
     geometry: TeoGeometry = field(default_factory=TeoGeometry)
     limits: TeoLimits = field(default_factory=TeoLimits)
@@ -95,6 +119,17 @@ class TeoConfig:
     search_upper_deg: float = 100.0
     path_resolution: float = 0.02
     """Largest tool displacement (m) between two samples of a mental execution's path."""
+    scene: Literal["paint", "iron"] = "paint"
+    """``paint``: a brush in the right hand (and the wall's cells when given); ``iron``: the ironing
+    board and an iron in the right hand, with the wrist force sensor."""
+    iron: TeoIronScene = field(default_factory=TeoIronScene)
+
+    def mental_path_resolution(self) -> float:
+        return self.iron.path_resolution if self.scene == "iron" else self.path_resolution
+
+    def tool_length(self) -> float:
+        """From the wrist to the tool centre point."""
+        return self.iron.iron_length if self.scene == "iron" else self.geometry.brush
 
     def search_indices(self) -> list[int]:
         return [JOINT_NAMES.index(name) for name in self.search_joints]
@@ -107,16 +142,44 @@ class TeoConfig:
 # -- the model ---------------------------------------------------------------------------------------
 
 
-def _arm_xml(side: str, sign: float, g: TeoGeometry, with_brush: bool) -> str:
+def _tool_xml(side: str, config: TeoConfig) -> str:
+    """The right hand's tool: the brush, or the iron with the wrist force sensor's site."""
+    if config.scene == "iron":
+        iron = config.iron
+        # The sole collides with the board only (contype 1 against the board's conaffinity 1).
+        return (f'<site name="{side}_wrist_ft" pos="0 0 0" size="0.01"/>'
+                f'<geom name="{side}_iron_handle" type="capsule" fromto="0 0 0 0 0 {-(iron.iron_length - iron.sole_radius)}" '
+                f'size="0.012" rgba="0.2 0.4 0.8 1" mass="{iron.iron_mass / 2}"/>'
+                f'<geom name="{side}_iron_sole" type="sphere" pos="0 0 {-iron.iron_length}" size="{iron.sole_radius}" '
+                f'rgba="0.75 0.75 0.8 1" mass="{iron.iron_mass / 2}" contype="1" conaffinity="0" condim="3" '
+                f'friction="{iron.sole_friction} 0.005 0.0001"/>'
+                f'<site name="{side}_tool" pos="0 0 {-iron.iron_length}" size="0.015" rgba="1 0.2 0.2 1"/>')
+    g = config.geometry
+    return (f'<geom name="{side}_brush" type="capsule" fromto="0 0 0 0 0 {-g.brush}" size="0.012" '
+            f'rgba="0.55 0.35 0.2 1" mass="0.1"/>'
+            f'<site name="{side}_tool" pos="0 0 {-g.brush}" size="0.015" rgba="1 0.2 0.2 1"/>')
+
+
+def _board_xml(config: TeoConfig) -> str:
+    """The board on its stand: one block from the floor up to the board's top, so that the sole can
+    land on it from above or hit its sides, never slip underneath (the mental model's view too)."""
+    if config.scene != "iron":
+        return ""
+    iron = config.iron
+    cx, cy, top = iron.board_centre
+    hx, hy = iron.board_half_size
+    half = top / 2
+    return (f'<body name="board" pos="{cx} {cy} {half}" mocap="true">'
+            f'<geom name="board" type="box" size="{hx} {hy} {half}" rgba="0.55 0.7 0.55 1" contype="0" '
+            f'conaffinity="1" condim="3" friction="{iron.sole_friction} 0.005 0.0001"/></body>')
+
+
+def _arm_xml(side: str, sign: float, g: TeoGeometry, tool: str) -> str:
     """One arm. ``sign`` is -1 for the right arm (at -y), +1 for the left."""
     y = sign * g.shoulder_half_width
     # Abduction raises the arm away from the body: towards -y on the right, +y on the left.
     abduction_axis = "-1 0 0" if sign < 0 else "1 0 0"
-    brush = ""
-    if with_brush:
-        brush = (f'<geom name="{side}_brush" type="capsule" fromto="0 0 0 0 0 {-g.brush}" size="0.012" '
-                 f'rgba="0.55 0.35 0.2 1" mass="0.1"/>'
-                 f'<site name="{side}_tool" pos="0 0 {-g.brush}" size="0.015" rgba="1 0.2 0.2 1"/>')
+    brush = tool
     return f"""
       <body name="{side}_shoulder" pos="0 {y} {g.shoulder_above_trunk}" gravcomp="1">
         <joint name="{side}_shoulder_flexion" axis="0 -1 0"/>
@@ -176,6 +239,7 @@ def teo_mjcf(config: TeoConfig | None = None, wall_cells: np.ndarray | None = No
     <light pos="0 0 3" dir="0 0 -1"/>
     <geom name="floor" type="plane" size="2 2 0.1" rgba="0.6 0.6 0.6 1"/>
     {cells}
+    {_board_xml(config)}
     <body name="waist" pos="0 0 {g.waist_height}">
       <geom name="pedestal" type="cylinder" fromto="0 0 {-g.waist_height} 0 0 0" size="0.12"
             rgba="0.35 0.35 0.4 1" mass="10"/>
@@ -189,8 +253,8 @@ def teo_mjcf(config: TeoConfig | None = None, wall_cells: np.ndarray | None = No
                 mass="8"/>
           <geom name="head" type="sphere" pos="0 0 {g.shoulder_above_trunk + 0.15}" size="0.1"
                 rgba="0.85 0.85 0.9 1" mass="2"/>
-          {_arm_xml("r", -1.0, g, with_brush=True)}
-          {_arm_xml("l", 1.0, g, with_brush=False)}
+          {_arm_xml("r", -1.0, g, _tool_xml("r", config))}
+          {_arm_xml("l", 1.0, g, "")}
         </body>
       </body>
     </body>
@@ -198,6 +262,7 @@ def teo_mjcf(config: TeoConfig | None = None, wall_cells: np.ndarray | None = No
   <actuator>
 {actuators}
   </actuator>
+  {'<sensor><force name="r_wrist_force" site="r_wrist_ft"/></sensor>' if config.scene == "iron" else ""}
 </mujoco>"""
     for name, lo, hi in zip(JOINT_NAMES, limits.lower, limits.upper):
         xml = xml.replace(f'<joint name="{name}" ', f'<joint name="{name}" range="{lo} {hi}" ', 1)
@@ -229,10 +294,14 @@ class TeoMentalSimulator:
         g = self.config.geometry
         # Largest distance from each searched joint's axis to the tool: the tool moves at most
         # sum(lever_i * |dq_i|) for a joint change dq, which bounds the spacing of the path's samples.
-        beyond = {"shoulder": g.upper_arm + g.forearm + g.brush, "elbow": g.forearm + g.brush, "wrist": g.brush,
-                  "trunk": g.shoulder_above_trunk + g.shoulder_half_width + g.upper_arm + g.forearm + g.brush}
+        tool = self.config.tool_length()
+        beyond = {"shoulder": g.upper_arm + g.forearm + tool, "elbow": g.forearm + tool, "wrist": tool,
+                  "trunk": g.shoulder_above_trunk + g.shoulder_half_width + g.upper_arm + g.forearm + tool}
         self._levers = np.array([next(v for k, v in beyond.items() if k in name) for name in self.config.search_joints])
         self.lower, self.upper = self.config.search_box()
+        self._resolution = self.config.mental_path_resolution()
+        self._chain = np.array([self.model.joint(name).dofadr[0] for name in JOINT_NAMES
+                                if name.startswith(("trunk", "r_"))])
         self.kinematics_calls = 0
 
     @property
@@ -250,16 +319,33 @@ class TeoMentalSimulator:
         q_from = np.asarray(q_from, dtype=float)
         q_to = np.asarray(q_to, dtype=float)
         travel = float(np.abs(q_to - q_from) @ self._levers)
-        samples = max(1, int(math.ceil(travel / self.config.path_resolution)))
+        samples = max(1, int(math.ceil(travel / self._resolution)))
         model, data, qadr, site = self.model, self.data, self._qadr, self._site
         points = np.empty((samples, 3))
-        qpos = data.qpos
+        joints = q_from + np.outer(np.arange(1, samples + 1) / samples, q_to - q_from)
+        qpos, xpos = data.qpos, data.site_xpos
+        kinematics = mujoco.mj_kinematics
         for k in range(samples):
-            qpos[qadr] = q_from + (q_to - q_from) * ((k + 1) / samples)
-            mujoco.mj_kinematics(model, data)
-            points[k] = data.site_xpos[site]
+            qpos[qadr] = joints[k]
+            kinematics(model, data)
+            points[k] = xpos[site]
         self.kinematics_calls += samples
         return points
+
+    def vertical_compliance(self, q: np.ndarray) -> np.ndarray:
+        """(3,) metres per newton the tool moves at ``q`` when pushed up, with every joint of the right
+        arm's chain held by its position servo: ``J K^-1 J_z^T`` (the quasi-static answer of servos of
+        stiffness K to a vertical force at the tool); the last entry is the vertical give."""
+        data, model = self.data, self.model
+        data.qpos[:] = 0.0
+        data.qpos[self._qadr] = q
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_comPos(model, data)
+        jacobian = np.zeros((3, model.nv))
+        mujoco.mj_jacSite(model, data, jacobian, None, self._site)
+        self.kinematics_calls += 1
+        chain = jacobian[:, self._chain]
+        return chain @ chain[2] / self.config.servo.stiffness
 
     def workspace_samples(self, step_deg: float = 5.0) -> tuple[np.ndarray, np.ndarray]:
         """(tool positions (K, 3), joint positions (K, dof)) on a regular grid of the searched box."""
@@ -284,7 +370,13 @@ class TeoBackend(RobotBackend):
         self._dadr = np.array([self.model.joint(n).dofadr[0] for n in JOINT_NAMES])
         self._act = np.array([self.model.actuator(n).id for n in JOINT_NAMES])
         self._site = self.model.site("r_tool").id
-        self._bodies = [self.model.body(i).name for i in range(1, self.model.nbody)]
+        self._bodies = [self.model.body(i).name for i in range(1, self.model.nbody) if self.model.body(i).name != "board"]
+        self._forearm = self.model.body("r_forearm").id
+        if self.config.scene == "iron":
+            self._wrist_site = self.model.site("r_wrist_ft").id
+            self._board = int(self.model.body("board").mocapid[0])
+            hand = self.model.body("r_hand").id
+            self._hand_mass = float(self.model.body_subtreemass[hand])
         self.reset(np.zeros(self.joint_count))
 
     def reset(self, joint_positions: np.ndarray) -> None:
@@ -347,3 +439,46 @@ class TeoBackend(RobotBackend):
 
     def set_cell_colour(self, index: int, rgba: tuple[float, float, float, float]) -> None:
         self.model.geom_rgba[self.model.geom(f"cell_{index}").id] = rgba
+
+    # Iron scene --------------------------------------------------------------------------------------
+
+    def _require_iron(self) -> None:
+        if self.config.scene != "iron":
+            raise RuntimeError("this TEO has no iron (TeoConfig.scene is not 'iron')")
+
+    def pressing_force(self) -> float:
+        """The wrist sensor's force, gravity compensated, along the world's vertical: how hard the board
+        pushes the iron up (N), i.e. how hard TEO presses; about zero in free air.
+
+        MuJoCo's force sensor gives the force the hand (with the iron) exerts on the wrist, in the
+        sensor's frame; in free air and at rest that is the hand's and the iron's weight, which is
+        subtracted (what a JR3's gravity compensation does). Servo acceleration adds a little while
+        the arm moves."""
+        self._require_iron()
+        model, data = self.model, self.data
+        sensor = model.sensor("r_wrist_force")
+        local = data.sensordata[sensor.adr[0]: sensor.adr[0] + 3]
+        world = data.site_xmat[self._wrist_site].reshape(3, 3) @ local
+        weight = self._hand_mass * float(-model.opt.gravity[2])
+        # At rest in free air the hand hangs on the sensor with its weight (+z); the board's push up
+        # takes that much off.
+        return float(weight - world[2])
+
+    def board_top(self) -> np.ndarray:
+        """Where the board's top surface centre is now (it may have been moved)."""
+        self._require_iron()
+        return self.data.mocap_pos[self._board] * [1.0, 1.0, 2.0]
+
+    def move_board(self, offset: np.ndarray) -> np.ndarray:
+        """Move the board by ``offset`` (m, world frame); returns its new top centre."""
+        self._require_iron()
+        self.data.mocap_pos[self._board] += np.asarray(offset, dtype=float)
+        mujoco.mj_forward(self.model, self.data)
+        return self.board_top()
+
+    def push_arm(self, force: np.ndarray) -> None:
+        """Apply an external force (N, world frame) on the right forearm until :meth:`release_arm`."""
+        self.data.xfrc_applied[self._forearm, :3] = np.asarray(force, dtype=float)
+
+    def release_arm(self) -> None:
+        self.data.xfrc_applied[self._forearm, :3] = 0.0

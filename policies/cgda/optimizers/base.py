@@ -80,6 +80,17 @@ class Budget:
 
     def __init__(self, counter: CountingObjective, stop: StopConfig, target: float) -> None:
         self.counter, self.stop, self.target = counter, stop, target
+        self._best = float("inf")
+        self._stale = 0
+
+    def stagnated(self) -> bool:
+        """Called once per generation: True once ``stop.stagnation_generations`` generations in a row
+        have not improved the best fitness."""
+        if self.counter.best_fitness < self._best - self.stop.stagnation_delta or self._best == float("inf"):
+            self._best, self._stale = self.counter.best_fitness, 0
+            return False
+        self._stale += 1
+        return 0 < self.stop.stagnation_generations <= self._stale
 
     def reached_target(self) -> bool:
         return self.counter.best_fitness <= self.target

@@ -53,6 +53,7 @@ class ParticleSwarm(Optimizer):
         personal, personal_fitness = x.copy(), fitness.copy()
         best = int(np.argmin(personal_fitness))
         history = [counter.best_fitness]
+        budget.stagnated()
         for iteration in range(1, stop.max_generations + 1):
             r1 = rng.random((size, 1))
             r2 = rng.random((size, 1))
@@ -66,6 +67,6 @@ class ParticleSwarm(Optimizer):
             personal[better], personal_fitness[better] = x[better], fitness[better]
             best = int(np.argmin(personal_fitness))
             history.append(counter.best_fitness)
-            if budget.exhausted():
+            if budget.exhausted() or budget.stagnated():
                 return result_of(counter, budget, iteration, history, personal, personal_fitness)
         return result_of(counter, budget, stop.max_generations, history, personal, personal_fitness)

@@ -46,6 +46,7 @@ class SteadyStateTournament(Optimizer):
             if budget.exhausted():
                 return result_of(counter, budget, 0, [counter.best_fitness], population, fitness)
         history = [counter.best_fitness]
+        budget.stagnated()
         k = min(cfg.tournament, size)
         for generation in range(1, stop.max_generations + 1):
             for _ in range(size):
@@ -62,4 +63,6 @@ class SteadyStateTournament(Optimizer):
                     history.append(counter.best_fitness)
                     return result_of(counter, budget, generation, history, population, fitness)
             history.append(counter.best_fitness)
+            if budget.stagnated():
+                return result_of(counter, budget, generation, history, population, fitness)
         return result_of(counter, budget, stop.max_generations, history, population, fitness)
