@@ -93,3 +93,14 @@ def test_box_validation_and_tiling():
 def test_unknown_optimizer_is_rejected():
     with pytest.raises(ValueError, match="unknown optimizer"):
         make_optimizer(name="cma")
+
+
+def test_stagnation_stops_an_evolution_that_no_longer_improves():
+    box = Box(np.zeros(2), np.ones(2))
+    flat = make_optimizer(OptimizerConfig(), 'sst').minimize(lambda x: 1.0, box, np.random.default_rng(0),
+                                            StopConfig(max_generations=50, stagnation_generations=2))
+    assert flat.evaluations == 10 + 2 * 10 and flat.generations == 2
+    sloped = make_optimizer(OptimizerConfig(), 'sst').minimize(lambda x: float(x.sum()), box, np.random.default_rng(0),
+                                              StopConfig(max_generations=50, stagnation_generations=2,
+                                                         stagnation_delta=10.0))
+    assert sloped.generations == 2  # improvements smaller than the delta do not count
