@@ -66,7 +66,7 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
 def run_eval_styles(args: argparse.Namespace) -> int:
     import torch  # noqa: PLC0415
 
-    from policies.npst3.evaluate import EVAL_STEPS, evaluate_styles, format_evaluation  # noqa: PLC0415
+    from policies.npst3.evaluation.evaluate import EVAL_STEPS, evaluate_styles, format_evaluation  # noqa: PLC0415
     from policies.npst3.online import PolicyFileError, load_style_policies  # noqa: PLC0415
     from policies.npst3.style_data import style_set  # noqa: PLC0415
 
@@ -121,10 +121,10 @@ def run_eval_select(args: argparse.Namespace) -> int:
 
     import torch  # noqa: PLC0415
 
-    from policies.npst3.evaluate import EVAL_STEPS, fit_classifier  # noqa: PLC0415
+    from policies.npst3.evaluation.evaluate import EVAL_STEPS, fit_classifier  # noqa: PLC0415
     from policies.npst3.online import PolicyFileError  # noqa: PLC0415
     from policies.npst3.policy_file import load_policy  # noqa: PLC0415
-    from policies.npst3.selection import SelectionLimits, format_scores, score_candidates  # noqa: PLC0415
+    from policies.npst3.evaluation.selection import SelectionLimits, format_scores, score_candidates  # noqa: PLC0415
     from policies.npst3.style_data import style_set  # noqa: PLC0415
 
     torch.set_num_threads(1)

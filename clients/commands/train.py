@@ -43,7 +43,7 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
 
 
 def run_train(args: argparse.Namespace) -> int:
-    from policies.npst3.evaluate import style_fidelity  # noqa: PLC0415 - keep `npst --help` fast
+    from policies.npst3.evaluation.evaluate import style_fidelity  # noqa: PLC0415 - keep `npst --help` fast
     from policies.npst3.motion_generator import STYLES  # noqa: PLC0415
     from policies.npst3.policy_file import load_policy  # noqa: PLC0415
     from policies.npst3.presets import get_preset, with_overrides  # noqa: PLC0415

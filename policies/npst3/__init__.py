@@ -8,5 +8,5 @@
 - ``losses``: content, style (Gram), L_p, L_ep, L_v and the reward
 - ``networks`` / ``replay_buffer`` / ``environment`` / ``td3`` / ``train``: the execution network and its
   training (``npst train``); ``policy_file``: the shipped ``<style>.pt`` + ``.json``
-- ``online``: the 10 Hz runtime the daemon calls; ``classifier`` / ``evaluate``: ``npst eval styles``
+- ``online``: the 10 Hz runtime the daemon calls; ``evaluation``: ``npst eval styles`` and ``npst eval select`` (judges, controls, motion targets)
 """

@@ -1,11 +1,10 @@
 import numpy as np
-import pytest
 import torch
 
 torch.set_num_threads(1)  # shared CI cores: no thread oversubscription
 
-from policies.npst3.classifier import (confusion_matrix, cross_fitted_classifier, format_confusion, time_folds,
-                                       window_features)
+from policies.npst3.evaluation.classifier import (confusion_matrix, cross_fitted_classifier, format_confusion,
+                                                  window_features)
 from policies.npst3.presets import CPU
 from policies.npst3.style_data import style_set
 
@@ -18,18 +17,6 @@ def test_features_ignore_where_the_motion_goes():
     np.testing.assert_allclose(window_features(turned_and_moved), features)
     faster = window_features(windows * 3.0)
     assert np.all(faster[:, 0] > features[:, 0])  # mean speed
-
-
-def test_time_folds_hold_out_each_block_once_with_a_gap():
-    folds = time_folds(67, 4, gap=10)
-    held = np.concatenate([h for _, h in folds])
-    np.testing.assert_array_equal(np.sort(held), np.arange(67))
-    for train, held_out in folds:
-        assert len(train) > 0
-        nearest = np.min(np.abs(train[:, None] - held_out[None, :]))
-        assert nearest > 10
-    with pytest.raises(ValueError, match="folds"):
-        time_folds(3, 4, gap=1)
 
 
 def test_cross_fitted_classifier_separates_procedural_styles():

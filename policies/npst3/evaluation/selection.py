@@ -1,7 +1,7 @@
 """Choose one policy among candidates of a style (seeds, training snapshots) on the validation shapes.
 
 TD3 policies of the same settings differ a lot from seed to seed and from one snapshot of a run to
-the next. Choosing on :func:`~policies.npst3.evaluate.validation_shapes` (other planes, other random
+the next. Choosing on :func:`~policies.npst3.evaluation.shapes.validation_shapes` (other planes, other random
 walks) keeps the evaluation shapes for reporting. A candidate qualifies when it meets the content
 targets there; among those, the best recognised wins, then the smaller velocity distance.
 
@@ -19,8 +19,9 @@ from pathlib import Path
 import numpy as np
 
 from policies.npst3.autoencoder import Autoencoder
-from policies.npst3.classifier import ClassifierEnsemble
-from policies.npst3.evaluate import EVAL_STEPS, style_fidelity, validation_shapes
+from policies.npst3.evaluation.classifier import ClassifierEnsemble
+from policies.npst3.evaluation.evaluate import style_fidelity
+from policies.npst3.evaluation.shapes import EVAL_STEPS, validation_shapes
 from policies.npst3.networks import Actor
 from policies.npst3.style_data import StyleData
 

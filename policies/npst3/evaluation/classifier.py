@@ -1,4 +1,8 @@
-"""A small style classifier over motion windows, used to measure how recognisable a style is.
+"""A small style classifier over motion windows: a diagnostic, not a judge.
+
+It reads speed, acceleration and jerk statistics, the same quantities as the cpu preset's
+``kinematic`` reward term, so a policy trained with that term can satisfy it without moving like the
+style; the judges of :mod:`policies.npst3.evaluation.judges` decide instead.
 
 Each (50, 3) window is summarised by kinematic features: how the hand moves (speed, acceleration and
 jerk statistics, pauses), not where it goes. Path-shape features (extent, straightness, aspect) were
@@ -20,6 +24,8 @@ import numpy as np
 import torch
 from torch import nn
 
+from policies.npst3.evaluation.folds import time_folds
+
 
 def window_features(windows: np.ndarray) -> np.ndarray:
     """(N, T, 3) mm -> (N, F) features."""
@@ -33,17 +39,6 @@ def window_features(windows: np.ndarray) -> np.ndarray:
         jerk.mean(1), (speed < 1.0).mean(1),
     ]
     return np.log1p(np.stack(columns, axis=1))
-
-
-def time_folds(count: int, folds: int, gap: int) -> list[tuple[np.ndarray, np.ndarray]]:
-    """(train, held_out) window indices for each of ``folds`` consecutive blocks of ``count`` windows
-    cut in time order; ``gap`` windows on either side of the held-out block are in neither."""
-    if count < folds:
-        raise ValueError(f"{count} windows cannot be split into {folds} folds")
-    edges = np.linspace(0, count, folds + 1).round().astype(int)
-    indices = np.arange(count)
-    return [(indices[(indices < start - gap) | (indices >= end + gap)], indices[start:end])
-            for start, end in zip(edges[:-1], edges[1:])]
 
 
 @dataclass

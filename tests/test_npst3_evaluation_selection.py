@@ -3,10 +3,10 @@ import torch
 torch.set_num_threads(1)  # shared CI cores: no thread oversubscription
 
 from policies.npst3.autoencoder import Autoencoder  # noqa: E402
-from policies.npst3.evaluate import fit_classifier  # noqa: E402
+from policies.npst3.evaluation.evaluate import fit_classifier  # noqa: E402
 from policies.npst3.networks import Actor  # noqa: E402
 from policies.npst3.presets import CPU  # noqa: E402
-from policies.npst3.selection import (CandidateScore, SelectionLimits, format_scores, score_candidates,  # noqa: E402
+from policies.npst3.evaluation.selection import (CandidateScore, SelectionLimits, format_scores, score_candidates,  # noqa: E402
                                        smooth_over_runs)
 from policies.npst3.style_data import style_set  # noqa: E402
 

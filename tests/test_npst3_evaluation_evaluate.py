@@ -4,21 +4,21 @@ import torch
 torch.set_num_threads(1)  # shared CI cores: no thread oversubscription
 
 from policies.npst3.autoencoder import Autoencoder
-from policies.npst3.evaluate import (content_shapes, evaluate_styles, format_evaluation, run_online,
-                                     validation_shapes, velocity_profile_distance)
+from policies.npst3.evaluation.evaluate import evaluate_styles, format_evaluation, run_online, velocity_profile_distance
+from policies.npst3.evaluation.shapes import evaluation_shapes, validation_shapes
 from policies.npst3.networks import Actor
 from policies.npst3.presets import CPU
 from policies.npst3.style_data import style_set
 
 
 def test_content_shapes_include_the_thesis_three():
-    shapes = content_shapes(60)
+    shapes = evaluation_shapes(60)
     assert {"line", "sine", "square"} <= set(shapes)
     assert all(s.shape == (60, 3) for s in shapes.values())
 
 
 def test_validation_shapes_differ_from_the_evaluation_shapes():
-    evaluation, validation = content_shapes(60), validation_shapes(60)
+    evaluation, validation = evaluation_shapes(60), validation_shapes(60)
     assert len(validation) >= len(evaluation) and all(s.shape == (60, 3) for s in validation.values())
     for shape in validation.values():
         assert all(not np.allclose(shape, other) for other in evaluation.values())
@@ -38,7 +38,7 @@ def test_evaluation_runs_online_and_formats():
         actor = Actor(CPU).eval()
         actor.info = {"style": style, "preset": CPU, "loss_network": net}
         policies[style] = actor
-    run = run_online(policies["calm"], content_shapes(60)["line"])
+    run = run_online(policies["calm"], evaluation_shapes(60)["line"])
     assert run.targets_mm.shape == (60, 3) and len(run.window_end_errors_mm) == 1
     evaluation = evaluate_styles(policies, style_set(None, CPU, ("calm", "angry")), net, steps=60)
     text = format_evaluation(evaluation)

@@ -16,44 +16,15 @@ import numpy as np
 import torch
 
 from policies.npst3.autoencoder import Autoencoder
-from policies.npst3.classifier import ClassifierEnsemble, confusion_matrix, cross_fitted_classifier, format_confusion
-from policies.npst3.environment import content_walk
+from policies.npst3.evaluation.classifier import ClassifierEnsemble, confusion_matrix, cross_fitted_classifier, format_confusion
 from policies.npst3.losses import style_loss
 from policies.npst3.networks import Actor
 from policies.npst3.online import OnlineStyleTransfer
-from policies.npst3.presets import CPU
+from policies.npst3.evaluation.shapes import EVAL_STEPS, evaluation_shapes, validation_shapes
 from policies.npst3.style_data import StyleData
 from policies.npst3.trajectories import cut_windows
 
-EVAL_STEPS = 300  # 30 s: six windows per shape, 36 per style (with 18, one window moved a figure by 5.6 points)
 CLASSIFIER_SEEDS = 10  # per time fold: with 3, ensembles of other seeds moved happy by up to 19 points (75-94 %)
-
-
-def content_shapes(steps: int = EVAL_STEPS, seed: int = 7) -> dict[str, np.ndarray]:
-    """The fixed operator trajectories, (steps, 3) mm from the origin: the thesis' line, sine and
-    square, plus a circle and two random walks."""
-    t = np.arange(steps, dtype=np.float64)
-    line = np.outer(t, np.array([3.0, 1.5, 0.0]))
-    sine = np.stack([2.5 * t, np.zeros_like(t), 60.0 * np.sin(2 * np.pi * t / 40.0)], axis=1)
-    corners = np.array([[0, 0, 0], [150, 0, 0], [150, 150, 0], [0, 150, 0], [0, 0, 0]], dtype=np.float64)
-    perimeter = np.cumsum(np.r_[0, np.linalg.norm(np.diff(corners, axis=0), axis=1)])
-    along = (4.0 * t) % perimeter[-1]
-    square = np.stack([np.interp(along, perimeter, corners[:, k]) for k in range(3)], axis=1)
-    angle = 2 * np.pi * t / 60.0
-    circle = np.stack([80 * np.cos(angle) - 80, 80 * np.sin(angle), np.zeros_like(t)], axis=1)
-    rng = np.random.default_rng(seed)
-    walks = {f"walk{i}": content_walk(rng, CPU, steps) for i in (1, 2)}
-    return {"line": line, "sine": sine, "square": square, "circle": circle, **walks}
-
-
-def validation_shapes(steps: int = EVAL_STEPS) -> dict[str, np.ndarray]:
-    """Shapes for choosing between trained policies (seeds, checkpoints): the evaluation's shapes turned
-    into other planes, and other random walks, so that a choice made on them does not flatter the
-    figures of :func:`content_shapes`."""
-    planes = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])  # x->y, y->z, z->x
-    turned = {f"{name}_turned": shape @ planes.T for name, shape in content_shapes(steps, seed=11).items()}
-    rng = np.random.default_rng(23)
-    return turned | {f"walk{i}_validation": content_walk(rng, CPU, steps) for i in range(1, 5)}
 
 
 @dataclass
@@ -141,7 +112,7 @@ def fit_classifier(style_data: dict[str, StyleData], seed: int = 0) -> tuple[Cla
 def style_fidelity(policy: Actor, demonstrations: np.ndarray, loss_network: Autoencoder,
                    shapes: dict[str, np.ndarray] | None = None) -> tuple[StyleFigures, np.ndarray]:
     """Content fidelity, style loss, velocity distance and timing of one policy (not recognisability)."""
-    shapes = shapes or content_shapes()
+    shapes = shapes or evaluation_shapes()
     per_shape, all_windows, distances, ends, step_s, policy_s = {}, [], [], [], [], []
     for name, operator in shapes.items():
         run = run_online(policy, operator)
@@ -174,7 +145,7 @@ def evaluate_styles(policies: dict[str, Actor], style_data: dict[str, StyleData]
     if missing:
         raise ValueError(f"no demonstration for style(s) {', '.join(missing)}")
     classifier, held_out = fit_classifier({s: style_data[s] for s in styles}, seed)
-    shapes = validation_shapes(steps) if validation else content_shapes(steps)
+    shapes = validation_shapes(steps) if validation else evaluation_shapes(steps)
     operator_windows = np.concatenate([cut_windows(op, 50, 50) for op in shapes.values()])
     figures, true, predicted = {}, [], []
     for index, style in enumerate(styles):
