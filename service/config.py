@@ -60,6 +60,8 @@ class JointLimits:
     upper: list[float] = field(default_factory=lambda: [2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973])
     max_velocity: list[float] = field(default_factory=lambda: [2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61])
     max_acceleration: list[float] = field(default_factory=lambda: [15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0])
+    max_jerk: list[float] = field(default_factory=lambda: [7500.0, 3750.0, 5000.0, 6250.0, 7500.0, 10000.0, 10000.0])
+    """Used by the joint-space brake after a fault (the IK limits velocity and acceleration only)."""
     margin: float = bounded(0.05, min=0.0, max=0.5)
     """Radians kept clear of each position limit by the IK."""
 
@@ -189,10 +191,10 @@ class DaemonConfig:
         if any(lo >= hi for lo, hi in zip(box.min, box.max)):
             raise ConfigError("config key 'robot.workspace' needs min < max on every axis")
         joints = self.robot.joints
-        for key in ("lower", "upper", "max_velocity", "max_acceleration"):
+        for key in ("lower", "upper", "max_velocity", "max_acceleration", "max_jerk"):
             if len(getattr(joints, key)) != len(self.robot.home):
                 raise ConfigError(f"config key 'robot.joints.{key}' must have {len(self.robot.home)} elements")
-        if any(v <= 0 for v in joints.max_velocity + joints.max_acceleration):
+        if any(v <= 0 for v in joints.max_velocity + joints.max_acceleration + joints.max_jerk):
             raise ConfigError("config key 'robot.joints' velocity and acceleration limits must be positive")
         if any(lo >= hi for lo, hi in zip(joints.lower, joints.upper)):
             raise ConfigError("config key 'robot.joints' needs lower < upper for every joint")

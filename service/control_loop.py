@@ -16,7 +16,9 @@ from collections import deque
 
 import numpy as np
 
-from service.config import DaemonConfig
+from ruckig import ControlInterface, InputParameter, OutputParameter, Result, Ruckig, RuckigError
+
+from service.config import DaemonConfig, JointLimits
 from service.inbox import CommandInbox
 from service.pacing import RealTimeClock
 from service.policy_stage import PolicyStage
@@ -75,6 +77,41 @@ class LatencyLog:
         return self._recent[index]
 
 
+class JointBrake:
+    """Ruckig in joint space, velocity interface, target zero: a jerk-limited stop of every joint
+    within its acceleration limit, for when the Cartesian pipeline cannot be trusted."""
+
+    def __init__(self, joints: JointLimits, scale: float, dt: float, q: np.ndarray, dq: np.ndarray) -> None:
+        dof = len(q)
+        self._ruckig = Ruckig(dof, dt)
+        self._input = InputParameter(dof)
+        self._output = OutputParameter(dof)
+        self._input.control_interface = ControlInterface.Velocity
+        self._input.current_position = q.tolist()
+        self._input.current_velocity = np.clip(dq, -np.array(joints.max_velocity), joints.max_velocity).tolist()
+        self._input.current_acceleration = [0.0] * dof
+        self._input.target_velocity = [0.0] * dof
+        self._input.target_acceleration = [0.0] * dof
+        self._input.max_velocity = list(joints.max_velocity)
+        self._input.max_acceleration = (np.asarray(joints.max_acceleration) * scale).tolist()
+        self._input.max_jerk = (np.asarray(joints.max_jerk) * scale).tolist()
+        self._lower, self._upper = np.asarray(joints.lower), np.asarray(joints.upper)
+        self._q, self._dq = q, np.zeros(dof)
+
+    def step(self) -> tuple[np.ndarray, np.ndarray]:
+        try:
+            result = self._ruckig.update(self._input, self._output)
+        except RuckigError:
+            result = Result.Error
+        if result in (Result.Working, Result.Finished):
+            self._output.pass_to_input(self._input)
+            self._q = np.clip(np.array(self._output.new_position), self._lower, self._upper)
+            self._dq = np.array(self._output.new_velocity)
+        else:  # nothing left to trust: hold the last reference
+            self._dq = np.zeros_like(self._q)
+        return self._q, self._dq
+
+
 class ControlLoop:
     def __init__(self, config: DaemonConfig, robot: RobotBackend, ik: DifferentialIK, inbox: CommandInbox,
                  stage: PolicyStage, events: EventQueue, mode: str = "teleop") -> None:
@@ -103,6 +140,7 @@ class ControlLoop:
         self._last_compute = 0.0
         self._now = 0.0
         self._joint_brake: tuple[np.ndarray, np.ndarray] | None = None  # (q, dq) once the IK is not trusted
+        self._commanded: tuple = (np.zeros(0), np.zeros(0))  # the last joint command (q, dq)
         self.fault_reason: str | None = None
         self.reset()
 
@@ -134,7 +172,8 @@ class ControlLoop:
         elif not self.smoother.stopping:
             self.smoother.hold()
         setpoint = self.smoother.step()
-        self.robot.command(self.ik.step(setpoint), self.ik.dq)
+        self._commanded = (self.ik.step(setpoint), self.ik.dq)
+        self.robot.command(*self._commanded)
         self.robot.step()
         self.sim_time += self.dt
         self.ticks += 1
@@ -155,7 +194,8 @@ class ControlLoop:
 
     @property
     def at_rest(self) -> bool:
-        return float(np.abs(self.robot.joint_velocities()).max()) < 1e-3
+        # rad/s: the IK may still settle its posture (null space) slowly once the set-point is at rest
+        return float(np.abs(self.robot.joint_velocities()).max()) < 0.05
 
     def _hold_after_fault(self) -> None:
         """Brake to rest and stay there until the daemon restarts: with Ruckig while the Cartesian
@@ -165,22 +205,27 @@ class ControlLoop:
                 if not self.smoother.stopping:
                     self.smoother.hold()
                 setpoint = self.smoother.step()
-                self.robot.command(self.ik.step(setpoint), self.ik.dq)
+                self._commanded = (self.ik.step(setpoint), self.ik.dq)
+                self.robot.command(*self._commanded)
             except Exception:  # noqa: BLE001 - the IK or the smoother is what failed: brake the joints
-                self._joint_brake = (self.robot.joint_positions().copy(), self.robot.joint_velocities().copy())
+                self._joint_brake = self._brake_start()
         if self._joint_brake is not None:
-            q, dq = self._joint_brake
-            joints = self.config.robot.joints
-            step = np.asarray(joints.max_acceleration) * self.config.robot.ik.velocity_scale * self.dt
-            dq = dq - np.clip(dq, -step, step)
-            q = np.clip(q + dq * self.dt, joints.lower, joints.upper)
-            self._joint_brake = (q, dq)
+            q, dq = self._joint_brake.step()
             self.robot.command(q, dq)
         self.robot.step()
         self.sim_time += self.dt
         self.ticks += 1
         if self.ticks % self._snapshot_every == 0:
             self._take_snapshot()
+
+    def _brake_start(self) -> "JointBrake":
+        """Brake from the last joint command (a jump of the reference to where the arm lags would
+        itself be a hard stop), or from the measured state if that command is unusable."""
+        q, dq = (np.array(v, dtype=float) for v in self._commanded)
+        if not (q.shape == dq.shape == self.robot.joint_positions().shape and np.all(np.isfinite(q))
+                and np.all(np.isfinite(dq))):
+            q, dq = self.robot.joint_positions().copy(), self.robot.joint_velocities().copy()
+        return JointBrake(self.config.robot.joints, self.config.robot.ik.velocity_scale, self.dt, q, dq)
 
     def _accept(self, command, now: float) -> None:
         previous = self._command

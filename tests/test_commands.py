@@ -90,3 +90,46 @@ def test_inbox_counts_and_reports():
     reasons = [e.data["reason"] for e in events.drain() if e.kind == "rejected"]
     assert reasons == ["undecodable", "bad_pos"]
     assert np.allclose(inbox.latest.position, [0.5, 0.0, 0.4])
+
+
+def test_inbox_rate_limit_and_coalesced_rejection_reports():
+    events = EventQueue()
+    config = CommandConfig(max_rate_hz=100.0)
+    inbox = CommandInbox(WORKSPACE, config, events, clock=lambda: 5.0)
+    garbage = b"\xc1" * 10
+    for _ in range(50):  # a burst at one instant: the first 20 are looked at, then the limit applies
+        inbox.offer(garbage, "")
+    assert inbox.rejected_by_reason == {"undecodable": 20, "rate_limited": 30}
+    first = events.drain()
+    assert [(e.data["reason"], e.data["count"]) for e in first] == [("undecodable", 1), ("rate_limited", 1)]
+    assert all(len(e.message) < 200 for e in first)
+    inbox._clock = lambda: 6.1
+    inbox.flush_reports()  # the rest of that second, as one count per reason
+    assert sorted((e.data["reason"], e.data["count"]) for e in events.drain()) == [("rate_limited", 29),
+                                                                                    ("undecodable", 19)]
+
+
+def test_essential_events_are_never_dropped():
+    events = EventQueue(capacity=5)
+    for _ in range(10):
+        events.put("rejected", "x", reason="bad_pos")
+    events.put("watchdog", "stale", age=0.2)
+    events.put("status", "tracking -> stale")
+    kinds = [e.kind for e in events.drain()]
+    assert kinds.count("rejected") == 5 and events.dropped == 5
+    assert kinds[-2:] == ["watchdog", "status"]
+
+
+def test_seq_backwards_and_operator_ids():
+    events = EventQueue()
+    now = {"t": 0.0}
+    inbox = CommandInbox(WORKSPACE, CommandConfig(seq_reset_s=1.0), events, clock=lambda: now["t"])
+    assert inbox.offer(msgpack.packb({"pos": [0.5, 0, 0.4], "seq": 10}), "") is not None
+    assert inbox.offer(msgpack.packb({"pos": [0.5, 0, 0.4], "seq": 9}), "") is None
+    assert inbox.offer(msgpack.packb({"pos": [0.5, 0, 0.4], "seq": 9, "operator": "b"}), "") is not None
+    now["t"] = 2.0  # the anonymous sender was silent for longer than seq_reset_s: a restart
+    assert inbox.offer(msgpack.packb({"pos": [0.5, 0, 0.4], "seq": 1}), "") is not None
+    assert inbox.rejected_by_reason == {"old_seq": 1}
+    with pytest.raises(CommandRejected) as error:
+        command({"pos": [0.5, 0, 0.4], "operator": "a/b"})
+    assert error.value.reason == "bad_operator"

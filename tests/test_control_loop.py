@@ -140,3 +140,73 @@ def test_latency_log_hands_each_latency_out_once_and_stays_bounded():
     assert len(log) == 5 and log.count == 20
     assert log.since(3) == ([15.0, 16.0, 17.0, 18.0, 19.0], 20)  # older ones are gone
     assert log.since(18) == ([18.0, 19.0], 20)
+
+
+def test_wall_clock_steps_neither_disable_the_watchdog_nor_trip_it():
+    config = DaemonConfig()
+    config.command.max_age_s = 0.5
+    loop = build_loop(config)
+    goal = [0.55, 0.05, 0.45]
+    clocks = {"mono": 50.0, "wall": 1.7e9}
+
+    def run(seconds, send=True, sender_offset=0.0):
+        for _ in range(round(seconds / loop.dt)):
+            if send:
+                loop.inbox.offer(packed(goal, stamp=clocks["wall"] + sender_offset), "", received=clocks["mono"],
+                                 received_wall=clocks["wall"])
+            loop.tick(clocks["mono"])
+            clocks["mono"] += loop.dt
+            clocks["wall"] += loop.dt
+
+    run(0.5)
+    assert loop.status == Status.TRACKING
+    clocks["wall"] += 3600.0  # the receiver's clock jumps forward; senders stamping with it are on time
+    run(0.3)
+    assert loop.status == Status.TRACKING and loop.inbox.rejected == 0
+    clocks["wall"] -= 7200.0  # and back, past where it was: the watchdog still trips on time
+    run(0.3)
+    run(0.15, send=False)
+    assert loop.status == Status.STALE
+    run(0.3, sender_offset=-2.0)  # a sender whose stamps are 2 s old: late, rejected, the arm stays stopped
+    assert loop.status == Status.STALE
+    assert loop.inbox.rejected_by_reason == {"late": 300}
+
+
+def _joint_accelerations_while(loop, ticks):
+    velocities = []
+    for _ in range(ticks):
+        loop._hold_after_fault()
+        velocities.append(loop.robot.joint_velocities().copy())
+    return np.abs(np.diff(np.array(velocities), axis=0) / loop.dt).max(axis=0)
+
+
+def test_a_fault_brakes_a_fast_arm_within_the_joint_limits_even_when_the_ik_fails():
+    loop = build_loop()
+    drive(loop, 0.0, 0.25, target=lambda _: [0.7, 0.35, 0.3])
+    assert np.abs(loop.robot.joint_velocities()).max() > 0.5  # moving fast
+
+    def broken(_target):
+        raise RuntimeError("simulated IK bug")
+
+    loop.ik.step = broken
+    loop.fault("test")
+    assert loop.status == Status.FAULT
+    peak = _joint_accelerations_while(loop, 1500)
+    limits = np.array(loop.config.robot.joints.max_acceleration)
+    assert np.all(peak <= limits * 1.1), f"braking {peak} against limits {limits}"
+    assert loop.at_rest
+    kinds = [e.kind for e in loop.events.drain()]
+    assert "error" in kinds and "status" in kinds
+
+
+def test_a_fault_with_a_working_pipeline_brakes_through_ruckig_within_cartesian_limits():
+    loop = build_loop()
+    drive(loop, 0.0, 0.25, target=lambda _: [0.7, 0.35, 0.3])
+    loop.fault("another thread failed")
+    setpoints = []
+    for _ in range(1500):
+        loop._hold_after_fault()
+        setpoints.append(loop.smoother.position.copy())
+    acceleration = np.diff(np.array(setpoints), n=2, axis=0) / loop.dt ** 2
+    assert np.abs(acceleration).max() <= loop.config.robot.cartesian.max_acceleration * 1.01
+    assert loop._joint_brake is None and loop.smoother.at_rest and loop.at_rest

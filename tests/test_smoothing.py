@@ -54,3 +54,30 @@ def test_hold_brings_a_moving_setpoint_to_rest_smoothly():
     assert smoother.at_rest
     _, acceleration = derivatives(positions)
     assert np.abs(acceleration).max() <= LIMITS.max_acceleration * 1.01
+
+
+def test_a_ruckig_error_brakes_within_the_acceleration_limit():
+    smoother = CartesianSmoother(LIMITS, BOX, DT)
+    smoother.reset(np.array([0.3, -0.3, 0.4]))
+    smoother.track(np.array([0.7, 0.3, 0.6]), np.zeros(3))
+    before = run(smoother, 120)
+    assert np.abs(smoother.velocity).max() > 0.5
+    smoother.track(np.full(3, np.nan), np.zeros(3))  # Ruckig refuses this input
+    after = run(smoother, 600)
+    assert smoother.recoveries >= 1 and smoother.at_rest
+    _, acceleration = derivatives(np.concatenate([before[-3:], after]))
+    assert np.abs(acceleration).max() <= LIMITS.max_acceleration * 1.01
+
+
+def test_velocity_hints_only_feed_forward_towards_the_target():
+    smoother = CartesianSmoother(LIMITS, BOX, DT)
+    smoother.reset(np.array([0.5, 0.0, 0.4]))
+    positions = []
+    for _ in range(100):  # a held target with a hint that points away from nowhere
+        smoother.track(np.array([0.5, 0.0, 0.4]), np.array([0.0, 1.0, -1.0]))
+        positions.append(run(smoother, 20))
+    assert np.abs(np.concatenate(positions) - [0.5, 0.0, 0.4]).max() < 1e-9
+    # a jump with a fast hint along it: past the target by at most about half the distance to go, then back
+    smoother.track(np.array([0.6, 0.0, 0.4]), np.array([1.5, 0.0, 0.0]))
+    positions = run(smoother, 1500)
+    assert positions[:, 0].max() < 0.6 + 0.055 and np.allclose(positions[-1], [0.6, 0.0, 0.4], atol=1e-6)
