@@ -29,6 +29,7 @@ from policies.cgda.constraints import build_constraints
 from policies.cgda.demonstrations import DemonstrationsMissing, load_demonstrations
 from policies.cgda.experiments import EpisodeResult, run_oet, run_offline
 from policies.cgda.generalization import GeneralizedAction, generalize
+from policies.cgda.iron import load_iron_demonstrations
 from policies.cgda.mental import MentalExecutor
 from policies.cgda.motion import JointMotion, MotionLimits
 from policies.cgda.oet import OetPlanner
@@ -56,8 +57,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="folder of the cgda-icra2018 demonstrations (skipped when absent)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the first repetition")
     parser.add_argument("--repetitions", type=int, default=0, help="override the repetition count of every table")
-    parser.add_argument("--tables", default="4,3,7,8,9,collab,data,10",
-                        help="comma-separated subset of: 4, 3, 7, 8, 9, collab, data, 10")
+    parser.add_argument("--tables", default="4,3,7,8,9,collab,data,10,gmr",
+                        help="comma-separated subset of: 4, 3, 7, 8, 9, collab, data, 10, gmr")
 
 
 # -- set-up ------------------------------------------------------------------------------------------
@@ -243,18 +244,19 @@ def table_collaboration(teo: Teo, config: CgdaConfig, reps: int, seed: int, coll
           f"{sum(r.wasted for r in row.results)}")
 
 
-def table_data(teo: Teo, config: CgdaConfig, data: Path, reps: int, seed: int) -> None:
+def table_data(teo: Teo, config: CgdaConfig, data: Path, reps: int, seed: int) -> list[float] | None:
+    """The generalization of the real demonstrations, and OET against the paint one; the painted %."""
     try:
         paint = load_demonstrations(data, "paint")
-        iron = load_demonstrations(data, "iron", "jr3")
+        iron = load_iron_demonstrations(data)
     except (DemonstrationsMissing, OSError) as error:
         print(f"\nDemonstrations: skipped ({error}); pass --data DIR to the cgda-icra2018 folder")
-        return
+        return None
     paint_action = generalize(paint, config.generalization)
     iron_action = generalize(iron, GeneralizationConfig(t_min_s=THESIS["iron_demos"]["t_min"]))
     rows = [["paint", str(len(paint)), f"{paint_action.d_time:.1f}", _thesis(THESIS["paint_demos"]["d_time"]),
              f"{config.generalization.t_min_s:g}", str(paint_action.n), str(THESIS["paint_demos"]["n"])],
-            ["iron (jr3)", str(len(iron)), f"{iron_action.d_time:.1f}", _thesis(THESIS["iron_demos"]["d_time"]),
+            ["iron (arm + jr3)", str(len(iron)), f"{iron_action.d_time:.1f}", _thesis(THESIS["iron_demos"]["d_time"]),
              f"{THESIS['iron_demos']['t_min']:g}", str(iron_action.n), str(THESIS["iron_demos"]["n"])]]
     _print_table(f"Generalization of the real demonstrations ({data})",
                  ["action", "demos", "D_time [s]", "thesis", "T_min [s]", "n", "thesis"], rows)
@@ -268,9 +270,11 @@ def table_data(teo: Teo, config: CgdaConfig, data: Path, reps: int, seed: int) -
           f"within half a cell): painted {_stats(_painted(row.results))} %, evaluations "
           f"{_stats([r.evaluations for r in row.results], 0)}, discrepancy {_stats([r.discrepancy for r in row.results], 2)},"
           f" waypoints {_stats([r.waypoints for r in row.results])}, median planning {np.median(planning) * 1e3:.1f} ms")
+    return _painted(row.results)
 
 
-def table_iron_run(teo: Teo, config: CgdaConfig, data: Path, reps: int, seed: int) -> None:
+def table_iron_run(teo: Teo, config: CgdaConfig, data: Path, reps: int, seed: int):
+    """Table 10; (the iron bench, the action, the episodes by strategy)."""
     from clients.commands.bench_cgda_iron import IronBench, table_iron
 
     bench = IronBench.build(config)
@@ -279,7 +283,39 @@ def table_iron_run(teo: Teo, config: CgdaConfig, data: Path, reps: int, seed: in
     except (DemonstrationsMissing, OSError) as error:
         print(f"\nIron demonstrations: skipped ({error}); Table 10 runs on the built-in descend-press-ascend action")
         action, source = bench.task.action(), "built-in action"
-    table_iron(bench, action, reps, seed, teo.motion, _stats, _print_table, source)
+    return bench, action, table_iron(bench, action, reps, seed, teo.motion, _stats, _print_table, source)
+
+
+def table_gmr(teo: Teo, config: CgdaConfig, data: Path, paint_oet: list[float] | None, iron) -> None:
+    """The GMR baseline beside CGDA (OET) on the same demonstrations and the same simulated TEO."""
+    from clients.commands.bench_cgda_gmr import THESIS_GMR, discrepancy_at_goals, gmr_iron, gmr_paint
+    from clients.commands.bench_cgda_iron import IronBench
+
+    began = time.perf_counter()
+    try:
+        paint = gmr_paint(teo, config, data)
+        bench = iron[0] if iron else IronBench.build(config)
+        action = bench.demonstrated(data)
+        ironing, peak = gmr_iron(bench, data, action, teo.motion)
+    except (DemonstrationsMissing, OSError) as error:
+        print(f"\nGMR baseline: skipped ({error}); it needs the demonstrations (--data)")
+        return
+    oet_iron = iron[2]["OET"] if iron else []
+    force_scale = config.iron.force_scale
+    rows = [["paint", f"K = {config.gmr.paint_components}", f"{paint.features[-1, 0]:.1f} % painted",
+             f"{THESIS_GMR['paint']:.2f} %", f"{_stats(paint_oet)} % painted (OET)" if paint_oet else "-", "-"],
+            ["iron", f"K = {config.gmr.iron_components}",
+             f"peak {peak:.1f} N, at samples {ironing.features[:, 3].max() * force_scale:.1f} N",
+             "close to 0 N",
+             f"peak {_stats([e.peak_force for e in oet_iron])} N (OET)" if oet_iron else "-",
+             f"{discrepancy_at_goals(ironing, action.goals, action.nodes):.2f} vs OET "
+             f"{_stats([e.result.discrepancy for e in oet_iron], 2)}" if oet_iron else "-"]]
+    _print_table(f"GMR baseline (GMM by EM over time + features, conditioned on time, {config.gmr.samples} "
+                 f"positions by IK through the simulated TEO; {time.perf_counter() - began:.1f} s)",
+                 ["task", "GMM", "GMR (ours)", "thesis GMR", "CGDA (ours, this run)", "discrepancy at the goals"],
+                 rows)
+    print(f"  EM: paint {paint.mixture.iterations} iterations, iron {ironing.mixture.iterations}; position-only "
+          "imitation does not press (its force is regressed, but only positions can be commanded)")
 
 
 def reachability(teo: Teo, config: CgdaConfig) -> None:
@@ -324,10 +360,13 @@ def run(args: argparse.Namespace) -> int:
         table_strategies(teo, config, heavy if quick else reps, seed)
     if "collab" in tables:
         table_collaboration(teo, config, 3 if quick and not args.repetitions else reps, seed, CollaboratorConfig())
+    paint_oet = iron = None
     if "data" in tables:
-        table_data(teo, config, Path(args.data), 1 if quick and not args.repetitions else reps, seed)
+        paint_oet = table_data(teo, config, Path(args.data), 1 if quick and not args.repetitions else reps, seed)
     if "10" in tables:
-        table_iron_run(teo, config, Path(args.data), 3 if not args.repetitions else reps, seed)
+        iron = table_iron_run(teo, config, Path(args.data), 3 if not args.repetitions else reps, seed)
+    if "gmr" in tables:
+        table_gmr(teo, config, Path(args.data), paint_oet, iron)
     print(f"\ndone in {time.perf_counter() - began:.1f} s")
     return 0
 

@@ -45,10 +45,13 @@ class IronBench:
         simulator = TeoMentalSimulator(teo)
         return cls(teo, config, simulator, IronTask.for_teo(config.iron, teo, simulator))
 
+    def generalized(self, data) -> GeneralizedAction:
+        """The demonstrations generalized (n by the original rule), in their own frame and units."""
+        return generalize(load_iron_demonstrations(data), GeneralizationConfig(t_min_s=self.config.iron.t_min_s))
+
     def demonstrated(self, data) -> GeneralizedAction:
-        """The generalized demonstrations (n by the original rule), placed on this board."""
-        demos = load_iron_demonstrations(data)
-        return self.task.place_demonstrated(generalize(demos, GeneralizationConfig(t_min_s=self.config.iron.t_min_s)))
+        """The generalized demonstrations placed on this board (the task's features)."""
+        return self.task.place_demonstrated(self.generalized(data))
 
     def start_joints(self, action: GeneralizedAction) -> np.ndarray:
         return joints_for(self.simulator, action.start[:3])

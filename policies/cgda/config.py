@@ -216,6 +216,21 @@ class IronConfig:
 
 
 @dataclass
+class GmrConfig:
+    """The GMR baseline: the thesis' K = 7 components for paint and K = 5 for iron; the rest is ours."""
+
+    paint_components: int = bounded(7, min=1, max=1000)
+    iron_components: int = bounded(5, min=1, max=1000)
+    iterations: int = bounded(200, min=1, max=100_000)
+    tolerance: float = bounded(1e-6, min=0.0, max=1e3)
+    """EM stops once the mean log-likelihood gains less than this."""
+    regularization: float = bounded(1e-6, min=0.0, max=1.0)
+    """Added to every covariance's diagonal (time in [0, 1], positions in m, forces in N)."""
+    samples: int = bounded(60, min=2, max=100_000)
+    """Times at which the regressed trajectory is executed (each by IK, then the joint executor)."""
+
+
+@dataclass
 class CgdaConfig:
     generalization: GeneralizationConfig = field(default_factory=GeneralizationConfig)
     optimizer: OptimizerConfig = field(default_factory=OptimizerConfig)
@@ -225,6 +240,7 @@ class CgdaConfig:
     wax: WaxConfig = field(default_factory=WaxConfig)
     oet: OetConfig = field(default_factory=OetConfig)
     iron: IronConfig = field(default_factory=IronConfig)
+    gmr: GmrConfig = field(default_factory=GmrConfig)
 
 
 @dataclass

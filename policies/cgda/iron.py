@@ -157,11 +157,15 @@ class IronTask:
         goals[:, 3] /= cfg.force_scale
         return action_from_goals([x0, y0, top + hover, 0.0], goals)
 
+    def demo_shift(self, action: GeneralizedAction) -> np.ndarray:
+        """(4,) what :meth:`place_demonstrated` adds to the demonstrations' x, y, z (and 0 to Fz)."""
+        return np.array([*self.config.demo_offset_xy, self.surface[2] - float(action.goals[:, 2].min()), 0.0])
+
     def place_demonstrated(self, action: GeneralizedAction) -> GeneralizedAction:
         """A generalized action in the demonstrations' frame (features x, y, z [m], Fz [N]) moved onto
         this board: x, y shifted by ``demo_offset_xy``, z so that its lowest goal lies on the contact
         surface, the force divided by ``force_scale``."""
-        shift = np.array([*self.config.demo_offset_xy, self.surface[2] - float(action.goals[:, 2].min()), 0.0])
+        shift = self.demo_shift(action)
         scale = np.array([1.0, 1.0, 1.0, 1.0 / self.config.force_scale])
         return GeneralizedAction(goals=(action.goals + shift) * scale, start=(action.start + shift) * scale,
                                  nodes=action.nodes, d_time=action.d_time)
