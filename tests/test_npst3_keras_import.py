@@ -12,21 +12,10 @@ torch.set_num_threads(1)  # shared CI cores: no thread oversubscription
 from clients.commands import import_ae  # noqa: E402
 from policies.npst3.autoencoder import load_autoencoder  # noqa: E402
 from policies.npst3.keras_import import ENCODER_BIAS, ENCODER_KERNEL, autoencoder_from_keras, read_keras_arrays  # noqa: E402
+from tests.npst3_reference import features as numpy_features  # noqa: E402
 
 h5py = pytest.importorskip("h5py", reason="h5py (the [thesis] extra) is not installed: the Keras import is untested")
 TRAINED = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "npst3-original" / "trained-models"
-
-
-def _numpy_features(window_mm: np.ndarray, kernel: np.ndarray, bias: np.ndarray, rt: float) -> np.ndarray:
-    """Conv1D 'same' + ReLU, then MaxPooling1D(2), written out by hand: (channels, 25), divided by RT."""
-    width = kernel.shape[0]
-    padded = np.vstack([np.zeros((width // 2, 3)), window_mm, np.zeros((width // 2, 3))])
-    out = np.zeros((len(window_mm), kernel.shape[2]))
-    for t in range(len(window_mm)):
-        for k in range(width):
-            out[t] += padded[t + k] @ kernel[k]
-    out = np.maximum(out + bias, 0.0)
-    return out.reshape(-1, 2, out.shape[1]).max(axis=1).T / rt
 
 
 def _window(seed: int = 0) -> np.ndarray:
@@ -38,7 +27,7 @@ def _check_against_numpy(path: Path) -> None:
     arrays = read_keras_arrays(path)
     model = autoencoder_from_keras(path)
     window = _window()
-    expected = _numpy_features(window, arrays[ENCODER_KERNEL].astype(np.float64), arrays[ENCODER_BIAS], 300.0)
+    expected = numpy_features(window, arrays[ENCODER_KERNEL].astype(np.float64), arrays[ENCODER_BIAS], 300.0).T
     got = model.features(torch.as_tensor(window, dtype=torch.float32)[None])[0].detach().numpy()
     np.testing.assert_allclose(got, expected, rtol=1e-4, atol=1e-6)
 

@@ -1,11 +1,14 @@
+import numpy as np
+import pytest
 import torch
 
 torch.set_num_threads(1)  # shared CI cores: no thread oversubscription
 
 from policies.npst3.autoencoder import Autoencoder
-from policies.npst3.losses import (cut_and_pad, gram, kinematic_loss, kinematic_target, log_kinematics, position_loss,
-                                   reward, step_losses, velocity_loss)
-from policies.npst3.presets import RewardWeights
+from policies.npst3.losses import (LossForm, cut_and_pad, gram, kinematic_loss, kinematic_target, log_kinematics,
+                                   position_loss, reward, step_losses, velocity_loss)
+from policies.npst3.presets import THESIS, RewardWeights
+from tests.npst3_reference import thesis_reward, thesis_step_losses
 
 
 def _trajectories():
@@ -84,3 +87,52 @@ def test_kinematic_span_asks_for_the_demonstrations_variation_of_speed():
     extra = float(kinematic_loss(steady, 30, target)[0] - kinematic_loss(steady, 30, target[:1])[0])
     assert abs(extra - float(target[9, 0, 1]) ** 2) < 0.05
     assert float(kinematic_loss(steady, 3, target)[0]) > 0.0  # a short G is compared with short demonstration runs
+
+
+# --- conformance with the original formulas (tests/npst3_reference.py, numpy by hand)
+
+def _fixed_windows():
+    """Three fixed, small 50-sample windows in mm (content, style, generated): no random draws."""
+    t = np.arange(50, dtype=np.float64)[:, None]
+    content = np.hstack([3.0 * t, 1.5 * t, 0.0 * t])
+    style = np.hstack([20.0 * np.sin(t / 4.0), 6.0 * t ** 0.5, 15.0 * np.cos(t / 7.0) - 15.0])
+    generated = content + np.hstack([8.0 * np.sin(t / 3.0), -4.0 * np.sin(t / 5.0), 5.0 * (1 - np.cos(t / 6.0))])
+    return content, style, generated
+
+
+def _small_network():
+    net = Autoencoder(channels=6, kernel=5).eval()
+    with torch.no_grad():  # fixed weights, so the figures do not depend on torch's initialisation
+        grid = torch.arange(net.encoder_conv.weight.numel(), dtype=torch.float32)
+        net.encoder_conv.weight.copy_((torch.sin(grid * 0.7) * 0.05).reshape(net.encoder_conv.weight.shape))
+        net.encoder_conv.bias.copy_(torch.linspace(-0.2, 0.2, 6))
+    kernel = net.encoder_conv.weight.detach().numpy().transpose(2, 1, 0).astype(np.float64)
+    return net, kernel, net.encoder_conv.bias.detach().numpy().astype(np.float64)
+
+
+@pytest.mark.parametrize(("n", "final"), [(2, False), (7, False), (31, False), (50, True)])
+def test_thesis_terms_match_the_original_formulas_by_hand(n, final):
+    net, kernel, bias = _small_network()
+    content, style, generated = _fixed_windows()
+    expected = thesis_step_losses(content, style, generated, n, final, kernel, bias)
+    batch = lambda x: torch.as_tensor(x, dtype=torch.float32)[None]  # noqa: E731
+    got = step_losses(net, batch(content), batch(style), batch(generated), n, final, form=LossForm.of(THESIS))
+    for name, value in expected.items():
+        assert float(getattr(got, name)[0]) == pytest.approx(value, rel=1e-4, abs=1e-12), name
+    assert float(reward(got, THESIS.reward)[0]) == pytest.approx(thesis_reward(expected), rel=1e-4)
+
+
+def test_the_cpu_form_differs_from_the_original_where_it_says():
+    net, kernel, bias = _small_network()
+    content, style, generated = _fixed_windows()
+    batch = lambda x: torch.as_tensor(x, dtype=torch.float32)[None]  # noqa: E731
+    cpu = step_losses(net, batch(content), batch(style), batch(generated), 31, False)  # the default form: cpu's
+    expected = thesis_step_losses(content, style, generated, 31, False, kernel, bias)
+    assert float(cpu.content[0]) == pytest.approx(expected["content"], rel=1e-4)  # the same content term
+    assert float(cpu.style[0]) != pytest.approx(expected["style"], rel=1e-2)  # channels x channels Gram
+    dg, ds = generated[30] - generated[29], style[30] - style[29]
+    assert float(cpu.v[0]) == pytest.approx(((np.linalg.norm(dg) - np.linalg.norm(ds)) / 300.0) ** 2, rel=1e-4)
+    f = torch.randn(2, 6, 25)
+    assert gram(f, "time").shape == (2, 25, 25) and gram(f).shape == (2, 6, 6)
+    with pytest.raises(ValueError, match="gram orientation"):
+        gram(f, "diagonal")

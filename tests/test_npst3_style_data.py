@@ -41,3 +41,24 @@ def test_thesis_takes_share_one_scale():
     assert largest == pytest.approx(300.0)
     assert all(len(d.windows) > 20 for d in data.values())
     assert "3-angry.log" in data["angry"].source
+
+
+def test_every_tenth_sample_and_one_fixed_cut(tmp_path):
+    import dataclasses  # noqa: PLC0415
+
+    from policies.npst3.presets import THESIS  # noqa: PLC0415
+    from policies.npst3.style_data import training_windows  # noqa: PLC0415
+
+    t = np.concatenate([np.arange(0, 8, 0.01), 12 + np.arange(0, 8, 0.01)])  # a 4 s gap the original ignored
+    path = tmp_path / "demo.csv"
+    path.write_text("t,x,y,z\n" + "\n".join(f"{ti},{0.1 * ti},0,0" for ti in t))
+    tenth = load_style_file(path, dataclasses.replace(THESIS, style_window_stride=50), "proud")
+    resampled = load_style_file(path, dataclasses.replace(CPU, style_window_stride=50), "proud")
+    assert len(tenth.windows) == len(t) // 10 // 50 == 3  # every 10th row, across the gap
+    assert len(resampled.windows) == 2  # 10 Hz on the timestamps, split at the gap
+    np.testing.assert_allclose(np.diff(tenth.windows[0, :, 0]), tenth.windows[0, 1, 0])  # evenly spaced rows
+    assert training_windows(tenth, THESIS).shape == (1, 50, 3)
+    np.testing.assert_array_equal(training_windows(tenth, THESIS)[0], tenth.windows[0])
+    assert training_windows(tenth, CPU) is tenth.windows
+    with pytest.raises(ValueError, match="style_cut 9"):
+        training_windows(tenth, dataclasses.replace(THESIS, style_cut=9))

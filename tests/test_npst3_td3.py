@@ -1,11 +1,12 @@
 import dataclasses
 
 import numpy as np
+import pytest
 import torch
 
 torch.set_num_threads(1)  # shared CI cores: no thread oversubscription
 
-from policies.npst3.presets import CPU
+from policies.npst3.presets import CPU, THESIS
 from policies.npst3.td3 import TD3, soft_update
 
 TINY = dataclasses.replace(CPU, conv_channels=(4, 4, 4), actor_hidden=(16, 16), critic_extra_hidden=16,
@@ -70,3 +71,54 @@ def test_saturation_penalty_pulls_a_saturated_actor_off_its_bounds():
             return float(agent.actor.pre_tanh(batch["content"], batch["generated"]).abs().mean())
 
     assert saturation_after_updates(10.0) < 0.5 * saturation_after_updates(0.0)
+
+
+TINY_THESIS = dataclasses.replace(THESIS, conv_channels=(4, 4, 4), actor_hidden=(16, 16, 8, 8), critic_extra_hidden=16,
+                                  batch_size=8)
+
+
+def test_inference_batch_norm_keeps_its_initial_statistics():
+    torch.manual_seed(0)
+    agent = TD3(TINY_THESIS, "cpu")
+    for _ in range(4):
+        agent.update(_batch())
+    norms = [m for net in (agent.actor, agent.qf1, agent.qf2, agent.actor_target) for m in net.modules()
+             if isinstance(m, torch.nn.BatchNorm1d)]
+    # actor: 6 convolutions + 4 dense layers; critic: 6 + state, action and 3 merged dense layers
+    assert len(norms) == 10 + 11 + 11 + 10 and all(m.eps == 1e-3 for m in norms)
+    for m in norms:
+        torch.testing.assert_close(m.running_mean, torch.zeros_like(m.running_mean))
+        torch.testing.assert_close(m.running_var, torch.ones_like(m.running_var))
+    assert not agent.actor.training and not agent.qf1.training
+
+
+def test_the_actor_maximises_the_mean_of_both_critics():
+    preset = dataclasses.replace(TINY_THESIS, policy_delay=1, actor_lr=0.0, critic_lr=0.0)
+    torch.manual_seed(0)
+    agent = TD3(preset, "cpu")
+    batch = _batch()
+    stats = agent.update(batch)
+    with torch.no_grad():  # learning rates 0 and inference batch norm: the networks are as they were
+        action = agent.actor(batch["content"], batch["generated"])
+        q1 = agent.qf1(batch["content"], batch["generated"], action)
+        q2 = agent.qf2(batch["content"], batch["generated"], action)
+    assert stats["actor_loss"] == pytest.approx(float(-(0.5 * (q1 + q2)).mean()), rel=1e-5)
+    assert stats["actor_loss"] != pytest.approx(float(-q1.mean()), rel=1e-3)
+
+
+@pytest.mark.parametrize("every_step", [True, False])
+def test_targets_follow_every_critic_update_or_the_actor(every_step):
+    torch.manual_seed(0)
+    agent = TD3(dataclasses.replace(TINY, target_update_every_step=every_step), "cpu")
+    before = agent.qf1_target.output.weight.detach().clone()
+    agent.update(_batch())  # policy delay 2: no actor update yet
+    assert torch.equal(before, agent.qf1_target.output.weight) is not every_step
+
+
+def test_exploration_noise_is_clipped():
+    torch.manual_seed(0)
+    agent = TD3(dataclasses.replace(TINY, action_noise_clip=0.01), "cpu")
+    obs = np.zeros((50, 3)), np.zeros((50, 3))
+    clean = agent.act(*obs)
+    noisy = np.stack([agent.act(*obs, noise_rng=np.random.default_rng(i), noise_std_mm=100.0) for i in range(20)])
+    assert np.abs(noisy - clean).max() <= 3.0 + 1e-9 and np.abs(noisy - clean).max() > 2.9

@@ -2,6 +2,7 @@ import dataclasses
 import json
 import os
 
+import pytest
 import torch
 
 torch.set_num_threads(1)  # shared CI cores: no thread oversubscription
@@ -65,3 +66,14 @@ def test_no_snapshot_before_the_updates_begin(tmp_path):
     train_style(_config(tmp_path, "s", preset=preset, total_steps=98, snapshot_dir=tmp_path / "snap", snapshot_every=1),
                 procedural_style_data("calm", preset), Autoencoder(channels=8).eval())
     assert [p.name for p in (tmp_path / "snap").rglob("*.pt")] == ["calm-episode00002.pt"]
+
+
+def test_exploration_noise_decays_after_the_random_episodes():
+    from policies.npst3.presets import THESIS
+    from policies.npst3.train import exploration_std_mm
+
+    full = THESIS.action_noise * THESIS.robot_threshold_mm
+    assert exploration_std_mm(THESIS, 0, 2500) == exploration_std_mm(THESIS, 50, 2500) == full
+    assert exploration_std_mm(THESIS, 1275, 2500) == pytest.approx(full / 2)
+    assert exploration_std_mm(THESIS, 2500, 2500) == 0.0
+    assert exploration_std_mm(CPU, 0, 400) == exploration_std_mm(CPU, 399, 400) == CPU.action_noise * 300.0
