@@ -13,7 +13,8 @@ import numpy as np
 import torch
 
 from policies.npst3.autoencoder import Autoencoder
-from policies.npst3.losses import LOSS_NAMES, kinematic_target, reward, step_losses
+from policies.npst3.content import thesis_content
+from policies.npst3.losses import LOSS_NAMES, LossForm, kinematic_target, reward, step_losses
 from policies.npst3.presets import Preset, offset_limits
 from policies.npst3.trajectories import pad
 
@@ -89,7 +90,8 @@ class StyleEpisode:
         return pad(self.content[:n + 1], steps, align), pad(self.generated, steps, align)
 
     def reset(self) -> tuple[np.ndarray, np.ndarray]:
-        self.content = content_walk(self.rng, self.preset)
+        self.content = (thesis_content if self.preset.content_process == "thesis" else content_walk)(
+            self.rng, self.preset)
         self.style = self.style_windows[self.rng.integers(len(self.style_windows))]
         self.generated = np.zeros((1, 3))
         if self.preset.initial_offset_mm > 0:
@@ -109,7 +111,8 @@ class StyleEpisode:
         done = n == self.preset.window_steps
         as_batch = lambda x: torch.as_tensor(pad(x, self.preset.window_steps), dtype=torch.float32)[None]  # noqa: E731
         losses = step_losses(self.loss_network, as_batch(self.content), as_batch(self.style),
-                             as_batch(self.generated), n, final=done, kinematic_reference=self.kinematic_reference)
+                             as_batch(self.generated), n, final=done, kinematic_reference=self.kinematic_reference,
+                             form=LossForm.of(self.preset))
         value = float(reward(losses, self.preset.reward)[0])
         overflow = 0.0
         if self.preset.action_mode == "content_velocity":
