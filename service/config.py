@@ -12,7 +12,7 @@ from typing import Literal
 
 import yaml
 
-from policies.cgda.config import CgdaConfig
+from policies.cgda.config import CgdaConfig, IronModeConfig
 from service.config_schema import ConfigError, bounded, build
 from service.robots.teo import TeoConfig
 
@@ -185,6 +185,7 @@ class DaemonConfig:
     paint: PaintModeConfig = field(default_factory=PaintModeConfig)
     cgda: CgdaConfig = field(default_factory=CgdaConfig)
     teo: TeoConfig = field(default_factory=TeoConfig)
+    iron: IronModeConfig = field(default_factory=IronModeConfig)  # TEO's iron mode (teo.scene: iron)
 
     def __post_init__(self) -> None:
         box = self.robot.workspace

@@ -39,6 +39,10 @@ class DuplicateDaemon(RuntimeError):
 
 
 def make_mode(config: DaemonConfig) -> DaemonMode:
+    if config.robot.model == "teo" and config.teo.scene == "iron":
+        from service.iron_mode import IronMode
+
+        return IronMode(config)
     if config.robot.model == "teo":
         from service.paint_mode import PaintMode
 

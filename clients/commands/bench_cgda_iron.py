@@ -9,14 +9,14 @@ physically simulated TEO executes through the daemon's joint executor.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
 from policies.cgda.config import CgdaConfig, GeneralizationConfig, OetConfig, StopConfig
 from policies.cgda.experiments import EpisodeResult, run_oet, run_offline
 from policies.cgda.generalization import GeneralizedAction, generalize
-from policies.cgda.iron import IronTask, IronWorld, joints_for, load_iron_demonstrations
+from policies.cgda.iron import IronTask, IronWorld, iron_oet, iron_stops, joints_for, load_iron_demonstrations
 from policies.cgda.mental import MentalExecutor
 from policies.cgda.oet import OetPlanner
 from policies.cgda.optimizers import make_optimizer
@@ -65,18 +65,10 @@ class IronBench:
         return IronWorld(motion, self.task)
 
     def stops(self, n: int) -> tuple[StopConfig, StopConfig]:
-        """(FTE's stop, IET's and OET's per-goal stop): the thesis' 300 / 75 and 300 / n / 75 / n."""
-        iron = self.config.iron
-        fte = StopConfig(max_generations=iron.generations, stagnation_generations=iron.stagnation,
-                         stagnation_delta=iron.stagnation_delta, tolerance=1e-9)
-        per_goal = StopConfig(max_generations=max(1, iron.generations // n),
-                              stagnation_generations=max(1, iron.stagnation // n),
-                              stagnation_delta=iron.stagnation_delta, tolerance=iron.goal_tolerance)
-        return fte, per_goal
+        return iron_stops(self.config.iron, n)
 
     def oet_config(self) -> OetConfig:
-        iron = self.config.iron
-        return replace(self.config.oet, localization_window=iron.localization_window, goal_tolerance=iron.goal_tolerance)
+        return iron_oet(self.config.iron, self.config.oet)
 
 
 @dataclass

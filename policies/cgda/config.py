@@ -171,6 +171,9 @@ class OetConfig:
     """The final goal is reached when the perceived features are this close to it."""
     localization_window: int = bounded(0, min=0, max=1_000_000)
     """0: localize over every goal at or after the last one reached; k > 0: only the next k."""
+    seed_current: bool = False
+    """(ours) Put the perceived joints into each evolution's first population, so that small moves
+    from where the arm is are searched from the start (the iron task turns it on)."""
     retries_without_change: int = bounded(2, min=0, max=1000)
     """(ours) When the best waypoint of an evolution is predicted to change no feature (it would be a
     wasted waypoint), evolve again from a fresh population, up to this many more times."""
@@ -213,6 +216,20 @@ class IronConfig:
     lets it sink a fraction of a millimetre): a move from there presses rather than hits a side."""
     compliance_grid_deg: float = bounded(5.0, min=0.5, max=45.0)
     """(ours) Joint grid on which the mental model samples the arm's vertical compliance over the board."""
+
+
+@dataclass
+class IronModeConfig:
+    """The daemon's iron mode (``teo.scene: iron``): OET irons live; disturbances on ``npst/<robot>/iron``."""
+
+    seed: int = bounded(0, min=0, max=2**31 - 1)
+    demonstrations: str = "../shared/data/cgda-icra2018"
+    """Folder of the cgda-icra2018 demonstrations; when absent the mode irons the built-in action."""
+    max_board_shift: float = bounded(0.1, min=0.0, max=1.0)
+    """Largest board move one message may ask for, per axis (m)."""
+    max_push_force: float = bounded(80.0, min=0.0, max=1000.0)
+    """Largest push on the arm one message may ask for, per axis (N)."""
+    max_push_s: float = bounded(2.0, min=0.0, max=60.0)
 
 
 @dataclass

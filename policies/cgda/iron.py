@@ -17,11 +17,12 @@ force sensor.
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
-from policies.cgda.config import IronConfig
+from policies.cgda.config import IronConfig, OetConfig, StopConfig
 from policies.cgda.demonstrations import FORCE_STREAM, RIGHT_ARM_STREAM, demonstration_files, read_stream
 from policies.cgda.features import FeatureTrajectory
 from policies.cgda.generalization import GeneralizedAction, action_from_goals
@@ -99,7 +100,10 @@ class IronTask:
         return out
 
     def features(self, state: np.ndarray) -> np.ndarray:
+        """[x, y, z, Fz / force_scale], the position relative to where the board was built: when the
+        board is moved, the action moves with it."""
         out = np.array(state[:4], dtype=float)
+        out[:3] -= state[4:] - self.surface
         out[3] /= self.config.force_scale
         return out
 
@@ -171,6 +175,24 @@ class IronTask:
                                  nodes=action.nodes, d_time=action.d_time)
 
 
+def iron_stops(config: IronConfig, n: int) -> tuple[StopConfig, StopConfig]:
+    """(FTE's stop, IET's and OET's per-goal stop): the thesis' 300 generations or 75 without
+    improvement for FTE, 300 / n or 75 / n per goal."""
+    fte = StopConfig(max_generations=config.generations, stagnation_generations=config.stagnation,
+                     stagnation_delta=config.stagnation_delta, tolerance=1e-9)
+    per_goal = StopConfig(max_generations=max(1, config.generations // n),
+                          stagnation_generations=max(1, config.stagnation // n),
+                          stagnation_delta=config.stagnation_delta, tolerance=config.goal_tolerance)
+    return fte, per_goal
+
+
+def iron_oet(config: IronConfig, oet: OetConfig) -> OetConfig:
+    """OET's settings on the iron task: localization over goals j..j+2, the iron's goal tolerance, and
+    each evolution seeded with the joints where the arm is (pressing is a small move from there)."""
+    return replace(oet, localization_window=config.localization_window, goal_tolerance=config.goal_tolerance,
+                   seed_current=True)
+
+
 def load_iron_demonstrations(root: str | Path, action: str = "iron") -> list[FeatureTrajectory]:
     """One (x, y, z, Fz) trajectory per demonstration: the right arm's end effector and the JR3's Fz.
 
@@ -192,6 +214,13 @@ def load_iron_demonstrations(root: str | Path, action: str = "iron") -> list[Fea
     return out
 
 
+def sensed_state(task: IronTask, backend, force: float) -> np.ndarray:
+    """The task's state as TEO's sensors give it (``backend``: a ``TeoBackend`` of the iron scene):
+    the sole's position, ``force`` (the wrist sensor, averaged by the caller) and the board's surface."""
+    surface = backend.board_top() + [0.0, 0.0, backend.config.iron.sole_radius]
+    return task.state(backend.tool_position(), force, surface)
+
+
 class IronWorld(ExecutedWorld):
     """The executed iron scene: perception reads the sole's position and the wrist force sensor of the
     physically simulated TEO (``TeoBackend`` with ``scene='iron'``), never the mental model. The
@@ -206,8 +235,7 @@ class IronWorld(ExecutedWorld):
 
     def read(self, force: float) -> np.ndarray:
         """The task state now, with ``force`` as the perceived force."""
-        surface = self.backend.board_top() + [0.0, 0.0, self.backend.config.iron.sole_radius]
-        return self.task.state(self.backend.tool_position(), force, surface)
+        return sensed_state(self.task, self.backend, force)
 
     def reset_task(self) -> None:
         self.state = self.read(self.backend.pressing_force())

@@ -108,6 +108,7 @@ class OetPlanner:
         self.goals = action.with_start()
         self.status = OetStatus()
         self.history: list[OetStep] = []
+        self._steps_before = 0
 
     @classmethod
     def from_config(cls, simulator: ToolSimulator, task: TaskModel, config: CgdaConfig | None = None,
@@ -131,6 +132,13 @@ class OetPlanner:
         """Start again (e.g. a fresh wall)."""
         self.status = OetStatus()
         self.history = []
+        self._steps_before = 0
+
+    def resume(self) -> None:
+        """Go on after the loop ended (e.g. the world was disturbed), from the goal localized last,
+        with a fresh step budget."""
+        self.status.done, self.status.reason = False, ""
+        self._steps_before = self.status.steps
 
     def localize(self, features: np.ndarray) -> int:
         return localize(features, self.goals, self.status.goal_index, self.config.localization_window)
@@ -149,7 +157,7 @@ class OetPlanner:
         if self.goal_reached(perceived.features):
             status.done, status.reason = True, "goal reached"
             return None
-        if status.steps >= self.max_steps:
+        if status.steps - self._steps_before >= self.max_steps:
             status.done, status.reason = True, "step limit"
             return None
         target_index = next_target(perceived.features, self.goals, j, self.config.goal_tolerance)
@@ -167,7 +175,9 @@ class OetPlanner:
         now = np.asarray(perceived.features, dtype=float)
         evaluations = 0
         for _attempt in range(1 + self.config.retries_without_change):
-            result = self.optimizer.minimize(fitness, self.box, self.rng, self.stop, target=self.stop.tolerance)
+            seeds = start.joints[None, :] if self.config.seed_current else None
+            result = self.optimizer.minimize(fitness, self.box, self.rng, self.stop, target=self.stop.tolerance,
+                                             initial=seeds)
             evaluations += result.evaluations
             after = executor.execute(start, result.x)
             predicted = executor.features(after) if after is not None else now
