@@ -71,6 +71,7 @@ class Daemon:
         self.instance = f"{socket.gethostname()}-{os.getpid()}"
         self.exit_code = 0
         self.failure: str | None = None
+        self._publish_failures = 0
 
     def start(self) -> None:
         """Open the bus, refuse to run beside another daemon of the same robot name, then start."""
@@ -138,7 +139,10 @@ class Daemon:
             thread.join(timeout=5.0)
         self.mode.stop()
         self.events.put("status", "daemon stopped", status="stopped")
-        self._publish_and_record()
+        try:
+            self._publish_and_record()
+        except Exception as error:  # noqa: BLE001 - what failed before may fail again: still close cleanly
+            print(f"npst daemon: last publish failed: {error}", file=sys.stderr)
         if self.recorder is not None:
             self.recorder.close()
         self.bus.close()
@@ -177,11 +181,16 @@ class Daemon:
     def _publish_and_record(self) -> None:
         events = self.events.drain()
         try:
-            self.bus.publish("state", self.mode.state_message())
-            for event in events:
+            for event in events:  # first: an error event must get out even when the state cannot
                 self.bus.publish("events", event.to_message())
-        except Exception as error:  # noqa: BLE001 - a failed publish must not end the daemon
-            print(f"npst daemon: publish failed: {error}", file=sys.stderr)
+            self.bus.publish("state", self.mode.state_message())
+            self._publish_failures = 0
+        except Exception as error:  # noqa: BLE001 - one failed publish must not end the daemon; a second of them does
+            self._publish_failures += 1
+            if self._publish_failures == 1:
+                print(f"npst daemon: publish failed: {error}", file=sys.stderr)
+            if self._publish_failures >= self.config.control.state_rate_hz:
+                raise RuntimeError(f"publishing has failed for a second: {error!r}") from error
         if self.recorder is not None:
             try:
                 self.recorder.at(max(self.mode.sim_time, self.recorder.time))

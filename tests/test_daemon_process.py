@@ -49,3 +49,23 @@ def test_bad_config_stops_the_daemon_with_a_clear_message(tmp_path):
 def test_style_without_daemon_exits_non_zero():
     result = npst("style", "--connect", "tcp/127.0.0.1:9", "--timeout", "0.5")
     assert result.returncode == 1
+
+
+def test_after_sigkill_review_reads_the_recording_up_to_its_last_second(tmp_path):
+    import signal
+    import time
+
+    record = tmp_path / "killed.rrd"
+    daemon = DaemonProcess(record=record).start()
+    with daemon.client() as client:
+        client.become_operator()
+        started = time.monotonic()
+        while time.monotonic() - started < 2.5:
+            client.send([0.5, 0.1, 0.45])
+            time.sleep(0.01)
+        killed_at = client.state()["sim_time"]
+    daemon.process.send_signal(signal.SIGKILL)
+    daemon.process.wait()
+    summary = summarise(record)
+    assert summary["duration_s"] > killed_at - 1.0
+    assert summary["accepted"] > 100

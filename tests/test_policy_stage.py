@@ -59,3 +59,51 @@ def test_styled_targets_come_from_the_worker_and_a_dead_worker_falls_back_to_non
         assert any("worker died" in e.message for e in events.drain())
     finally:
         stage.stop()
+
+
+def test_policy_targets_that_are_not_finite_or_far_off_are_refused():
+    from service.policy_stage import check_policy_target
+
+    operator = [0.5, 0.0, 0.4]
+    assert check_policy_target(np.array([0.51, 0.0, 0.4]), operator, 0.1) is None
+    assert "finite" in check_policy_target(np.array([np.nan, 0.0, 0.4]), operator, 0.1)
+    assert "mm from the operator" in check_policy_target(np.array([0.7, 0.0, 0.4]), operator, 0.1)
+
+
+def _tracking_loop_with(stage):
+    loop = build_loop()
+    loop.stage = stage
+    wall = 0.0
+    for _ in range(300):
+        loop.inbox.offer(packed([0.5, 0.05, 0.45]), "", received=wall)
+        loop.tick(wall)
+        wall += loop.dt
+    return loop
+
+
+@pytest.mark.skipif(not (WEIGHTS / "calm.pt").exists(), reason="no shipped style weights in policies/weights")
+def test_late_worker_replies_are_dropped_and_far_targets_fall_back_to_the_operator():
+    events = EventQueue()
+    # a policy may offset up to ~30 mm; with 0.5 mm allowed every styled target is refused
+    stage = PolicyStage(PolicyConfig(styles=["calm"], weights_dir=str(WEIGHTS), max_offset_m=0.001), events)
+    snapshot = {"value": None}
+    stage.start(lambda: snapshot["value"])
+    try:
+        worker = stage._worker
+        operator, robot = [0.5, 0.05, 0.45], [0.5, 0.06, 0.45]
+        assert worker.step("calm", operator, robot, True, timeout=1e-6) is None  # answered too late
+        reply = worker.step("calm", operator, robot, False, timeout=5.0)
+        assert reply is not None and worker.late_replies == 1  # the late answer was not taken for this one
+
+        loop = _tracking_loop_with(stage)
+        stage.request("calm", 1.0)
+        snapshot["value"] = loop.latest_snapshot
+        deadline = time.monotonic() + 10.0
+        while stage.fallbacks < 2 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert stage.fallbacks >= 2 and stage.steps == 0
+        operator_target = np.array([0.5, 0.05, 0.45])
+        assert stage.target(operator_target, np.zeros(3))[0] is operator_target
+        assert any(e.kind == "policy_fallback" for e in events.drain())
+    finally:
+        stage.stop()

@@ -86,3 +86,28 @@ def test_an_unreachable_live_viewer_never_holds_up_the_file(tmp_path):
     assert time.monotonic() - started < 20.0
     verify(path)
     assert summarise(path)["duration_s"] >= 0.0
+
+
+def test_retention_deletes_the_oldest_files_by_total_and_age_never_the_current(tmp_path):
+    from service.recording import apply_retention
+
+    now = time.time()
+    sizes = {"a.rrd": 400_000, "b.rrd": 400_000, "c.rrd": 400_000, "current.rrd": 400_000}
+    for age_h, (name, size) in zip((50, 30, 2, 100), sizes.items()):
+        (tmp_path / name).write_bytes(b"x" * size)
+        os.utime(tmp_path / name, (now - age_h * 3600, now - age_h * 3600))
+    (tmp_path / "notes.txt").write_text("not a recording")
+    notices = apply_retention(tmp_path, tmp_path / "current.rrd", max_total_mb=1.0, max_age_h=40, now=now)
+    # a.rrd: older than 40 h; b.rrd: the total was still over 1 MB; c.rrd fits; current.rrd is never deleted
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["c.rrd", "current.rrd", "notes.txt"]
+    assert len(notices) == 2 and "older than 40 h" in notices[0] and "over 1 MB" in notices[1]
+    assert apply_retention(tmp_path, None, max_total_mb=0.0, max_age_h=0.0, now=now) == []  # both off
+
+
+def test_a_rotating_run_keeps_only_what_retention_allows(tmp_path):
+    path = tmp_path / "kept.rrd"
+    recorder = record_run(path, RecordingConfig(rotate_after_s=1.0, max_total_mb=0.000001), seconds=2.5)
+    assert len(recorder.segments) >= 2
+    assert [p for p in tmp_path.iterdir()] == [recorder.segments[-1]]  # the segment being written stayed
+    assert len(recorder.take_notices()) == len(recorder.segments) - 1
+    verify(recorder.segments[-1])
