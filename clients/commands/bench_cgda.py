@@ -7,10 +7,15 @@ separate, physically simulated TEO (Ruckig-smoothed, 1 kHz), whose real tool pat
 Tables (thesis values as the issue quotes them; "-" where it quotes none):
 - Table 4, paint, IET with SST / PSO / AFFG-PSO / FI-PSO: evaluations, discrepancy, painted %;
 - Table 3, wax (x, y, z on a 30 cm circle), IET with the four optimisers;
-- Tables 7 and 8, Table 4 again with the spatial (dilated box) and the velocity (joint step) constraint;
+- Tables 5-8, the constraint sweeps (wax and paint, spatial and velocity), :mod:`bench_cgda_sweeps`;
 - Table 9, paint, FTE / IE / IET / OET: evaluations, discrepancy, RIT (planning + motion), painted %;
 - a collaborative OET run (a simulated person paints random cells between waypoints);
-- with ``--data``, the generalization of the real demonstrations (D_time, n) and OET against it.
+- with ``--data``, the generalization of the real demonstrations (D_time, n) and OET against it;
+- Table 10, iron, FTE / IET / OET with real contact force, :mod:`bench_cgda_iron`;
+- the GMR baseline beside CGDA on paint and iron, :mod:`bench_cgda_gmr`.
+
+The thesis' cells the issues quote are printed; the other cells of Tables 3, 4 and 9 (the PSO rows,
+the standard deviations) are not quoted anywhere this project can read, and print as "-".
 """
 
 from __future__ import annotations
@@ -43,6 +48,7 @@ DEFAULT_DATA = Path(__file__).resolve().parents[2].parent / "shared" / "data" / 
 
 THESIS = {
     "table4_sst": {"evaluations": 539, "discrepancy": 7.25, "painted": 94.4},
+    "table4_fi_pso": {"painted": 87.88},
     "table3_sst": {"evaluations": 9679},
     "table9_oet": {"evaluations": 1603, "discrepancy": 40.19, "rit": 4.0, "painted": 89.58},
     "paint_demos": {"d_time": 130.2, "t_min": 10.0, "n": 13},
@@ -57,8 +63,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="folder of the cgda-icra2018 demonstrations (skipped when absent)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the first repetition")
     parser.add_argument("--repetitions", type=int, default=0, help="override the repetition count of every table")
-    parser.add_argument("--tables", default="4,3,7,8,9,collab,data,10,gmr",
-                        help="comma-separated subset of: 4, 3, 7, 8, 9, collab, data, 10, gmr")
+    parser.add_argument("--tables", default="4,3,5,6,7,8,9,collab,data,10,gmr",
+                        help="comma-separated subset of: 4, 3, 5, 6, 7, 8, 9, collab, data, 10, gmr")
 
 
 # -- set-up ------------------------------------------------------------------------------------------
@@ -343,19 +349,14 @@ def run(args: argparse.Namespace) -> int:
     reachability(teo, config)
     if "4" in tables:
         table_paint(teo, config, reps, seed, f"Table 4 - paint, IET (executed; {reps} repetitions)",
-                    {"sst": THESIS["table4_sst"]})
+                    {"sst": THESIS["table4_sst"], "fi_pso": THESIS["table4_fi_pso"]})
     if "3" in tables:
         table_wax(teo, config, heavy, seed)
-    if "7" in tables:
-        spatial = replace(config.constraints, spatial=replace(config.constraints.spatial, enabled=True))
-        table_paint(teo, replace(config, constraints=spatial), heavy, seed,
-                    f"Table 7 - paint, IET with the spatial constraint (box of the wall dilated by "
-                    f"{spatial.spatial.dilation} m at each waypoint; {heavy} repetitions)", None)
-    if "8" in tables:
-        velocity = replace(config.constraints, velocity=replace(config.constraints.velocity, enabled=True))
-        table_paint(teo, replace(config, constraints=velocity), heavy, seed,
-                    f"Table 8 - paint, IET with the velocity constraint (at most {velocity.velocity.max_step_deg:g} deg "
-                    f"per joint per waypoint; {heavy} repetitions)", None)
+    for number in ("5", "6", "7", "8"):
+        if number in tables:
+            from clients.commands.bench_cgda_sweeps import table_sweep
+
+            table_sweep(number, teo, config, heavy, seed, offline_episodes, _stats, _print_table, _thesis)
     if "9" in tables:
         table_strategies(teo, config, heavy if quick else reps, seed)
     if "collab" in tables:

@@ -1,0 +1,67 @@
+"""`npst bench cgda`'s constraint sweeps (thesis Tables 5-8): SST-IET on wax and paint with the spatial
+constraint (the task's box dilated by 0.01 ... 0.3 m, or none) and with the velocity constraint (the
+largest joint step per waypoint, or none). Each cell is executed on the simulated TEO; the thesis'
+value is printed beside ours where the issue quotes it ("-" where it does not)."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from policies.cgda.config import CgdaConfig
+from policies.cgda.paint import PaintWall
+from policies.cgda.wax import WaxCircle
+
+DILATIONS = (0.01, 0.05, 0.1, 0.2, 0.3, None)
+SWEEPS = {
+    "5": ("wax", "spatial", DILATIONS, {0.01: 3212, 0.05: 3163, 0.1: 2993, 0.2: 4960, 0.3: 5722, None: 9679}),
+    "6": ("wax", "velocity", (5, 10, 20, 60, 80, None), {}),
+    "7": ("paint", "spatial", DILATIONS, {}),
+    "8": ("paint", "velocity", (20, 60, 80, 100, 120, None), {}),
+}
+
+
+def constrained(config: CgdaConfig, kind: str, value: float | None) -> CgdaConfig:
+    """``config`` with only the ``kind`` constraint at ``value`` (None: no constraint at all)."""
+    constraints = replace(config.constraints, spatial=replace(config.constraints.spatial, enabled=False),
+                          velocity=replace(config.constraints.velocity, enabled=False))
+    if value is not None and kind == "spatial":
+        constraints = replace(constraints, spatial=replace(constraints.spatial, enabled=True, dilation=float(value)))
+    elif value is not None:
+        constraints = replace(constraints, velocity=replace(constraints.velocity, enabled=True,
+                                                            max_step_deg=float(value)))
+    return replace(config, constraints=constraints)
+
+
+def table_sweep(number: str, teo, config: CgdaConfig, reps: int, seed: int, offline_episodes, stats, print_table,
+                thesis_cell) -> None:
+    task_name, kind, values, thesis = SWEEPS[number]
+    if task_name == "wax":
+        task = WaxCircle(config.wax)
+        stop = replace(config.optimizer.stop, tolerance=config.wax.tolerance, max_generations=config.wax.max_generations)
+        cells = None
+    else:
+        task = PaintWall(config.paint)
+        stop, cells = config.optimizer.stop, task.centres
+    action = task.action()
+    rows = []
+    for value in values:
+        row = offline_episodes(teo, task, action, constrained(config, kind, value), "iet", "sst", stop, reps, seed,
+                               cells)
+        results = row.results
+        if task_name == "wax":
+            outcome = stats([float(np.max(np.linalg.norm(r.features - action.goals, axis=1))) * 100 for r in results], 2)
+            discrepancy = stats([r.discrepancy * 100 for r in results], 2)
+        else:
+            outcome = stats([float(r.final[0]) for r in results], 1)
+            discrepancy = stats([r.discrepancy for r in results], 2)
+        label = "none" if value is None else (f"{value:g} m" if kind == "spatial" else f"{value:g} deg")
+        rows.append([label, stats([r.evaluations for r in results], 0), thesis_cell(thesis.get(value), 0), discrepancy,
+                     outcome, f"{row.seconds / reps:.2f}"])
+    what = ("dilatation of the task's box, checked at each waypoint" if kind == "spatial"
+            else "largest joint step per waypoint")
+    unit = "[cm]" if task_name == "wax" else "[%]"
+    print_table(f"Table {number} - {task_name}, SST-IET with the {kind} constraint ({what}; executed; {reps} "
+                f"repetitions)", [kind, "evaluations", "thesis", f"discrepancy {unit}",
+                                  "worst goal error [cm]" if task_name == "wax" else "painted [%]", "s/run"], rows)
