@@ -16,19 +16,23 @@ os.environ.setdefault("RERUN_ANALYTICS", "0")
 DEFAULT_CONFIG = "config/default.yaml"
 # Subcommands that live in their own modules; each module exposes ``register(subparsers)``.
 PLUGIN_COMMANDS = ("clients.commands.train", "clients.commands.train_ae", "clients.commands.eval_styles",
-                   "clients.commands.paint", "clients.commands.import_ae", "clients.commands.optimize")
+                   "clients.commands.paint", "clients.commands.import_ae", "clients.commands.optimize",
+                   "clients.commands.train_discrete")
 
 
 def _endpoints(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--connect", action="append", metavar="ENDPOINT",
-                        help="Zenoh endpoint of the daemon or a router (repeatable; default tcp/127.0.0.1:7447)")
+                        help="Zenoh endpoint of the daemon or a router (repeatable; default tcp/127.0.0.1:7447, "
+                             "or the --zenoh-config file's)")
     parser.add_argument("--robot", default="panda", help="robot name, the key prefix npst/<robot>/ (default panda)")
+    parser.add_argument("--zenoh-config", metavar="FILE",
+                        help="Zenoh's own JSON5 config: TLS certificates, user/password (config/zenoh/ has examples)")
 
 
 def _client(args: argparse.Namespace):
-    from clients.api import DEFAULT_ENDPOINT, NpstClient
+    from clients.api import NpstClient
 
-    return NpstClient(robot=args.robot, connect=args.connect or [DEFAULT_ENDPOINT])
+    return NpstClient(robot=args.robot, connect=args.connect or None, zenoh_config=args.zenoh_config)
 
 
 # --- daemon -------------------------------------------------------------------------------
@@ -50,6 +54,16 @@ def cmd_daemon(args: argparse.Namespace) -> int:
         config.zenoh.listen = list(args.listen)
     if args.connect:
         config.zenoh.connect = list(args.connect)
+    if args.zenoh_config:
+        config.zenoh.config_file = args.zenoh_config
+    if config.zenoh.config_file:
+        from service.bus import load_zenoh_file
+
+        try:
+            load_zenoh_file(config.zenoh.config_file)
+        except ConfigError as error:
+            print(f"npst daemon: {error}", file=sys.stderr)
+            return 2
     if args.no_record:
         config.recording.enabled = False
     record = Path(args.record) if args.record else None
@@ -115,8 +129,8 @@ def cmd_review(args: argparse.Namespace) -> int:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
-    if args.target == "cgda":
-        module = importlib.import_module("clients.commands.bench_cgda")
+    if args.target in ("cgda", "npst"):
+        module = importlib.import_module(f"clients.commands.bench_{args.target}")
         return module.run(args)
     from clients import bench
 
@@ -141,6 +155,9 @@ def build_parser() -> argparse.ArgumentParser:
     daemon.add_argument("--listen", action="append", metavar="ENDPOINT", help="Zenoh listen endpoint (repeatable)")
     daemon.add_argument("--connect", action="append", metavar="ENDPOINT",
                         help="Zenoh endpoint to connect to, e.g. a zenohd router tcp/HOST:7447 (repeatable)")
+    daemon.add_argument("--zenoh-config", metavar="FILE",
+                        help="Zenoh's own JSON5 config merged in: TLS, mTLS, user/password, access control "
+                             "(examples in config/zenoh/)")
     daemon.add_argument("--record", metavar="PATH", help="Rerun file (default recordings/<UTC time>-<robot>.rrd)")
     daemon.add_argument("--no-record", action="store_true", help="do not write a recording file")
     daemon.add_argument("--rerun-connect", metavar="URL", help="also stream live to a Rerun viewer")
@@ -172,15 +189,16 @@ def build_parser() -> argparse.ArgumentParser:
     review.add_argument("--open", action="store_true", help="also open it in the Rerun viewer")
     review.set_defaults(handler=cmd_review)
 
-    bench = sub.add_parser("bench", help="benchmarks: latency, loop, recording, cgda")
-    bench.add_argument("target", choices=("latency", "loop", "recording", "cgda"))
+    bench = sub.add_parser("bench", help="benchmarks: latency, loop, recording, cgda, npst")
+    bench.add_argument("target", choices=("latency", "loop", "recording", "cgda", "npst"))
     bench.add_argument("--seconds", type=float, default=None,
                        help="length of each measured phase (default 10; recording: simulated seconds, default 3600)")
     bench.add_argument("--config", help="YAML config for the daemon under test")
-    try:
-        importlib.import_module("clients.commands.bench_cgda").add_arguments(bench)
-    except ImportError:
-        pass
+    for target in ("cgda", "npst"):
+        try:
+            importlib.import_module(f"clients.commands.bench_{target}").add_arguments(bench)
+        except ImportError:
+            pass
     bench.set_defaults(handler=cmd_bench)
 
     demo = sub.add_parser("demo", help="the main job: daemon + scripted figure-eight + review")
