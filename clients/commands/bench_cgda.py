@@ -21,28 +21,22 @@ the standard deviations) are not quoted anywhere this project can read, and prin
 from __future__ import annotations
 
 import argparse
-import math
 import time
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
-from policies.cgda.collaborator import SimulatedCollaborator
-from policies.cgda.config import CgdaConfig, CollaboratorConfig, GeneralizationConfig, StopConfig
-from policies.cgda.constraints import build_constraints
+from clients.commands.bench_cgda_common import (Row, Teo, oet_episodes, offline_episodes, planning_line, print_table,
+                                                stats, thesis_cell)
+from policies.cgda.config import CgdaConfig, CollaboratorConfig, GeneralizationConfig
 from policies.cgda.demonstrations import DemonstrationsMissing, load_demonstrations
-from policies.cgda.experiments import EpisodeResult, run_oet, run_offline
-from policies.cgda.generalization import GeneralizedAction, generalize
+from policies.cgda.experiments import EpisodeResult
+from policies.cgda.generalization import generalize
 from policies.cgda.iron import load_iron_demonstrations
-from policies.cgda.mental import MentalExecutor
-from policies.cgda.motion import JointMotion, MotionLimits
-from policies.cgda.oet import OetPlanner
-from policies.cgda.optimizers import OPTIMIZERS, make_optimizer
+from policies.cgda.optimizers import OPTIMIZERS
 from policies.cgda.paint import PaintWall
 from policies.cgda.wax import WaxCircle
-from policies.cgda.world import ExecutedWorld
-from service.robots.teo import TeoBackend, TeoConfig, TeoMentalSimulator
 
 DEFAULT_DATA = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "cgda-icra2018"
 
@@ -70,86 +64,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 # -- set-up ------------------------------------------------------------------------------------------
 
 
-@dataclass
-class Teo:
-    config: TeoConfig
-    simulator: TeoMentalSimulator
-
-    @classmethod
-    def build(cls, config: TeoConfig | None = None) -> Teo:
-        config = config or TeoConfig()
-        return cls(config, TeoMentalSimulator(config))
-
-    def world(self, task, wall_cells: np.ndarray | None = None) -> ExecutedWorld:
-        return ExecutedWorld(self.motion(TeoBackend(self.config, wall_cells)), task)
-
-    def motion(self, robot: TeoBackend) -> JointMotion:
-        """The daemon's joint executor (``WaypointStepper``) on ``robot``."""
-        indices = self.config.search_indices()
-        low, high = self.config.search_box()
-        return JointMotion(robot, indices, MotionLimits.of(self.config.limits, indices), low, high)
-
-
-@dataclass
-class Row:
-    label: str
-    results: list[EpisodeResult]
-    seconds: float
-
-
-def _stats(values: list[float], digits: int = 1) -> str:
-    values = [v for v in values if v is not None and math.isfinite(v)]
-    if not values:
-        return "-"
-    if len(values) == 1:
-        return f"{values[0]:.{digits}f}"
-    return f"{np.mean(values):.{digits}f} ± {np.std(values):.{digits}f}"
-
-
-def _thesis(value: float | None, digits: int = 1) -> str:
-    return "-" if value is None else f"{value:.{digits}f}"
-
-
-def _print_table(title: str, header: list[str], rows: list[list[str]]) -> None:
-    widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(header)]
-    print(f"\n{title}")
-    print("  " + "  ".join(h.ljust(w) for h, w in zip(header, widths)))
-    print("  " + "  ".join("-" * w for w in widths))
-    for r in rows:
-        print("  " + "  ".join(c.ljust(w) for c, w in zip(r, widths)))
-
-
-# -- episodes ----------------------------------------------------------------------------------------
-
-
-def offline_episodes(teo: Teo, task, action: GeneralizedAction, config: CgdaConfig, strategy: str, optimizer: str,
-                     stop: StopConfig, repetitions: int, seed: int, wall_cells: np.ndarray | None = None) -> Row:
-    began = time.perf_counter()
-    results = []
-    constraints = build_constraints(config.constraints, task.bounds())
-    for rep in range(repetitions):
-        rng = np.random.default_rng(seed + rep)
-        executor = MentalExecutor(teo.simulator, task, replace(constraints, rejected=0))
-        world = teo.world(task, wall_cells)
-        results.append(run_offline(strategy, executor, action, make_optimizer(config.optimizer, optimizer), stop,
-                                   rng, world, config.strategy.seeding))
-    return Row(optimizer, results, time.perf_counter() - began)
-
-
-def oet_episodes(teo: Teo, wall: PaintWall, action: GeneralizedAction, config: CgdaConfig, repetitions: int,
-                 seed: int, collaborator: CollaboratorConfig | None = None, stop: StopConfig | None = None) -> Row:
-    began = time.perf_counter()
-    results = []
-    constraints = build_constraints(config.constraints, wall.bounds())
-    for rep in range(repetitions):
-        rng = np.random.default_rng(seed + rep)
-        planner = OetPlanner(MentalExecutor(teo.simulator, wall, replace(constraints, rejected=0)), action,
-                             make_optimizer(config.optimizer), stop or config.optimizer.stop, config.oet, rng)
-        person = SimulatedCollaborator(collaborator, np.random.default_rng(10_000 + seed + rep)) if collaborator else None
-        results.append(run_oet(planner, teo.world(wall, wall.centres), person, wall))
-    return Row("oet", results, time.perf_counter() - began)
-
-
 def _painted(results: list[EpisodeResult]) -> list[float]:
     return [float(r.final[0]) for r in results]
 
@@ -159,9 +73,9 @@ def _paint_rows(rows: list[Row], thesis: dict | None) -> list[list[str]]:
     for row in rows:
         t = (thesis or {}).get(row.label, {})
         out.append([OPTIMIZER_LABELS.get(row.label, row.label),
-                    _stats([r.evaluations for r in row.results], 0), _thesis(t.get("evaluations"), 0),
-                    _stats([r.discrepancy for r in row.results], 2), _thesis(t.get("discrepancy"), 2),
-                    _stats(_painted(row.results), 1), _thesis(t.get("painted"), 1),
+                    stats([r.evaluations for r in row.results], 0), thesis_cell(t.get("evaluations"), 0),
+                    stats([r.discrepancy for r in row.results], 2), thesis_cell(t.get("discrepancy"), 2),
+                    stats(_painted(row.results), 1), thesis_cell(t.get("painted"), 1),
                     f"{row.seconds / max(1, len(row.results)):.2f}"])
     return out
 
@@ -173,7 +87,7 @@ def table_paint(teo: Teo, config: CgdaConfig, reps: int, seed: int, title: str, 
     wall = PaintWall(config.paint)
     rows = [offline_episodes(teo, wall, wall.action(), config, "iet", name, config.optimizer.stop, reps, seed,
                              wall.centres) for name in OPTIMIZERS]
-    _print_table(title, PAINT_HEADER, _paint_rows(rows, thesis))
+    print_table(title, PAINT_HEADER, _paint_rows(rows, thesis))
     sst = rows[0].results
     print(f"  SST per run: evaluations max {max(r.evaluations for r in sst)}, painted min "
           f"{min(_painted(sst)):.1f} %" + ("; targets: painted >= 94.4 % on average with no more evaluations than "
@@ -188,10 +102,10 @@ def table_wax(teo: Teo, config: CgdaConfig, reps: int, seed: int) -> None:
         row = offline_episodes(teo, wax, wax.action(), config, "iet", name, stop, reps, seed)
         errors = [float(np.max(np.linalg.norm(r.features - wax.action().goals, axis=1))) * 100 for r in row.results]
         thesis = THESIS["table3_sst"] if name == "sst" else {}
-        rows.append([OPTIMIZER_LABELS[name], _stats([r.evaluations for r in row.results], 0),
-                     _thesis(thesis.get("evaluations"), 0), _stats([r.discrepancy * 100 for r in row.results], 2),
-                     _stats(errors, 2), f"{row.seconds / reps:.2f}"])
-    _print_table(f"Table 3 - wax, IET, {wax.config.goals} goals on a {wax.config.diameter * 100:.0f} cm circle "
+        rows.append([OPTIMIZER_LABELS[name], stats([r.evaluations for r in row.results], 0),
+                     thesis_cell(thesis.get("evaluations"), 0), stats([r.discrepancy * 100 for r in row.results], 2),
+                     stats(errors, 2), f"{row.seconds / reps:.2f}"])
+    print_table(f"Table 3 - wax, IET, {wax.config.goals} goals on a {wax.config.diameter * 100:.0f} cm circle "
                  f"(executed; {reps} repetitions)",
                  ["optimizer", "evaluations", "thesis", "discrepancy [cm]", "worst goal error [cm]", "s/run"], rows)
 
@@ -216,20 +130,18 @@ def table_strategies(teo: Teo, config: CgdaConfig, reps: int, seed: int) -> list
             rit = f"{np.median(planning) * 1e3:.1f} ms + {np.mean(motion):.2f} s"
         else:  # offline: the whole plan first, then the motions back to back
             rit = f"{np.mean(planning):.2f} s once + {np.mean(motion):.2f} s"
-        out.append([row.label, _stats([r.evaluations for r in row.results], 0), _thesis(t.get("evaluations"), 0),
-                    _stats([r.discrepancy for r in row.results], 2), _thesis(t.get("discrepancy"), 2), rit,
-                    _thesis(t.get("rit"), 1) + (" s" if t.get("rit") else ""),
-                    _stats(_painted(row.results), 1), _thesis(t.get("painted"), 2),
-                    _stats([r.waypoints for r in row.results], 1)])
-    _print_table(f"Table 9 - paint strategies with SST (executed; {reps} repetitions). RIT = planning (median per "
+        out.append([row.label, stats([r.evaluations for r in row.results], 0), thesis_cell(t.get("evaluations"), 0),
+                    stats([r.discrepancy for r in row.results], 2), thesis_cell(t.get("discrepancy"), 2), rit,
+                    thesis_cell(t.get("rit"), 1) + (" s" if t.get("rit") else ""),
+                    stats(_painted(row.results), 1), thesis_cell(t.get("painted"), 2),
+                    stats([r.waypoints for r in row.results], 1)])
+    print_table(f"Table 9 - paint strategies with SST (executed; {reps} repetitions). RIT = planning (median per "
                  "waypoint for OET) + motion (mean per waypoint, simulated seconds)",
                  ["strategy", "evaluations", "thesis", "discrepancy [%]", "thesis", "RIT", "thesis", "painted [%]",
                   "thesis", "waypoints"], out)
     oet = rows[-1]
-    planning = np.array([p for r in oet.results for p in r.planning_s]) * 1e3
-    print(f"  OET planning per waypoint: median {np.median(planning):.1f} ms, p90 {np.percentile(planning, 90):.1f} ms,"
-          f" max {planning.max():.1f} ms; targets: painted >= 94 % (mean "
-          f"{np.mean(_painted(oet.results)):.1f} %), median planning <= 20 ms")
+    print(f"  OET planning per waypoint: {planning_line(oet.results)}; targets: painted >= 94 % (mean "
+          f"{np.mean(_painted(oet.results)):.1f} %), planning p90 <= 20 ms")
     return rows
 
 
@@ -242,7 +154,7 @@ def table_collaboration(teo: Teo, config: CgdaConfig, reps: int, seed: int, coll
                      str(r.evaluations), f"{np.median(r.planning_s) * 1e3:.1f} ms",
                      f"{np.mean(r.motion_s):.2f} s" if r.motion_s else "-", r.reason])
     finished = sum(r.final[0] >= 100.0 - 1e-9 for r in row.results)
-    _print_table(f"Collaborative paint, OET + a simulated collaborator (p = {collaborator.probability} per waypoint, "
+    print_table(f"Collaborative paint, OET + a simulated collaborator (p = {collaborator.probability} per waypoint, "
                  f"1-{collaborator.max_cells} cells, from waypoint {collaborator.first_step})",
                  ["seed", "painted [%]", "by collaborator", "robot waypoints", "wasted", "evaluations",
                   "median planning", "mean motion", "end"], rows)
@@ -260,11 +172,11 @@ def table_data(teo: Teo, config: CgdaConfig, data: Path, reps: int, seed: int) -
         return None
     paint_action = generalize(paint, config.generalization)
     iron_action = generalize(iron, GeneralizationConfig(t_min_s=THESIS["iron_demos"]["t_min"]))
-    rows = [["paint", str(len(paint)), f"{paint_action.d_time:.1f}", _thesis(THESIS["paint_demos"]["d_time"]),
+    rows = [["paint", str(len(paint)), f"{paint_action.d_time:.1f}", thesis_cell(THESIS["paint_demos"]["d_time"]),
              f"{config.generalization.t_min_s:g}", str(paint_action.n), str(THESIS["paint_demos"]["n"])],
-            ["iron (arm + jr3)", str(len(iron)), f"{iron_action.d_time:.1f}", _thesis(THESIS["iron_demos"]["d_time"]),
+            ["iron (arm + jr3)", str(len(iron)), f"{iron_action.d_time:.1f}", thesis_cell(THESIS["iron_demos"]["d_time"]),
              f"{THESIS['iron_demos']['t_min']:g}", str(iron_action.n), str(THESIS["iron_demos"]["n"])]]
-    _print_table(f"Generalization of the real demonstrations ({data})",
+    print_table(f"Generalization of the real demonstrations ({data})",
                  ["action", "demos", "D_time [s]", "thesis", "T_min [s]", "n", "thesis"], rows)
     wall = PaintWall(config.paint)
     half_cell = 100.0 / wall.cell_count / 2
@@ -273,9 +185,9 @@ def table_data(teo: Teo, config: CgdaConfig, data: Path, reps: int, seed: int) -
                        stop=replace(config.optimizer.stop, tolerance=half_cell))
     planning = [p for r in row.results for p in r.planning_s]
     print(f"  OET against the demonstrations' generalized paint trajectory (n = {paint_action.n}; a goal counts as met "
-          f"within half a cell): painted {_stats(_painted(row.results))} %, evaluations "
-          f"{_stats([r.evaluations for r in row.results], 0)}, discrepancy {_stats([r.discrepancy for r in row.results], 2)},"
-          f" waypoints {_stats([r.waypoints for r in row.results])}, median planning {np.median(planning) * 1e3:.1f} ms")
+          f"within half a cell): painted {stats(_painted(row.results))} %, evaluations "
+          f"{stats([r.evaluations for r in row.results], 0)}, discrepancy {stats([r.discrepancy for r in row.results], 2)},"
+          f" waypoints {stats([r.waypoints for r in row.results])}, median planning {np.median(planning) * 1e3:.1f} ms")
     return _painted(row.results)
 
 
@@ -289,7 +201,7 @@ def table_iron_run(teo: Teo, config: CgdaConfig, data: Path, reps: int, seed: in
     except (DemonstrationsMissing, OSError) as error:
         print(f"\nIron demonstrations: skipped ({error}); Table 10 runs on the built-in descend-press-ascend action")
         action, source = bench.task.action(), "built-in action"
-    return bench, action, table_iron(bench, action, reps, seed, teo.motion, _stats, _print_table, source)
+    return bench, action, table_iron(bench, action, reps, seed, teo.motion, source)
 
 
 def table_gmr(teo: Teo, config: CgdaConfig, data: Path, paint_oet: list[float] | None, iron) -> None:
@@ -309,14 +221,14 @@ def table_gmr(teo: Teo, config: CgdaConfig, data: Path, paint_oet: list[float] |
     oet_iron = iron[2]["OET"] if iron else []
     force_scale = config.iron.force_scale
     rows = [["paint", f"K = {config.gmr.paint_components}", f"{paint.features[-1, 0]:.1f} % painted",
-             f"{THESIS_GMR['paint']:.2f} %", f"{_stats(paint_oet)} % painted (OET)" if paint_oet else "-", "-"],
+             f"{THESIS_GMR['paint']:.2f} %", f"{stats(paint_oet)} % painted (OET)" if paint_oet else "-", "-"],
             ["iron", f"K = {config.gmr.iron_components}",
              f"peak {peak:.1f} N, at samples {ironing.features[:, 3].max() * force_scale:.1f} N",
              "close to 0 N",
-             f"peak {_stats([e.peak_force for e in oet_iron])} N (OET)" if oet_iron else "-",
+             f"peak {stats([e.peak_force for e in oet_iron])} N (OET)" if oet_iron else "-",
              f"{discrepancy_at_goals(ironing, action.goals, action.nodes):.2f} vs OET "
-             f"{_stats([e.result.discrepancy for e in oet_iron], 2)}" if oet_iron else "-"]]
-    _print_table(f"GMR baseline (GMM by EM over time + features, conditioned on time, {config.gmr.samples} "
+             f"{stats([e.result.discrepancy for e in oet_iron], 2)}" if oet_iron else "-"]]
+    print_table(f"GMR baseline (GMM by EM over time + features, conditioned on time, {config.gmr.samples} "
                  f"positions by IK through the simulated TEO; {time.perf_counter() - began:.1f} s)",
                  ["task", "GMM", "GMR (ours)", "thesis GMR", "CGDA (ours, this run)", "discrepancy at the goals"],
                  rows)
@@ -356,7 +268,7 @@ def run(args: argparse.Namespace) -> int:
         if number in tables:
             from clients.commands.bench_cgda_sweeps import table_sweep
 
-            table_sweep(number, teo, config, heavy, seed, offline_episodes, _stats, _print_table, _thesis)
+            table_sweep(number, teo, config, heavy, seed)
     if "9" in tables:
         table_strategies(teo, config, heavy if quick else reps, seed)
     if "collab" in tables:

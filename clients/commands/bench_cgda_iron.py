@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from clients.commands.bench_cgda_common import planning_line, print_table, stats
 from policies.cgda.config import CgdaConfig, GeneralizationConfig, OetConfig, StopConfig
 from policies.cgda.experiments import EpisodeResult, run_oet, run_offline
 from policies.cgda.generalization import GeneralizedAction, generalize
@@ -99,7 +100,7 @@ def iron_episodes(bench: IronBench, action: GeneralizedAction, strategy: str, re
     return out
 
 
-def table_iron(bench: IronBench, action: GeneralizedAction, reps: int, seed: int, motion_factory, stats, print_table,
+def table_iron(bench: IronBench, action: GeneralizedAction, reps: int, seed: int, motion_factory,
                source: str) -> dict[str, list[IronEpisode]]:
     rows, episodes = [], {}
     for label, strategy in (("FTE", "fte"), ("IET", "iet"), ("OET", "oet")):
@@ -122,8 +123,7 @@ def table_iron(bench: IronBench, action: GeneralizedAction, reps: int, seed: int
                 ["strategy", "evaluations", "thesis", "discrepancy", "thesis", "RIT", "thesis",
                  "peak force [N]", "at waypoints [N]", "waypoints"], rows)
     goal_force = float(np.max(action.goals[:, 3])) * bench.config.iron.force_scale
-    oet_planning = np.array([p for e in episodes["OET"] for p in e.result.planning_s]) * 1e3
     print(f"  target force about {bench.config.iron.target_force:g} N (the generalized goals peak at "
-          f"{goal_force:.1f} N); OET planning per goal: median {np.median(oet_planning):.1f} ms, p90 "
-          f"{np.percentile(oet_planning, 90):.1f} ms (target <= 20 ms)")
+          f"{goal_force:.1f} N); OET planning per goal: {planning_line([e.result for e in episodes['OET']])} "
+          "(target <= 20 ms)")
     return episodes

@@ -9,6 +9,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from clients.commands.bench_cgda_common import Teo, offline_episodes, print_table, stats, thesis_cell
 from policies.cgda.config import CgdaConfig
 from policies.cgda.paint import PaintWall
 from policies.cgda.wax import WaxCircle
@@ -34,8 +35,7 @@ def constrained(config: CgdaConfig, kind: str, value: float | None) -> CgdaConfi
     return replace(config, constraints=constraints)
 
 
-def table_sweep(number: str, teo, config: CgdaConfig, reps: int, seed: int, offline_episodes, stats, print_table,
-                thesis_cell) -> None:
+def table_sweep(number: str, teo: Teo, config: CgdaConfig, reps: int, seed: int) -> None:
     task_name, kind, values, thesis = SWEEPS[number]
     if task_name == "wax":
         task = WaxCircle(config.wax)

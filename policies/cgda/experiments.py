@@ -35,6 +35,10 @@ class EpisodeResult:
     reason: str = ""
     final: np.ndarray = field(default_factory=lambda: np.zeros(0))
     """The features perceived at the end (with the collaborator's last cells)."""
+    goal_evaluations: list[int] = field(default_factory=list)
+    """Evaluations spent on each goal (OET: on each waypoint; FTE: one entry)."""
+    planning_cpu_s: list[float] = field(default_factory=list)
+    """OET: the planning thread's CPU time per waypoint (``planning_s`` is wall-clock)."""
 
     @property
     def waypoints(self) -> int:
@@ -62,7 +66,8 @@ def run_offline(strategy: str, executor: MentalExecutor, action: GeneralizedActi
         motions.append(step.motion.duration_s)
         wasted += not step.changed
     return EpisodeResult(strategy, trajectory.evaluations, np.array(features), _discrepancy(features, action.goals),
-                         [trajectory.planning_s], motions, wasted, final=world.features())
+                         [trajectory.planning_s], motions, wasted, final=world.features(),
+                         goal_evaluations=list(trajectory.goal_evaluations))
 
 
 def run_oet(planner: OetPlanner, world: ExecutedWorld, collaborator: SimulatedCollaborator | None = None,
@@ -86,4 +91,5 @@ def run_oet(planner: OetPlanner, world: ExecutedWorld, collaborator: SimulatedCo
     final = world.features()
     return EpisodeResult("oet", planner.status.evaluations, np.array(features) if features else final[None],
                          _discrepancy(features, planner.action.goals), list(planner.planning_times()),
-                         list(planner.motion_times()), counts["wasted"], counts["marked"], planner.status.reason, final)
+                         list(planner.motion_times()), counts["wasted"], counts["marked"], planner.status.reason, final,
+                         [s.evaluations for s in planner.history], list(planner.planning_cpu_times()))

@@ -118,7 +118,9 @@ class WaypointStepper:
             except RuckigError:
                 result = Result.Error
             if result in (Result.Working, Result.Finished):
-                self.targets[self.indices] = np.clip(self._output.new_position, self._lower, self._upper)
+                # A phase-synchronised rest-to-rest move is the straight line between two points of the
+                # box (the goal is clipped into it), so it stays inside without clipping every step.
+                self.targets[self.indices] = self._output.new_position
                 if result == Result.Finished:
                     self._trajectory_done = True
                     self.trajectory_s = self._output.trajectory.duration

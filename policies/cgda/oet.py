@@ -71,6 +71,8 @@ class OetStep:
     """The features the mental execution predicted after the waypoint."""
     evaluations: int
     planning_s: float
+    planning_cpu_s: float = 0.0
+    """The planning thread's CPU time for this step: what planning costs, whatever else the machine runs."""
     motion_s: float | None = None
 
     @property
@@ -149,6 +151,7 @@ class OetPlanner:
     def plan_next(self, perceived: PerceivedState) -> np.ndarray | None:
         """The next waypoint (searched joint positions), or None when the loop is over."""
         began = perceived.perceived_at if perceived.perceived_at is not None else time.perf_counter()
+        cpu_began = time.thread_time()
         status = self.status
         if status.done:
             return None
@@ -193,7 +196,7 @@ class OetPlanner:
         status.last_planning_s = planning
         self.history.append(OetStep(index=status.steps, localized=j, target=target_index, waypoint=result.x,
                                     fitness=result.fitness, predicted=predicted, evaluations=evaluations,
-                                    planning_s=planning))
+                                    planning_s=planning, planning_cpu_s=time.thread_time() - cpu_began))
         return result.x
 
     def record_motion(self, seconds: float) -> None:
@@ -204,6 +207,9 @@ class OetPlanner:
 
     def planning_times(self) -> np.ndarray:
         return np.array([s.planning_s for s in self.history])
+
+    def planning_cpu_times(self) -> np.ndarray:
+        return np.array([s.planning_cpu_s for s in self.history])
 
     def motion_times(self) -> np.ndarray:
         return np.array([s.motion_s for s in self.history if s.motion_s is not None])

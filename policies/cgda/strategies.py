@@ -40,6 +40,7 @@ class Plan:
     evaluations: int
     planning_s: float
     goal_fitness: list[float] = field(default_factory=list)
+    goal_evaluations: list[int] = field(default_factory=list)
 
     def discrepancy(self, goals: np.ndarray) -> float:
         return dtw(self.features, goals)
@@ -55,7 +56,7 @@ def plan_iet(executor: MentalExecutor, action: GeneralizedAction, optimizer: Opt
     box = _box(executor)
     rows = DtwRows(action.goals)
     state = start
-    waypoints, features, fitness_per_goal = [], [], []
+    waypoints, features, fitness_per_goal, evaluations_per_goal = [], [], [], []
     evaluations = 0
     penalty = executor.penalty
     last_population = None
@@ -76,6 +77,7 @@ def plan_iet(executor: MentalExecutor, action: GeneralizedAction, optimizer: Opt
         result = optimizer.minimize(fitness, box, rng, stop, target=prefix + stop.tolerance, initial=seeds)
         last_population = result.population
         evaluations += result.evaluations
+        evaluations_per_goal.append(result.evaluations)
         after = executor.execute(state, result.x)
         if after is None:  # every candidate was forbidden: stay where we are
             after = state
@@ -88,14 +90,14 @@ def plan_iet(executor: MentalExecutor, action: GeneralizedAction, optimizer: Opt
         features.append(observed)
         fitness_per_goal.append(result.fitness)
     return Plan("iet", np.array(waypoints), np.array(features), evaluations, time.perf_counter() - began,
-                fitness_per_goal)
+                fitness_per_goal, evaluations_per_goal)
 
 
 def plan_ie(executor: MentalExecutor, action: GeneralizedAction, optimizer: Optimizer, stop: StopConfig,
             rng: np.random.Generator, start: WorldState) -> Plan:
     began = time.perf_counter()
     box = _box(executor)
-    waypoints, fitness_per_goal = [], []
+    waypoints, fitness_per_goal, evaluations_per_goal = [], [], []
     evaluations = 0
     penalty = executor.penalty
     for j in range(action.n):
@@ -109,12 +111,14 @@ def plan_ie(executor: MentalExecutor, action: GeneralizedAction, optimizer: Opti
 
         result = optimizer.minimize(fitness, box, rng, stop, target=stop.tolerance)
         evaluations += result.evaluations
+        evaluations_per_goal.append(result.evaluations)
         waypoints.append(result.x)
         fitness_per_goal.append(result.fitness)
     waypoints = np.array(waypoints)
     states, _ = executor.execute_all(start, waypoints)
     features = np.array([executor.features(s) for s in states]) if states else np.zeros((0, action.goals.shape[1]))
-    return Plan("ie", waypoints, features, evaluations, time.perf_counter() - began, fitness_per_goal)
+    return Plan("ie", waypoints, features, evaluations, time.perf_counter() - began, fitness_per_goal,
+                evaluations_per_goal)
 
 
 def plan_fte(executor: MentalExecutor, action: GeneralizedAction, optimizer: Optimizer, stop: StopConfig,
@@ -134,7 +138,8 @@ def plan_fte(executor: MentalExecutor, action: GeneralizedAction, optimizer: Opt
     waypoints = result.x.reshape(n, dof)
     states, _ = executor.execute_all(start, waypoints)
     features = np.array([executor.features(s) for s in states]) if states else np.zeros((0, action.goals.shape[1]))
-    return Plan("fte", waypoints, features, result.evaluations, time.perf_counter() - began, [result.fitness])
+    return Plan("fte", waypoints, features, result.evaluations, time.perf_counter() - began, [result.fitness],
+                [result.evaluations])
 
 
 PLANNERS = {"fte": plan_fte, "ie": plan_ie, "iet": plan_iet}

@@ -117,7 +117,7 @@ class TeoConfig:
     """The joints CGDA's evolutionary search moves; all the others are held at zero."""
     search_lower_deg: float = -15.0
     search_upper_deg: float = 100.0
-    path_resolution: float = 0.02
+    path_resolution: float = 0.04
     """Largest tool displacement (m) between two samples of a mental execution's path."""
     scene: Literal["paint", "iron"] = "paint"
     """``paint``: a brush in the right hand (and the wall's cells when given); ``iron``: the ironing
