@@ -7,6 +7,12 @@ zenoh:
   connect: []                       # e.g. ["tcp/ROUTER_HOST:7447"] to join a zenohd router network
   multicast_scouting: false
   key_prefix: npst                  # keys are <key_prefix>/<robot>/{cmd,state,style,events,alive,operator/*}
+  config_file: null                 # Zenoh's own JSON5 config (TLS, mTLS, access control): config/zenoh/*.json5;
+                                    # what it sets wins over mode/listen/connect/multicast_scouting left as here
+  cmd_max_rate_hz: 2000.0           # Zenoh downsampling of incoming cmd puts, per link (flood drop before Python)
+  max_message_bytes: 1048576        # Zenoh refuses larger messages on receipt (transport/link/rx/max_message_size)
+  style_queue: 16                   # style queries waiting; more are dropped unanswered (the querier times out)
+  duplicate_check_s: 1.0            # look this long for a daemon already serving the robot name; 0: don't
 
 robot:
   name: panda
@@ -17,6 +23,7 @@ robot:
     upper: [2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973]
     max_velocity: [2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61]
     max_acceleration: [15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0]
+    max_jerk: [7500.0, 3750.0, 5000.0, 6250.0, 7500.0, 10000.0, 10000.0]  # the joint brake after a fault
     margin: 0.05                    # rad kept clear of each position limit
   cartesian:                        # Panda Cartesian limits; Ruckig never exceeds them
     max_velocity: 1.7
@@ -41,12 +48,18 @@ command:
   out_of_workspace: clamp           # clamp | reject
   max_target_speed: 1.5             # m/s, operator velocity hints are clipped to this
   velocity_filter: 0.3              # smoothing of the velocity estimated from consecutive commands
+  max_age_s: null                   # reject commands whose stamp is older than this (reason late); null: off
+  seq_reset_s: 1.0                  # a lower seq than the sender's last is rejected unless it was silent this long
+  max_rate_hz: 2000.0               # commands per second the inbox reads; the rest: reason rate_limited
 
 control:
   physics_rate_hz: 1000             # 1000 or 500
   state_rate_hz: 100                # state messages per second
   watchdog_timeout_s: 0.1           # stale-command stop, as MoveIt Servo
-  require_operator: false           # true: no live operator token halts the arm
+  require_operator: false           # true: no live operator token (the active one, below) halts the arm
+  operator_policy: any              # any | exclusive (first live operator keeps control until its token goes)
+                                    # | takeover (any live operator's command takes control); else not_operator
+  fault_exit_after_s: 2.0           # after a fault: brake to rest, withdraw alive, exit non-zero this much later
   tick_stats_window: 5000
 
 policy:
@@ -56,6 +69,8 @@ policy:
   window_s: 5.0
   weights_dir: policies/weights
   styles: [angry, happy, calm, sad]
+  max_offset_m: 0.1                 # a policy target farther from the operator's (or NaN) falls back to it
+  step_timeout_s: 1.0               # longest wait for one policy step; a later answer is dropped by its id
 
 recording:
   enabled: true
@@ -65,3 +80,6 @@ recording:
   flush_interval_s: 1.0
   flush_timeout_s: 5.0              # longest wait for an unreachable live viewer at a flush
   rotate_after_s: 600.0             # new segment file every 10 min of sim time: bounded index and memory
+  max_total_mb: 10000.0             # retention: delete the oldest .rrd files in the directory beyond this; 0: off
+  max_age_h: 0.0                    # retention: delete .rrd files older than this (never the one written); 0: off
+  min_free_mb: 200.0                # below this much free disk, recording stops (error event); control goes on

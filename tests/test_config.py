@@ -34,6 +34,11 @@ def test_empty_file_gives_defaults(tmp_path):
     ("policy:\n  strength: 1.5\n", "policy.strength"),
     ("robot:\n  home: [0, 0, 0, 0, 0, 0, 0]\n", "robot.home[3]"),
     ("zenoh: [1, 2]\n", "zenoh"),
+    ("control:\n  operator_policy: first\n", "control.operator_policy"),
+    ("command:\n  max_age_s: -1\n", "command.max_age_s"),
+    ("policy:\n  max_offset_m: 0\n", "policy.max_offset_m"),
+    ("recording:\n  max_total_mb: -5\n", "recording.max_total_mb"),
+    ("robot:\n  joints:\n    max_jerk: [1, 2]\n", "robot.joints.max_jerk"),
 ])
 def test_bad_values_name_the_key(tmp_path, text, key):
     with pytest.raises(ConfigError) as error:

@@ -56,7 +56,9 @@ def test_after_sigkill_review_reads_the_recording_up_to_its_last_second(tmp_path
     import time
 
     record = tmp_path / "killed.rrd"
-    daemon = DaemonProcess(record=record).start()
+    config = tmp_path / "no-styles.yaml"
+    config.write_text("policy:\n  styles: []\n")
+    daemon = DaemonProcess(record=record, config=str(config)).start()
     with daemon.client() as client:
         client.become_operator()
         started = time.monotonic()
@@ -69,3 +71,9 @@ def test_after_sigkill_review_reads_the_recording_up_to_its_last_second(tmp_path
     summary = summarise(record)
     assert summary["duration_s"] > killed_at - 1.0
     assert summary["accepted"] > 100
+
+
+def test_a_missing_zenoh_config_file_stops_the_daemon_with_a_clear_message(tmp_path):
+    result = npst("daemon", "--zenoh-config", str(tmp_path / "absent.json5"), "--no-record", "--duration", "1")
+    assert result.returncode == 2
+    assert "zenoh.config_file" in result.stderr and "absent.json5" in result.stderr

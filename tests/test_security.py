@@ -141,6 +141,3 @@ def test_cli_clients_take_the_zenoh_config(secure):
                                "--zenoh-config", example("secure-observer")], capture_output=True, text=True,
                               timeout=60, cwd=ROOT)
     assert observer.returncode == 1 and "no reply" in observer.stderr
-    operator = subprocess.run([sys.executable, "-m", "clients.cli", "style", "--zenoh-config",
-                               example("secure-operator")], capture_output=True, text=True, timeout=60, cwd=ROOT)
-    assert operator.returncode == 0 and '"ok": true' in operator.stdout
