@@ -26,3 +26,17 @@ def test_extra_windows_are_used_and_missing_file_is_trained(tmp_path):
     path = tmp_path / "ae.pt"
     model = load_or_train_autoencoder(TINY, path, progress=False)
     assert path.is_file() and model.encoder_conv.out_channels == 16
+
+
+def test_the_thesis_preset_asks_for_the_imported_network(tmp_path):
+    import pytest  # noqa: PLC0415
+
+    from policies.npst3.keras_import import DEFAULT_IMPORT_PATH  # noqa: PLC0415
+    from policies.npst3.presets import THESIS  # noqa: PLC0415
+    from policies.npst3.train_ae import DEFAULT_AUTOENCODER_PATH, default_loss_network_path  # noqa: PLC0415
+
+    assert default_loss_network_path(THESIS) == DEFAULT_IMPORT_PATH
+    assert default_loss_network_path(TINY) == DEFAULT_AUTOENCODER_PATH
+    with pytest.raises(FileNotFoundError, match="npst import-ae"):
+        load_or_train_autoencoder(THESIS, tmp_path / "absent.pt", progress=False)
+    assert not (tmp_path / "absent.pt").exists()  # nothing trained in its place

@@ -30,7 +30,8 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="overrides",
                         help="override a preset field, e.g. --set gram_orientation=channels")
     parser.add_argument("--loss-network", type=Path,
-                        help="loss-network file (e.g. from `npst import-ae`; default: the shipped one)")
+                        help="loss-network file (default: the thesis' from `npst import-ae` for the thesis preset, "
+                             "the shipped one otherwise)")
     parser.add_argument("--data", type=Path, help="folder of recorded style takes (default: procedural demonstrations)")
     parser.add_argument("--tests", type=Path, default=DEFAULT_TESTS,
                         help="folder of the thesis' test trajectories (line/sine/square-test.txt)")
@@ -108,13 +109,12 @@ def run_optimize(args: argparse.Namespace) -> int:
     import numpy as np  # noqa: PLC0415
     import torch  # noqa: PLC0415
 
-    from policies.npst3.autoencoder import load_autoencoder  # noqa: PLC0415
     from policies.npst3.direct_optimization import extent_mm, optimize_generated, speed_distance  # noqa: PLC0415
     from policies.npst3.losses import kinematic_target  # noqa: PLC0415
     from policies.npst3.motion_generator import STYLES  # noqa: PLC0415
     from policies.npst3.presets import get_preset, with_overrides  # noqa: PLC0415
     from policies.npst3.style_data import style_set, training_windows  # noqa: PLC0415
-    from policies.npst3.train_ae import DEFAULT_AUTOENCODER_PATH  # noqa: PLC0415
+    from policies.npst3.train_ae import default_loss_network_path, load_or_train_autoencoder  # noqa: PLC0415
 
     try:
         preset = with_overrides(get_preset(args.preset), args.overrides)
@@ -123,7 +123,8 @@ def run_optimize(args: argparse.Namespace) -> int:
             raise ValueError(f"style {args.style!r} has no procedural generator; give --data DIR")
         if args.iterations < 1:
             raise ValueError("--iterations must be positive")
-        loss_network = load_autoencoder(args.loss_network or DEFAULT_AUTOENCODER_PATH)
+        network_path = args.loss_network or default_loss_network_path(preset)
+        loss_network = load_or_train_autoencoder(preset, network_path)
         data = style_set(args.data, preset, STYLES if args.data is None or args.style == "all" else styles)
         contents = _contents(args, preset)
         windows = {style: training_windows(data[style], preset) for style in styles}
@@ -139,7 +140,7 @@ def run_optimize(args: argparse.Namespace) -> int:
     weights = _weights(preset, args.only)
     recording = _recording(args.record) if args.record is not None else None
     terms = ("content", "style", "p", "ep", "v", "kinematic")
-    print(f"preset {preset.name}, loss network {args.loss_network or DEFAULT_AUTOENCODER_PATH}, "
+    print(f"preset {preset.name}, loss network {network_path}, "
           f"optimising {', '.join(args.only) if args.only else 'the whole reward'} ({args.method})")
     print("each loss is summed over the episode's steps: before (G = content) -> after")
     for style in styles:

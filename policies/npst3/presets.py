@@ -38,6 +38,9 @@ class Preset:
     max_gap_s: float = 1.0  # longer timestamp gaps split a take instead of being interpolated over
     style_window_stride: int = 5  # samples between consecutive demonstration windows
     # -- loss network (autoencoder)
+    # "project": the project's own, trained by `npst train-ae` on the procedural human-motion corpus;
+    # "thesis": the thesis' trained one, imported with `npst import-ae` (train_ae.default_loss_network_path)
+    loss_network: str = "project"
     ae_channels: int = 256
     ae_kernel: int = 5
     ae_dropout: float = 0.2
@@ -140,6 +143,7 @@ CHOICES: dict[str, tuple[str, ...]] = {
     "batch_norm_mode": ("batch", "inference"), "actor_critics": ("q1", "mean"),
     "content_process": ("walk", "thesis"), "style_sampling": ("resample", "every_tenth"),
     "gram_orientation": ("channels", "time"), "velocity_loss": ("speed", "axis"),
+    "loss_network": ("project", "thesis"),
 }
 
 
@@ -154,6 +158,7 @@ def offset_limits(preset: Preset) -> tuple[float, ...]:
 
 THESIS = Preset(
     name="thesis",
+    loss_network="thesis",
     conv_padding="same",
     critic_action_path="dense",
     inputs_in_mm=True,

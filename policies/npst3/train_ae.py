@@ -60,12 +60,24 @@ def train_autoencoder(preset: Preset, seed: int = 0, extra_windows: np.ndarray |
     return AutoencoderResult(model, train_loss, held_out_loss, len(corpus))
 
 
+def default_loss_network_path(preset: Preset) -> Path:
+    """Where a preset's loss network is by default: the shipped project one, or (``loss_network='thesis'``)
+    the thesis' own as ``npst import-ae`` writes it, outside the repository."""
+    from policies.npst3.keras_import import DEFAULT_IMPORT_PATH  # noqa: PLC0415
+
+    return DEFAULT_IMPORT_PATH if preset.loss_network == "thesis" else DEFAULT_AUTOENCODER_PATH
+
+
 def load_or_train_autoencoder(preset: Preset, path: str | Path | None = None, seed: int = 0,
                               progress: bool = True) -> Autoencoder:
-    """The loss network from ``path`` (default: the shipped one), trained and saved there if missing."""
-    path = Path(path) if path is not None else DEFAULT_AUTOENCODER_PATH
+    """The loss network from ``path`` (default: :func:`default_loss_network_path`); the project's is trained
+    and saved there if missing, the thesis' must have been imported."""
+    path = Path(path) if path is not None else default_loss_network_path(preset)
     if path.is_file():
         return load_autoencoder(path)
+    if preset.loss_network == "thesis":
+        raise FileNotFoundError(f"{path}: the thesis' loss network is not there; import it with `npst import-ae --h5 "
+                                "../shared/data/npst3-original/trained-models/autoencoder.h5` (or give --autoencoder)")
     result = train_autoencoder(preset, seed, progress=progress)
     save_autoencoder(result.model, path, {"preset": preset.name, "seed": seed, "windows": result.windows,
                                           "data": "procedural human-motion corpus",
