@@ -69,3 +69,15 @@ def test_linear_action_rises_one_step_per_goal():
     with pytest.raises(ValueError):
         action.sample(np.array([0.5]))
     assert action_from_goals([0.0], [1.0, 2.0]).goals.shape == (2, 1)
+
+
+def test_through_end_appends_where_the_demonstrations_ended():
+    times = np.linspace(0.0, 30.0, 301)
+    demos = [FeatureTrajectory(times, 100.0 * times / 30.0), FeatureTrajectory(times, 100.0 * (times / 30.0) ** 2)]
+    action = generalize(demos, GeneralizationConfig(t_min_s=10.0))
+    assert action.goals[-1, 0] < 100.0  # an interval's average stops short of the end
+    extended = action.through_end()
+    assert extended.n == action.n + 1 and extended.goals[-1, 0] == pytest.approx(100.0)
+    assert np.array_equal(extended.goals[:-1], action.goals) and extended.nodes[-1] == 1.0
+    with pytest.raises(ValueError):
+        linear_action([0.0], [1.0], 3).through_end()

@@ -104,3 +104,19 @@ def test_stagnation_stops_an_evolution_that_no_longer_improves():
                                               StopConfig(max_generations=50, stagnation_generations=2,
                                                          stagnation_delta=10.0))
     assert sloped.generations == 2  # improvements smaller than the delta do not count
+
+
+def test_fi_pso_personal_bests_are_evaluated_points():
+    evaluated = []
+
+    def sphere(x):
+        evaluated.append(np.array(x))
+        return float(np.sum((x - 0.3) ** 2))
+
+    box = Box(np.zeros(3), np.ones(3))
+    swarm = FitnessInheritanceSwarm()
+    result = swarm.minimize(sphere, box, np.random.default_rng(2), StopConfig(max_generations=15))
+    assert swarm.inherited > 0
+    seen = np.array(evaluated)
+    for best in result.population:
+        assert np.min(np.linalg.norm(seen - best, axis=1)) < 1e-12  # never an inherited guess

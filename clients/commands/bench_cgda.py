@@ -181,13 +181,14 @@ def table_data(teo: Teo, config: CgdaConfig, data: Path, reps: int, seed: int) -
     wall = PaintWall(config.paint)
     half_cell = 100.0 / wall.cell_count / 2
     oet = replace(config.oet, goal_tolerance=half_cell)
-    row = oet_episodes(teo, wall, paint_action, replace(config, oet=oet), reps, seed,
+    through_end = paint_action.through_end()
+    row = oet_episodes(teo, wall, through_end, replace(config, oet=oet), reps, seed,
                        stop=replace(config.optimizer.stop, tolerance=half_cell))
-    planning = [p for r in row.results for p in r.planning_s]
-    print(f"  OET against the demonstrations' generalized paint trajectory (n = {paint_action.n}; a goal counts as met "
-          f"within half a cell): painted {stats(_painted(row.results))} %, evaluations "
-          f"{stats([r.evaluations for r in row.results], 0)}, discrepancy {stats([r.discrepancy for r in row.results], 2)},"
-          f" waypoints {stats([r.waypoints for r in row.results])}, median planning {np.median(planning) * 1e3:.1f} ms")
+    print(f"  OET against the demonstrations' generalized paint trajectory (n = {paint_action.n} goals, then where the "
+          f"demonstrations ended, {through_end.goals[-1, 0]:.1f} %; a goal counts as met within half a cell): painted "
+          f"{stats(_painted(row.results))} %, evaluations {stats([r.evaluations for r in row.results], 0)}, discrepancy "
+          f"{stats([r.discrepancy for r in row.results], 2)}, waypoints {stats([r.waypoints for r in row.results])}; "
+          f"planning {planning_line(row.results)}")
     return _painted(row.results)
 
 

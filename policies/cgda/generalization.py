@@ -59,6 +59,8 @@ class GeneralizedAction:
     """(n,): normalised times of the goals."""
     d_time: float
     rbf: RbfInterpolator | None = None
+    end: np.ndarray | None = None
+    """(m,): the demonstrations' mean last frame, where the demonstrated action ended."""
 
     @property
     def n(self) -> int:
@@ -67,6 +69,14 @@ class GeneralizedAction:
     def with_start(self) -> np.ndarray:
         """(n + 1, m): X_0, X_1, ..., X_n."""
         return np.vstack([self.start, self.goals])
+
+    def through_end(self) -> GeneralizedAction:
+        """The action with the demonstrations' end appended as a last goal: X_n is an interval's average,
+        so it stops short of where the demonstrations ended (a paint action's 100 %)."""
+        if self.end is None:
+            raise ValueError("this action was not built from demonstrations")
+        return GeneralizedAction(goals=np.vstack([self.goals, self.end]), start=self.start,
+                                 nodes=np.append(self.nodes, 1.0), d_time=self.d_time, end=self.end)
 
     def sample(self, tau: np.ndarray) -> np.ndarray:
         """The RBF trajectory at normalised times ``tau``."""
@@ -84,7 +94,8 @@ def generalize(demonstrations: list[FeatureTrajectory],
     nodes = (np.arange(n) + 0.5) / n
     rbf = RbfInterpolator(nodes, averages, config.rbf_kernel, config.rbf_epsilon)
     start = np.mean([d.values[0] for d in demonstrations], axis=0)
-    return GeneralizedAction(goals=averages, start=start, nodes=nodes, d_time=d_time, rbf=rbf)
+    end = np.mean([d.values[-1] for d in demonstrations], axis=0)
+    return GeneralizedAction(goals=averages, start=start, nodes=nodes, d_time=d_time, rbf=rbf, end=end)
 
 
 def linear_action(start: np.ndarray, end: np.ndarray, n: int, duration: float = 0.0) -> GeneralizedAction:

@@ -22,6 +22,13 @@ class FitnessInheritanceSwarm(ParticleSwarm):
         super().__init__(config)
         self.inheritance = inheritance or FiConfig()
         self.inherited = 0
+        self._inherit = np.zeros(0, dtype=bool)
+
+    def may_become_personal_best(self, size: int) -> np.ndarray:
+        # An inherited estimate lies between the particle's best and the swarm's, so it always looks
+        # better than the particle's own best: taken as one, unevaluated points would replace the
+        # evaluated bests and steer the swarm on guesses.
+        return ~self._inherit
 
     def assign_fitness(self, positions: np.ndarray, counter: CountingObjective, budget: Budget,
                        rng: np.random.Generator, iteration: int, personal: np.ndarray, personal_fitness: np.ndarray,
@@ -30,6 +37,7 @@ class FitnessInheritanceSwarm(ParticleSwarm):
         share = int(round(self.inheritance.inherited_share * size))
         inherit = np.zeros(size, dtype=bool)
         inherit[rng.choice(size, size=share, replace=False)] = True
+        self._inherit = inherit
         out = np.full(size, np.inf)
         for i, x in enumerate(positions):
             if inherit[i]:

@@ -24,6 +24,10 @@ class ParticleSwarm(Optimizer):
     def start(self, box: Box) -> None:
         """Reset any per-run state (subclasses)."""
 
+    def may_become_personal_best(self, size: int) -> np.ndarray:
+        """(size,) which particles of the last :meth:`assign_fitness` may replace their personal best."""
+        return np.ones(size, dtype=bool)
+
     def assign_fitness(self, positions: np.ndarray, counter: CountingObjective, budget: Budget,
                        rng: np.random.Generator, iteration: int, personal: np.ndarray, personal_fitness: np.ndarray,
                        best: int) -> np.ndarray:
@@ -63,7 +67,7 @@ class ParticleSwarm(Optimizer):
             x = box.clip(moved)
             v[moved != x] = 0.0
             fitness = self.assign_fitness(x, counter, budget, rng, iteration, personal, personal_fitness, best)
-            better = fitness < personal_fitness
+            better = (fitness < personal_fitness) & self.may_become_personal_best(len(x))
             personal[better], personal_fitness[better] = x[better], fitness[better]
             best = int(np.argmin(personal_fitness))
             history.append(counter.best_fitness)
