@@ -34,11 +34,23 @@ def test_the_same_motion_offered_for_every_style_scores_chance_under_forced_choi
     assert np.mean(diagonal(nearest)) == pytest.approx(0.25)  # each window is one label, whatever it is meant as
 
 
+def test_a_subset_of_styles_is_judged_among_all_and_chosen_among_itself():
+    windows = _procedural()
+    judges = fit_judges(windows)
+    subset = judges.confusions({"sad": windows["sad"][:6], "calm": windows["calm"][:6]})
+    offered = [judges.styles.index(s) for s in ("calm", "sad")]
+    others = [i for i in range(4) if i not in offered]
+    assert subset["dtw"][others].sum() == 0 and subset["dtw"][offered[0]].sum() == 6  # rows not offered: empty
+    forced = subset["forced-choice"]
+    assert forced[np.ix_(offered, others)].sum() == 0 and forced[offered[0]].sum() == pytest.approx(6)
+    assert judges.confusions({"calm": windows["calm"][:6]})["forced-choice"].sum() == 0  # one output: no choice
+
+
 def test_bad_input_is_refused():
     windows = _procedural()
     judge = build_judge("dtw", windows, JUDGE_PARAMETERS)
-    with pytest.raises(ValueError, match="same order"):
-        judge_confusion(judge, {"calm": windows["calm"]})
+    with pytest.raises(ValueError, match="does not know"):
+        judge_confusion(judge, {"proud": windows["calm"]})
     with pytest.raises(ValueError, match="as many windows"):
         judge_confusion(build_judge("forced-choice", windows, JUDGE_PARAMETERS),
                         {s: w[:3 + i] for i, (s, w) in enumerate(windows.items())})

@@ -3,7 +3,7 @@ import torch
 torch.set_num_threads(1)  # shared CI cores: no thread oversubscription
 
 from policies.npst3.autoencoder import Autoencoder  # noqa: E402
-from policies.npst3.evaluation.evaluate import fit_classifier  # noqa: E402
+from policies.npst3.evaluation.judges import fit_judges  # noqa: E402
 from policies.npst3.networks import Actor  # noqa: E402
 from policies.npst3.presets import CPU  # noqa: E402
 from policies.npst3.evaluation.selection import (CandidateScore, SelectionLimits, format_scores, score_candidates,  # noqa: E402
@@ -23,15 +23,15 @@ def _actor(push_mm: float) -> Actor:
 
 def test_candidates_outside_the_limits_rank_last():
     data = style_set(None, CPU, ("happy", "calm", "sad", "angry"))
-    classifier, _ = fit_classifier(data)
+    judges = fit_judges({s: d.windows for s, d in data.items()})
     candidates = {"follows": _actor(0.0), "drifts": _actor(10.0)}
-    scores = score_candidates(candidates, "calm", data, classifier, Autoencoder(channels=8).eval(),
-                              SelectionLimits(content_mean_mm=5.0, endpoint_mm=30.0), steps=60)
+    scores = score_candidates(candidates, "calm", data, judges, Autoencoder(channels=8).eval(),
+                              SelectionLimits(content_mean_mm=5.0, endpoint_mm=30.0), steps=60, path="ideal")
     assert [s.name for s in scores] == ["follows", "drifts"]
     follows, drifts = scores
     assert follows.qualifies and follows.content_mean_mm < 1.0
     assert not drifts.qualifies and drifts.content_mean_mm > 10.0  # pinned at the 17 mm offset limit
-    assert all(0.0 <= s.recognised <= 1.0 for s in scores)
+    assert all(0.0 <= s.recognised <= 1.0 and 0 <= s.targets_met <= 8 for s in scores)
     assert "follows" in format_scores(scores, "calm")
 
 

@@ -2,8 +2,9 @@
 ``npst eval select``: choose one of a style's candidate policies (seeds, snapshots) on the validation shapes.
 
     npst eval styles [--data DIR] [--weights DIR] [--styles angry happy ...] [--json PATH] [--update-metadata]
-                     [--validation]
-    npst eval select --style sad CANDIDATE.pt|DIR ... [--data DIR] [--install WEIGHTS_DIR]
+                     [--validation] [--path daemon] [--strengths 0.25 0.5 0.75] [--policies DIR] [--record FILE.rrd]
+                     [--classifier] [--reward-share]
+    npst eval select --style sad CANDIDATE.pt|DIR ... [--data DIR] [--install WEIGHTS_DIR] [--path smoother]
 """
 
 from __future__ import annotations
@@ -19,6 +20,13 @@ EVAL_STYLES = ("happy", "calm", "sad", "angry")  # the order pairs classifier se
 
 def _add_steps_argument(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--steps", type=int, help="length of each content trajectory in 10 Hz samples (default 300)")
+
+
+def _add_path_argument(parser: argparse.ArgumentParser, default: str) -> None:
+    parser.add_argument("--path", choices=("ideal", "smoother", "daemon"), default=default,
+                        help="how the targets reach the robot: ideal tracking, the daemon's Ruckig smoother (set-point "
+                             "taken as reached), or the daemon's whole path (smoother, IK, the Panda in MuJoCo; slowest)"
+                             f" (default {default})")
 
 
 def _check_steps(steps: int | None) -> None:
@@ -45,6 +53,20 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
     _add_steps_argument(styles)
     styles.add_argument("--validation", action="store_true",
                         help="on the validation shapes: choose between seeds or checkpoints there, report on the default")
+    _add_path_argument(styles, "smoother")
+    styles.add_argument("--sweep-path", choices=("ideal", "smoother", "daemon"), default="smoother",
+                        help="the path for the lower strengths and the --policies seeds (default smoother)")
+    styles.add_argument("--strengths", type=float, nargs="*", default=[0.25, 0.5, 0.75],
+                        help="lower strengths to evaluate too (default 0.25 0.5 0.75; none: --strengths)")
+    styles.add_argument("--policies", type=Path, metavar="DIR",
+                        help="several policy files per style (<style>-seed<N>.pt, or one folder per run): "
+                             "mean ± sd per style and the median seed's verdict")
+    styles.add_argument("--record", type=Path, metavar="FILE.rrd",
+                        help="write content, generated motion and the style take side by side for each shape")
+    styles.add_argument("--classifier", action="store_true",
+                        help="also fit the kinematic classifier, a diagnostic (about half a minute)")
+    styles.add_argument("--reward-share", action="store_true",
+                        help="each policy's return as a share of the direct optimum of its reward (minutes)")
     styles.set_defaults(handler=run_eval_styles)
 
     select = targets.add_parser("select", help="choose one of a style's candidate policies on the validation shapes")
@@ -57,7 +79,7 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
                         help="copy the best qualifying candidate to WEIGHTS_DIR/<style>.pt and .json")
     select.add_argument("--neighbours", type=int, default=1,
                         help="average each snapshot's score with this many of its run's snapshots either side (0: off)")
-    select.add_argument("--seed", type=int, default=0)
+    _add_path_argument(select, "smoother")
     _add_steps_argument(select)
     select.set_defaults(handler=run_eval_select)
     return styles
@@ -66,8 +88,12 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
 def run_eval_styles(args: argparse.Namespace) -> int:
     import torch  # noqa: PLC0415
 
-    from policies.npst3.evaluation.evaluate import EVAL_STEPS, evaluate_styles, format_evaluation  # noqa: PLC0415
+    from policies.npst3.evaluation.evaluate import EVAL_STEPS, EvaluationSettings, evaluate_styles  # noqa: PLC0415
+    from policies.npst3.evaluation.report import format_evaluation  # noqa: PLC0415
+    from policies.npst3.evaluation.shapes import evaluation_shapes  # noqa: PLC0415
+    from policies.npst3.evaluation.seeds import evaluate_seeds, format_seeds, group_by_style, policy_files  # noqa: PLC0415
     from policies.npst3.online import PolicyFileError, load_style_policies  # noqa: PLC0415
+    from policies.npst3.policy_file import load_policy  # noqa: PLC0415
     from policies.npst3.style_data import style_set  # noqa: PLC0415
 
     torch.set_num_threads(1)  # the daemon's policy worker runs on one thread too; timings are per step
@@ -77,20 +103,52 @@ def run_eval_styles(args: argparse.Namespace) -> int:
         return 2
     try:
         _check_steps(args.steps)
+        steps = args.steps if args.steps is not None else EVAL_STEPS
+        settings = EvaluationSettings(steps=steps, path=args.path, sweep_path=args.sweep_path,
+                                      strengths=tuple(args.strengths), validation=args.validation,
+                                      classifier=args.classifier, seed=args.seed)
+        if args.record is not None and args.record.suffix != ".rrd":
+            raise ValueError(f"--record needs a .rrd file, got {args.record}")
         policies = load_style_policies(args.weights, list(args.styles))
         first = next(iter(policies.values()))
-        data = style_set(args.data, first.info["preset"], tuple(args.styles))
+        judged = tuple(dict.fromkeys([*args.styles, *EVAL_STYLES]))  # the judges tell every style from the others
+        data = style_set(args.data, first.info["preset"], judged)
+        seed_files = policy_files(args.policies) if args.policies is not None else []
+        seed_policies = group_by_style({str(path): load_policy(path) for path in seed_files}, tuple(args.styles))
+        if args.policies is not None and not seed_policies:
+            raise ValueError(f"{args.policies}: no policy files of the styles {', '.join(args.styles)}")
     except (PolicyFileError, FileNotFoundError, ValueError) as error:
         print(f"npst eval styles: {error}", file=sys.stderr)
         return 2
-    steps = args.steps if args.steps is not None else EVAL_STEPS
-    evaluation = evaluate_styles(policies, data, first.info["loss_network"], seed=args.seed, steps=steps,
-                                 validation=args.validation)
+    from policies.npst3.evaluation.judges import fit_judges  # noqa: PLC0415
+
+    judges = fit_judges({s: d.windows for s, d in data.items()})
+    evaluation = evaluate_styles(policies, data, first.info["loss_network"], settings, judges)
     source = f"recorded takes in {args.data}" if args.data else "procedural demonstrations (no --data given)"
     shapes = "validation shapes" if args.validation else "evaluation shapes"
     print(f"demonstrations: {source}; weights: {args.weights}; {shapes}")
     print(format_evaluation(evaluation))
     report = evaluation.to_dict()
+    if seed_policies:
+        seeds = evaluate_seeds(seed_policies, data, judges, {s: r.windows for s, r in evaluation.runs.items()},
+                               settings.shapes(), settings.sweep_path)
+        print()
+        print(format_seeds(seeds, settings.sweep_path))
+        report["seeds"] = {style: [{"name": r.name, "diagonals": r.diagonals, "motion": r.motion.to_dict()}
+                                   for r in result.seeds] for style, result in seeds.items()}
+    if args.reward_share:
+        from policies.npst3.evaluation.reward_share import format_reward_shares, reward_shares  # noqa: PLC0415
+
+        shares = reward_shares(policies, data, evaluation_shapes(steps))
+        print()
+        print(format_reward_shares(shares))
+        report["reward_share"] = shares if isinstance(shares, str) else {s: vars(v) for s, v in shares.items()}
+    if args.record is not None:
+        from policies.npst3.evaluation.recording import record_evaluation  # noqa: PLC0415
+
+        path = record_evaluation(args.record, evaluation.shape_names, evaluation.runs,
+                                 {s: data[s].windows for s in policies}, first.info["preset"].style_window_stride)
+        print(f"recorded content, generated motion and the style takes to {path}")
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(report, indent=2) + "\n")
@@ -100,8 +158,12 @@ def run_eval_styles(args: argparse.Namespace) -> int:
             meta = json.loads(meta_path.read_text()) if meta_path.is_file() else {}
             meta["evaluation"] = {k: (round(v, 4) if isinstance(v, float) else v) for k, v in figures.items()
                                   if k != "per_shape"} | {
-                "demonstrations": source, "classifier_held_out_accuracy": report["classifier_held_out_accuracy"],
-                "command": "npst eval styles" + (f" --data {args.data}" if args.data else "") + f" --steps {steps}"}
+                "demonstrations": source, "path": settings.path,
+                "judges": {name: round(float(m[i, i] / max(m[i].sum(), 1e-12)), 4)
+                           for name, m in evaluation.judges.items() for i in [evaluation.styles.index(style)]},
+                "motion_targets": report["motion"][style]["checks"],
+                "command": "npst eval styles" + (f" --data {args.data}" if args.data else "")
+                           + f" --steps {steps} --path {settings.path}"}
             meta_path.write_text(json.dumps(meta, indent=2, sort_keys=True) + "\n")
     return 0
 
@@ -121,7 +183,8 @@ def run_eval_select(args: argparse.Namespace) -> int:
 
     import torch  # noqa: PLC0415
 
-    from policies.npst3.evaluation.evaluate import EVAL_STEPS, fit_classifier  # noqa: PLC0415
+    from policies.npst3.evaluation.judges import fit_judges  # noqa: PLC0415
+    from policies.npst3.evaluation.shapes import EVAL_STEPS  # noqa: PLC0415
     from policies.npst3.online import PolicyFileError  # noqa: PLC0415
     from policies.npst3.policy_file import load_policy  # noqa: PLC0415
     from policies.npst3.evaluation.selection import SelectionLimits, format_scores, score_candidates  # noqa: PLC0415
@@ -145,10 +208,10 @@ def run_eval_select(args: argparse.Namespace) -> int:
     except (PolicyFileError, FileNotFoundError, ValueError) as error:
         print(f"npst eval select: {error}", file=sys.stderr)
         return 2
-    classifier, _ = fit_classifier(data, args.seed)
-    scores = score_candidates(candidates, args.style, data, classifier, first.info["loss_network"],
+    judges = fit_judges({s: d.windows for s, d in data.items()})
+    scores = score_candidates(candidates, args.style, data, judges, first.info["loss_network"],
                               SelectionLimits(args.max_content_mm, args.max_endpoint_mm), args.steps or EVAL_STEPS,
-                              args.neighbours)
+                              args.neighbours, args.path)
     print(format_scores(scores, args.style))
     best = scores[0]
     if not best.qualifies:
@@ -164,8 +227,9 @@ def run_eval_select(args: argparse.Namespace) -> int:
         meta_path = source.with_suffix(".json")
         meta = json.loads(meta_path.read_text()) if meta_path.is_file() else {}
         meta.pop("evaluation", None)  # measured for the file it was; `npst eval styles --update-metadata` re-measures
-        meta["selection"] = {"candidates": len(scores), "chosen": source.name,
+        meta["selection"] = {"candidates": len(scores), "chosen": source.name, "path": args.path,
                              "validation_recognised": round(best.recognised, 4),
+                             "validation_targets_met": best.targets_met,
                              "validation_recognised_with_neighbours": round(best.smoothed, 4),
                              "validation_content_mean_mm": round(best.content_mean_mm, 2),
                              "validation_endpoint_mm": round(best.endpoint_mm, 2)}

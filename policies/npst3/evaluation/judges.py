@@ -47,18 +47,25 @@ def build_judge(name: str, windows_by_style: dict[str, np.ndarray], parameters: 
 
 def judge_confusion(judge: Judge, windows_by_intended: dict[str, np.ndarray],
                     parameters: JudgeParameters = JUDGE_PARAMETERS) -> np.ndarray:
-    """(n, n) counts (forced choice: expected counts over equally good assignments)."""
-    if tuple(windows_by_intended) != judge.styles:
-        raise ValueError(f"windows for {tuple(windows_by_intended)}, judge knows {judge.styles} (same order needed)")
+    """(n, n) counts over the judge's styles, rows of styles not offered left empty (forced choice:
+    expected counts over equally good assignments, among the offered styles only, and nothing where
+    fewer than two are offered: one output alone cannot be told from anything)."""
+    unknown = [s for s in windows_by_intended if s not in judge.styles]
+    if unknown:
+        raise ValueError(f"windows for {', '.join(unknown)}, a style the judge does not know ({', '.join(judge.styles)})")
     n = len(judge.styles)
+    offered = [judge.styles.index(s) for s in windows_by_intended]
+    matrix = np.zeros((n, n))
     if judge.name == "forced-choice":
         counts = {len(w) for w in windows_by_intended.values()}
-        if len(counts) != 1:
+        if len(counts) > 1:
             raise ValueError(f"forced choice needs as many windows for every style, got {sorted(counts)}")
-        costs = np.stack([judge.costs(w) for w in windows_by_intended.values()], axis=1)  # (G, outputs, styles)
-        return forced_choice_confusion(costs, parameters.forced_choice.tie_tolerance)
-    matrix = np.zeros((n, n))
-    for i, windows in enumerate(windows_by_intended.values()):
+        if len(offered) < 2 or counts == {0}:
+            return matrix
+        costs = np.stack([judge.costs(w)[:, offered] for w in windows_by_intended.values()], axis=1)
+        matrix[np.ix_(offered, offered)] = forced_choice_confusion(costs, parameters.forced_choice.tie_tolerance)
+        return matrix
+    for i, windows in zip(offered, windows_by_intended.values()):
         if len(windows):
             matrix[i] = np.bincount(judge.costs(windows).argmin(axis=1), minlength=n)
     return matrix

@@ -3,7 +3,10 @@
 TD3 policies of the same settings differ a lot from seed to seed and from one snapshot of a run to
 the next. Choosing on :func:`~policies.npst3.evaluation.shapes.validation_shapes` (other planes, other random
 walks) keeps the evaluation shapes for reporting. A candidate qualifies when it meets the content
-targets there; among those, the best recognised wins, then the smaller velocity distance.
+targets there; among those, the best recognised wins (the mean of the DTW and Laban judges' diagonals
+for the style: the forced choice needs one candidate of every style at once), then the one meeting
+more motion targets, then the smaller velocity distance. The runs go through the daemon's smoother
+(``path``), which is cheaper than the full path and close to it.
 
 Snapshots of one run are ranked by their recognised fraction averaged with the run's snapshots just
 before and after (``neighbours``): the best of many noisy scores is usually a lucky one, and a
@@ -19,8 +22,9 @@ from pathlib import Path
 import numpy as np
 
 from policies.npst3.autoencoder import Autoencoder
-from policies.npst3.evaluation.classifier import ClassifierEnsemble
-from policies.npst3.evaluation.evaluate import style_fidelity
+from policies.npst3.evaluation.evaluate import figures_of, policy_runs
+from policies.npst3.evaluation.judges import FittedJudges, diagonal, judge_confusion
+from policies.npst3.evaluation.motion_targets import pool
 from policies.npst3.evaluation.shapes import EVAL_STEPS, validation_shapes
 from policies.npst3.networks import Actor
 from policies.npst3.style_data import StyleData
@@ -38,12 +42,13 @@ class CandidateScore:
     content_mean_mm: float
     endpoint_mm: float
     velocity_distance_mm: float
-    recognised: float
+    recognised: float  # the judges' mean diagonal for the style
     qualifies: bool
+    targets_met: int = 0  # motion targets met on the validation shapes
     smoothed: float = float("nan")  # recognised, averaged with the same run's neighbouring snapshots
 
     def rank_key(self) -> tuple:
-        return (self.qualifies, self.smoothed, self.recognised, -self.velocity_distance_mm)
+        return (self.qualifies, self.smoothed, self.targets_met, self.recognised, -self.velocity_distance_mm)
 
 
 def smooth_over_runs(scores: list[CandidateScore], neighbours: int = 1) -> list[CandidateScore]:
@@ -61,31 +66,38 @@ def smooth_over_runs(scores: list[CandidateScore], neighbours: int = 1) -> list[
     return [replace(s, smoothed=smoothed[s.name]) for s in scores]
 
 
+SELECTION_JUDGES = ("dtw", "laban")  # the judges that score one candidate alone
+
+
 def score_candidates(candidates: dict[str, Actor], style: str, style_data: dict[str, StyleData],
-                     classifier: ClassifierEnsemble, loss_network: Autoencoder,
+                     judges: FittedJudges, loss_network: Autoencoder,
                      limits: SelectionLimits = SelectionLimits(), steps: int = EVAL_STEPS,
-                     neighbours: int = 1) -> list[CandidateScore]:
+                     neighbours: int = 1, path: str = "smoother") -> list[CandidateScore]:
     """Every candidate's validation figures, best first (see :func:`smooth_over_runs` for ``neighbours``)."""
-    if style not in classifier.styles:
-        raise ValueError(f"style {style!r} is not one the classifier knows ({', '.join(classifier.styles)})")
-    index = classifier.styles.index(style)
+    if style not in judges.styles:
+        raise ValueError(f"style {style!r} is not one the judges know ({', '.join(judges.styles)})")
+    index = judges.styles.index(style)
     shapes = validation_shapes(steps)
     scores = []
     for name, policy in candidates.items():
-        figures, windows = style_fidelity(policy, style_data[style].windows, loss_network, shapes)
-        recognised = float(np.mean(classifier.predict(windows) == index))
+        runs = policy_runs(policy, shapes, path)
+        figures = figures_of(style, runs, list(shapes), style_data[style].windows, loss_network)
+        recognised = float(np.mean([diagonal(judge_confusion(judges.judges[j], {style: runs.windows},
+                                                             judges.parameters))[index]
+                                    for j in SELECTION_JUDGES]))
+        met = sum(pool(runs.runs, style_data[style].windows).checks().values())
         qualifies = figures.content_mean_mm <= limits.content_mean_mm and figures.endpoint_mm <= limits.endpoint_mm
         scores.append(CandidateScore(name, figures.content_mean_mm, figures.endpoint_mm,
-                                     figures.velocity_distance_mm, recognised, qualifies))
+                                     figures.velocity_distance_mm, recognised, qualifies, met))
     return sorted(smooth_over_runs(scores, neighbours), key=CandidateScore.rank_key, reverse=True)
 
 
 def format_scores(scores: list[CandidateScore], style: str) -> str:
     width = max(9, *(len(s.name) for s in scores))
-    lines = [f"{style}: candidates on the validation shapes, best first",
+    lines = [f"{style}: candidates on the validation shapes, best first (recognised: the DTW and Laban judges' mean)",
              f"{'candidate':{width}} {'content mean':>13} {'endpoint':>9} {'vel. dist':>10} {'recognised':>11} "
-             f"{'with neighbours':>16}  within limits"]
+             f"{'with neighbours':>16} {'targets met':>12}  within limits"]
     for s in scores:
         lines.append(f"{s.name:{width}} {s.content_mean_mm:13.1f} {s.endpoint_mm:9.1f} {s.velocity_distance_mm:10.2f} "
-                     f"{100 * s.recognised:10.0f}% {100 * s.smoothed:15.0f}%  {'yes' if s.qualifies else 'no'}")
+                     f"{100 * s.recognised:10.0f}% {100 * s.smoothed:15.0f}% {s.targets_met:12d}  {'yes' if s.qualifies else 'no'}")
     return "\n".join(lines)

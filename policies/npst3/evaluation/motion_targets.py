@@ -1,0 +1,203 @@
+"""The motion targets of a style (issue 11, part 3), measured on the executed end effector.
+
+For one run (a :class:`~policies.npst3.evaluation.rollout.Rollout`):
+
+- continuity: the largest step (distance moved in 0.1 s) into a window's first sample, over the
+  median step; where the policy opens no window after its first (sliding windows), the largest step
+  of all over the median;
+- frozen share: the steps where the offset from the operator changes by less than ``frozen_mm``;
+- pinned share: the steps where the offset is within ``pinned_mm`` of the policy's limit on any axis;
+- speed and acceleration: the Wasserstein-1 distance of their distributions at 10 Hz to the style
+  take's, as a ratio to the unstyled operator's distance;
+- content: the mean distance to the operator, and the distance at window ends (endpoint);
+- smoothness: the log dimensionless jerk of 5 s windows, against the range of the take's windows.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from policies.npst3.evaluation.rollout import RATE_HZ, Rollout
+from policies.npst3.trajectories import cut_windows
+
+WINDOW = 50  # samples of the windows the smoothness is measured on (5 s)
+
+
+@dataclass(frozen=True)
+class MotionTargets:
+    """The thresholds a style must meet (issue 11, part 3)."""
+
+    continuity_ratio: float = 1.5  # largest boundary step / median step, at most
+    frozen_mm: float = 1.0  # an offset change below this in 0.1 s counts as frozen
+    frozen_share: float = 0.20  # at most
+    pinned_mm: float = 1.0  # an offset within this of the limit counts as pinned
+    pinned_share: float = 0.05  # at most
+    distribution_ratio: float = 0.5  # W1 to the take, over the operator's W1, at most (speed and acceleration)
+    content_mean_mm: float = 40.0  # at most
+    endpoint_mm: float = 30.0  # at most
+
+    def __post_init__(self) -> None:
+        for name, value in asdict(self).items():
+            if not value > 0:
+                raise ValueError(f"motion target {name} must be positive, got {value}")
+
+
+MOTION_TARGETS = MotionTargets()
+
+
+def wasserstein_1(a: np.ndarray, b: np.ndarray) -> float:
+    """W1 distance between two 1-D empirical distributions (the area between their quantile functions)."""
+    a, b = np.sort(np.ravel(a)), np.sort(np.ravel(b))
+    if len(a) == 0 or len(b) == 0:
+        raise ValueError("W1 needs two non-empty samples")
+    values = np.concatenate([a, b])
+    values.sort()
+    cdf_a = np.searchsorted(a, values[:-1], side="right") / len(a)
+    cdf_b = np.searchsorted(b, values[:-1], side="right") / len(b)
+    return float(np.sum(np.abs(cdf_a - cdf_b) * np.diff(values)))
+
+
+def speeds(trajectory_mm: np.ndarray) -> np.ndarray:
+    """mm per 0.1 s of a (T, 3) trajectory or (N, T, 3) windows, flattened."""
+    return np.linalg.norm(np.diff(trajectory_mm, axis=-2), axis=-1).ravel()
+
+
+def accelerations(trajectory_mm: np.ndarray) -> np.ndarray:
+    """mm per (0.1 s)^2, flattened."""
+    return np.linalg.norm(np.diff(trajectory_mm, 2, axis=-2), axis=-1).ravel()
+
+
+def log_dimensionless_jerk(windows_mm: np.ndarray, rate_hz: float = RATE_HZ) -> np.ndarray:
+    """-ln(D^3 / v_peak^2 * integral |jerk|^2 dt) per (N, T, 3) window (closer to 0: smoother)."""
+    windows_mm = np.asarray(windows_mm, dtype=np.float64)
+    dt = 1.0 / rate_hz
+    duration = (windows_mm.shape[1] - 1) * dt
+    peak = np.linalg.norm(np.diff(windows_mm, axis=1), axis=2).max(axis=1) / dt
+    jerk = np.linalg.norm(np.diff(windows_mm, 3, axis=1), axis=2) / dt ** 3
+    integral = np.sum(jerk ** 2, axis=1) * dt
+    with np.errstate(divide="ignore"):
+        return -np.log(duration ** 3 / np.maximum(peak, 1e-9) ** 2 * np.maximum(integral, 1e-12))
+
+
+def limit_per_step(policy: object, rollout: Rollout, fallback_mm: float = float("inf")) -> np.ndarray:
+    """The per-axis offset limit in force at each step: the policy's ``offset_limits_mm`` (by the step's
+    place in its window), or ``fallback_mm`` where the policy has none (a control: its box)."""
+    limits = getattr(policy, "offset_limits_mm", None)
+    if not limits:
+        return np.full(len(rollout.executed_mm), fallback_mm)
+    limits = np.asarray(limits, dtype=np.float64)
+    return limits[np.minimum(rollout.window_steps_in, len(limits) - 1)]
+
+
+def window_ends(rollout: Rollout) -> np.ndarray:
+    """Steps that end a window: each one before a window start, or every ``WINDOW - 1`` steps where
+    the policy opens no windows (sliding windows, controls)."""
+    starts = np.flatnonzero(rollout.window_starts)
+    if len(starts) > 1:
+        return starts[1:] - 1
+    return np.arange(WINDOW - 1, len(rollout.executed_mm), WINDOW - 1)
+
+
+@dataclass
+class RunFigures:
+    """One run's raw figures (pooled over shapes by :func:`pool`)."""
+
+    boundary_ratio: float  # NaN where the run has no window boundary
+    largest_ratio: float
+    frozen_share: float
+    pinned_share: float
+    distance_mm: np.ndarray
+    end_distance_mm: np.ndarray
+    speeds: np.ndarray
+    accelerations: np.ndarray
+    operator_speeds: np.ndarray
+    operator_accelerations: np.ndarray
+    ldj: np.ndarray
+
+
+def run_figures(rollout: Rollout, limits_mm: np.ndarray, targets: MotionTargets = MOTION_TARGETS) -> RunFigures:
+    executed, operator = rollout.executed_mm, rollout.operator_mm
+    steps = np.linalg.norm(np.diff(executed[1:], axis=0), axis=1)  # from the first styled sample on
+    median = max(float(np.median(steps)), 1e-9)
+    boundaries = np.flatnonzero(rollout.window_starts)[1:]  # the first start is the run's start
+    boundary_steps = np.linalg.norm(executed[boundaries] - executed[boundaries - 1], axis=1)
+    offset = executed - operator
+    change = np.linalg.norm(np.diff(offset[1:], axis=0), axis=1)
+    pinned = np.any(np.abs(offset[1:]) >= limits_mm[1:, None] - targets.pinned_mm, axis=1)
+    ends = window_ends(rollout)
+    windows = cut_windows(executed, WINDOW, WINDOW)
+    return RunFigures(
+        boundary_ratio=float(boundary_steps.max() / median) if len(boundaries) else float("nan"),
+        largest_ratio=float(steps.max() / median), frozen_share=float(np.mean(change < targets.frozen_mm)),
+        pinned_share=float(np.mean(pinned)), distance_mm=np.linalg.norm(offset, axis=1),
+        end_distance_mm=np.linalg.norm(offset[ends], axis=1), speeds=speeds(executed),
+        accelerations=accelerations(executed), operator_speeds=speeds(operator),
+        operator_accelerations=accelerations(operator), ldj=log_dimensionless_jerk(windows))
+
+
+@dataclass
+class MotionFigures:
+    continuity_ratio: float
+    continuity_kind: str  # "boundary" (steps into a window start) or "largest" (no window starts)
+    frozen_share: float
+    pinned_share: float
+    speed_w1_mm: float
+    speed_w1_operator_mm: float
+    acceleration_w1_mm: float
+    acceleration_w1_operator_mm: float
+    content_mean_mm: float
+    endpoint_mm: float
+    ldj_median: float
+    ldj_take_range: tuple[float, float]
+
+    @property
+    def speed_ratio(self) -> float:
+        return self.speed_w1_mm / max(self.speed_w1_operator_mm, 1e-9)
+
+    @property
+    def acceleration_ratio(self) -> float:
+        return self.acceleration_w1_mm / max(self.acceleration_w1_operator_mm, 1e-9)
+
+    def checks(self, targets: MotionTargets = MOTION_TARGETS) -> dict[str, bool]:
+        low, high = self.ldj_take_range
+        return {"continuity": self.continuity_ratio <= targets.continuity_ratio,
+                "frozen": self.frozen_share <= targets.frozen_share,
+                "pinned": self.pinned_share <= targets.pinned_share,
+                "speed": self.speed_ratio <= targets.distribution_ratio,
+                "acceleration": self.acceleration_ratio <= targets.distribution_ratio,
+                "content": self.content_mean_mm <= targets.content_mean_mm,
+                "endpoint": self.endpoint_mm <= targets.endpoint_mm,
+                "smoothness": low <= self.ldj_median <= high}
+
+    def meets(self, targets: MotionTargets = MOTION_TARGETS) -> bool:
+        return all(self.checks(targets).values())
+
+    def to_dict(self) -> dict:
+        return asdict(self) | {"speed_ratio": self.speed_ratio, "acceleration_ratio": self.acceleration_ratio,
+                               "checks": self.checks()}
+
+
+def pool(runs: list[RunFigures], take_windows_mm: np.ndarray) -> MotionFigures:
+    """One style's figures over its runs (shapes): shares and distributions pooled, continuity the worst run's."""
+    if not runs:
+        raise ValueError("no runs to pool")
+    boundary = [r.boundary_ratio for r in runs if not math.isnan(r.boundary_ratio)]
+    take_speeds, take_accelerations = speeds(take_windows_mm), accelerations(take_windows_mm)
+    join = lambda key: np.concatenate([getattr(r, key) for r in runs])  # noqa: E731
+    take_ldj = log_dimensionless_jerk(take_windows_mm)
+    return MotionFigures(
+        continuity_ratio=max(boundary) if boundary else max(r.largest_ratio for r in runs),
+        continuity_kind="boundary" if boundary else "largest",
+        frozen_share=float(np.mean([r.frozen_share for r in runs])),
+        pinned_share=float(np.mean([r.pinned_share for r in runs])),
+        speed_w1_mm=wasserstein_1(join("speeds"), take_speeds),
+        speed_w1_operator_mm=wasserstein_1(join("operator_speeds"), take_speeds),
+        acceleration_w1_mm=wasserstein_1(join("accelerations"), take_accelerations),
+        acceleration_w1_operator_mm=wasserstein_1(join("operator_accelerations"), take_accelerations),
+        content_mean_mm=float(join("distance_mm").mean()),
+        endpoint_mm=float(join("end_distance_mm").mean()) if len(join("end_distance_mm")) else 0.0,
+        ldj_median=float(np.median(join("ldj"))) if len(join("ldj")) else float("nan"),
+        ldj_take_range=(float(take_ldj.min()), float(take_ldj.max())))

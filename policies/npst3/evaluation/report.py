@@ -1,0 +1,132 @@
+"""The text ``npst eval styles`` prints: judges beside controls, motion targets, strengths, diagnostics."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from policies.npst3.evaluation.classifier import format_confusion
+from policies.npst3.evaluation.evaluate import StyleEvaluation
+from policies.npst3.evaluation.judges import diagonal
+from policies.npst3.evaluation.motion_targets import MOTION_TARGETS, MotionFigures, MotionTargets
+from policies.npst3.evaluation.parameters import JUDGE_PARAMETERS
+
+JUDGE_TARGET = 0.80  # every judge, on the diagonal
+CONTROL_MARGIN = 0.30  # every judge's diagonal on the policies above its diagonal on every control, per style
+
+
+def pooled(matrix: np.ndarray) -> float:
+    return float(np.trace(matrix) / max(matrix.sum(), 1e-12))
+
+
+def _row(label: str, values: np.ndarray, overall: float, width: int) -> str:
+    cells = "".join("    n/a" if np.isnan(v) else f"{100 * v:6.0f}%" for v in values)
+    return f"{label:{width}}{cells}{100 * overall:7.0f}%"
+
+
+def format_judges(evaluation: StyleEvaluation) -> str:
+    styles = evaluation.judge_styles
+    judged = [styles.index(s) for s in evaluation.styles]  # the margins count the styles with a policy
+    width = 38
+    lines = [f"Judges (frozen in policies/npst3/evaluation/parameters.py; windows of the executed motion, "
+             f"path {evaluation.settings.path}): share recognised as intended",
+             f"{'judge / motion':{width}}" + "".join(f"{s:>7}" for s in styles) + f"{'all':>8}"]
+    verdicts = []
+    for name, matrix in evaluation.judges.items():
+        lines.append(_row(f"{name}: takes, held out", diagonal(evaluation.held_out[name]),
+                          pooled(evaluation.held_out[name]), width))
+        policy = diagonal(matrix)
+        lines.append(_row(f"{name}: policies", policy, pooled(matrix), width))
+        best_control = np.zeros(len(styles))
+        for control, by_judge in evaluation.controls.items():
+            control_diagonal = diagonal(by_judge[name])
+            best_control = np.fmax(best_control, control_diagonal)
+            lines.append(_row(f"{name}: control {control}", control_diagonal, pooled(by_judge[name]), width))
+        margin = policy - best_control
+        lines.append(f"{name + ': policy - best control':{width}}"
+                     + "".join("    n/a" if np.isnan(m) else f"{100 * m:+6.0f} " for m in margin))
+        above = margin[judged] >= CONTROL_MARGIN
+        verdicts.append(f"{name}: diagonal {100 * pooled(matrix):.0f}% "
+                        f"({'pass' if pooled(matrix) >= JUDGE_TARGET else 'FAIL'} >= {100 * JUDGE_TARGET:.0f}%), "
+                        f"{int(np.sum(above))} of {len(judged)} styles at least "
+                        f"{100 * CONTROL_MARGIN:.0f} points above every control "
+                        f"({'pass' if np.all(above) else 'FAIL'})")
+    lines += verdicts
+    lines.append(f"judge parameters: {JUDGE_PARAMETERS}")
+    return "\n".join(lines)
+
+
+def _cell(value: str, ok: bool) -> str:
+    return f"{value} {'ok' if ok else 'FAIL'}"
+
+
+def format_motion(motion: dict[str, MotionFigures], title: str, targets: MotionTargets = MOTION_TARGETS) -> str:
+    header = (f"{'style':8}{'continuity':>16}{'frozen':>11}{'pinned':>11}{'speed W1':>14}{'accel W1':>14}"
+              f"{'content':>13}{'endpoint':>13}{'LDJ [take range]':>27}  all")
+    lines = [title, f"targets: continuity <= {targets.continuity_ratio} (b: window boundary / median step, l: largest "
+                    f"/ median, no boundaries), frozen <= {100 * targets.frozen_share:.0f}%, pinned <= "
+                    f"{100 * targets.pinned_share:.0f}%, W1 <= {targets.distribution_ratio} x the operator's, content <= "
+                    f"{targets.content_mean_mm:.0f} mm, endpoint <= {targets.endpoint_mm:.0f} mm, LDJ within the take's",
+             header]
+    for style, m in motion.items():
+        c = m.checks(targets)
+        low, high = m.ldj_take_range
+        lines.append(f"{style:8}"
+                     f"{_cell(f'{m.continuity_ratio:5.2f} {m.continuity_kind[0]}', c['continuity']):>16}"
+                     f"{_cell(f'{100 * m.frozen_share:4.0f}%', c['frozen']):>11}"
+                     f"{_cell(f'{100 * m.pinned_share:4.0f}%', c['pinned']):>11}"
+                     f"{_cell(f'{m.speed_ratio:5.2f}', c['speed']):>14}"
+                     f"{_cell(f'{m.acceleration_ratio:5.2f}', c['acceleration']):>14}"
+                     f"{_cell(f'{m.content_mean_mm:5.1f}', c['content']):>13}"
+                     f"{_cell(f'{m.endpoint_mm:5.1f}', c['endpoint']):>13}"
+                     f"{_cell(f'{m.ldj_median:6.1f} [{low:.1f}, {high:.1f}]', c['smoothness']):>27}"
+                     f"  {'meets' if m.meets(targets) else 'FAILS'}")
+    lines.append("(W1 columns: the distance to the style take over the unstyled operator's; "
+                 + ", ".join(f"{s} speed {m.speed_w1_mm:.1f}/{m.speed_w1_operator_mm:.1f} mm" for s, m in motion.items())
+                 + ")")
+    return "\n".join(lines)
+
+
+def format_strengths(evaluation: StyleEvaluation) -> str:
+    if not evaluation.strengths:
+        return ""
+    lines = [f"Strengths (path {evaluation.strengths[0].path}): judges' diagonals, and the motion targets each style misses"]
+    for result in evaluation.strengths:
+        judges = ", ".join(f"{name} {100 * pooled(m):.0f}%" for name, m in result.judges.items())
+        misses = "; ".join(f"{s}: " + (", ".join(k for k, ok in m.checks().items() if not ok) or "none")
+                           for s, m in result.motion.items())
+        lines.append(f"strength {result.strength:.2f}: {judges} | misses {misses}")
+    return "\n".join(lines)
+
+
+def format_diagnostics(evaluation: StyleEvaluation) -> str:
+    lines = [f"Diagnostics (path {evaluation.settings.path}; distances in mm, speeds in mm per 0.1 s)",
+             f"{'style':8} {'content mean':>13} {'max':>8} {'endpoint':>9} {'style loss':>11} {'(operator)':>11} "
+             f"{'vel. dist':>10} {'(operator)':>11} {'classifier':>11} {'step p99':>9}"]
+    for style, f in evaluation.figures.items():
+        b = evaluation.baseline[style]
+        recognised = "n/a" if np.isnan(f.recognised) else f"{100 * f.recognised:.0f}%"
+        lines.append(f"{style:8} {f.content_mean_mm:13.1f} {f.content_max_mm:8.1f} {f.endpoint_mm:9.1f} "
+                     f"{f.style_loss:11.4f} {b['style_loss']:11.4f} {f.velocity_distance_mm:10.2f} "
+                     f"{b['velocity_distance_mm']:11.2f} {recognised:>11} {f.step_p99_ms:7.2f}ms")
+    if evaluation.confusion is not None:
+        lines.append(f"kinematic classifier (a diagnostic: it reads the statistics the cpu reward reads), held out "
+                     f"on the takes: {100 * evaluation.classifier_held_out_accuracy:.0f}%")
+        lines.append(format_confusion(evaluation.confusion, evaluation.styles, "Kinematic classifier on the policies"))
+        lines.append(format_confusion(evaluation.baseline_confusion, evaluation.styles,
+                                      "Kinematic classifier on the operator's unstyled motion, for every intended style"))
+    return "\n".join(lines)
+
+
+def format_evaluation(evaluation: StyleEvaluation) -> str:
+    shapes = "validation" if evaluation.settings.validation else "evaluation"
+    forced = evaluation.judges.get("forced-choice")
+    parts = [f"NPST3 style evaluation on the {shapes} shapes ({', '.join(evaluation.shape_names)}; "
+             f"{evaluation.settings.steps} samples at 10 Hz each)",
+             format_judges(evaluation)]
+    if forced is not None:
+        parts.append(format_confusion(np.round(forced).astype(np.int64), evaluation.judge_styles,
+                                      "Forced choice, each style given once (cf. thesis Figure 28: 55% by 73 volunteers)"))
+    parts += [format_motion(evaluation.motion, f"Motion targets (executed end effector, path "
+                                               f"{evaluation.settings.path}, strength 1)"),
+              format_strengths(evaluation), format_diagnostics(evaluation)]
+    return "\n\n".join(p for p in parts if p)
