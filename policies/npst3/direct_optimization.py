@@ -22,8 +22,8 @@ import numpy as np
 import torch
 
 from policies.npst3.autoencoder import Autoencoder
-from policies.npst3.losses import (LOSS_NAMES, LossForm, content_loss, cut_and_pad, kinematic_loss, kinematic_target,
-                                   position_loss, style_loss, velocity_loss)
+from policies.npst3.losses import (KINEMATIC_ORDERS, LOSS_NAMES, LossForm, content_loss, cut_and_pad, gram,
+                                   kinematic_target, log_kinematics, position_loss, style_loss_to_gram, velocity_loss)
 from policies.npst3.presets import Preset, RewardWeights
 
 WEIGHT_OF = {"content": "content", "style": "style", "p": "position", "ep": "endpoint", "v": "velocity",
@@ -60,7 +60,7 @@ class EpisodeLosses:
         self.style = torch.stack([cut_and_pad(style_mm[None], n)[0] for n in self.lengths])
         with torch.no_grad():
             self.content_features = loss_network.features(self.content)
-            self.style_features = loss_network.features(self.style)
+            self.style_gram = gram(loss_network.features(self.style), self.form.gram)
         reference = kinematic_target(style_mm[None]) if kinematic_reference is None else kinematic_reference
         self.kinematic_reference = reference.to(style_mm.dtype)
 
@@ -81,13 +81,36 @@ class EpisodeLosses:
         g_step, s_step = generated[rows, last] - generated[rows, last - 1], self.style[rows, last] - self.style[rows, last - 1]
         return {
             "content": content_loss(self.content_features, features),
-            "style": style_loss(self.style_features, features, self.form.gram),
+            "style": style_loss_to_gram(self.style_gram, features, self.form.gram),
             "p": p,
             "ep": torch.where(rows == rows[-1], p, torch.zeros_like(p)),
             "v": velocity_loss(g_step, s_step, self.rt, self.form.velocity),
-            "kinematic": torch.cat([kinematic_loss(g[None], n, self.kinematic_reference)
-                                    for g, n in zip(generated, self.lengths)]) if kinematic else torch.zeros_like(p),
+            "kinematic": self.kinematic(generated_mm) if kinematic else torch.zeros_like(p),
         }
+
+    def kinematic(self, generated_mm: torch.Tensor) -> torch.Tensor:
+        """:func:`~policies.npst3.losses.kinematic_loss` of every step at once. Differences do not depend on
+        where a window is measured from, so each step's newest log speeds, accelerations and jerks are a
+        run of those of the whole trajectory: the k-th difference ending at sample i + 1, within the step's
+        window (i >= first + k - 1), among its newest ``span`` (i >= end - 1 - span), before its end."""
+        logs = torch.nan_to_num(log_kinematics(generated_mm[None])[0])  # (orders, T - 1), 0 where none yet
+        reference = self.kinematic_reference
+        span = reference.shape[0]
+        index = torch.arange(logs.shape[1])[None]
+        firsts = torch.as_tensor([first for first, _ in self.slices])[:, None]
+        ends = torch.as_tensor([end for _, end in self.slices])[:, None]
+        loss = torch.zeros(len(self.slices), dtype=logs.dtype)
+        for order in range(KINEMATIC_ORDERS):
+            valid = (index >= firsts + order) & (index >= ends - 1 - span) & (index <= ends - 2)
+            count = valid.sum(dim=1)
+            values = torch.where(valid, logs[order][None], 0.0)
+            mean = values.sum(dim=1) / count.clamp(min=1)
+            variance = torch.where(valid, (logs[order][None] - mean[:, None]) ** 2, 0.0).sum(dim=1) / count.clamp(min=1)
+            spread = torch.where(count > 1, variance.clamp(min=1e-12).sqrt(), torch.zeros_like(variance))
+            target = reference[(count - 1).clamp(min=0), order]
+            term = (mean - target[:, 0]) ** 2 + (spread - target[:, 1]) ** 2
+            loss = loss + torch.where(count > 0, term, torch.zeros_like(term))
+        return loss
 
 
 def episode_return(losses: dict[str, torch.Tensor], weights: RewardWeights) -> torch.Tensor:
@@ -175,11 +198,14 @@ def optimize_generated(loss_network: Autoencoder, content_mm: np.ndarray, style_
 
 
 def reward_upper_bound(loss_network: Autoencoder, content_mm: np.ndarray, style_mm: np.ndarray, preset: Preset,
-                       start_mm: np.ndarray | None = None, iterations: int = 200) -> float:
-    """The best return the preset's reward allows on this content and style (one episode): a trained
-    policy's return divided by this, both negative, is at least 1; report the bound over the policy's."""
-    return optimize_generated(loss_network, content_mm, style_mm, preset, start_mm=start_mm,
-                              iterations=iterations).return_after
+                       start_mm: np.ndarray | None = None, iterations: int = 200,
+                       kinematic_reference: torch.Tensor | None = None) -> float:
+    """The best return the preset's reward allows on this content and style (one episode, the overflow
+    cost left out): returns are negative, so a policy's share of the bound is bound / policy return, at
+    most 1. ``kinematic_reference``: as the environment's (:func:`kinematic_target` of all the windows a
+    run draws from, at the preset's span), where the reward weighs the kinematic term."""
+    return optimize_generated(loss_network, content_mm, style_mm, preset, start_mm=start_mm, iterations=iterations,
+                              kinematic_reference=kinematic_reference).return_after
 
 
 TEST_TRAJECTORIES = ("line", "sine", "square")

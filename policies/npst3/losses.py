@@ -59,7 +59,13 @@ def content_loss(content_features: torch.Tensor, generated_features: torch.Tenso
 
 def style_loss(style_features: torch.Tensor, generated_features: torch.Tensor,
                orientation: str = "channels") -> torch.Tensor:
-    return ((gram(style_features, orientation) - gram(generated_features, orientation)) ** 2).mean(dim=(1, 2))
+    return style_loss_to_gram(gram(style_features, orientation), generated_features, orientation)
+
+
+def style_loss_to_gram(style_gram: torch.Tensor, generated_features: torch.Tensor,
+                       orientation: str = "channels") -> torch.Tensor:
+    """:func:`style_loss` against a style's Gram matrix computed once."""
+    return ((style_gram - gram(generated_features, orientation)) ** 2).mean(dim=(1, 2))
 
 
 def position_loss(generated_point: torch.Tensor, content_point: torch.Tensor, rt: float) -> torch.Tensor:
