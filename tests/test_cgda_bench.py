@@ -1,6 +1,12 @@
 import argparse
 
-from clients.commands import bench_cgda
+from rerun.chunk import RrdReader
+
+from clients.commands import bench_cgda, bench_cgda_common
+from clients.commands.bench_cgda_common import FigureRecording, Teo
+from clients.commands.bench_cgda_iron import IronBench, table_iron
+from policies.cgda.config import CgdaConfig, IronConfig
+from tests.test_recording import verify
 
 
 def test_bench_arguments():
@@ -21,13 +27,27 @@ def test_bench_prints_a_table_beside_the_thesis(capsys):
     assert "Demonstrations: skipped" in out
 
 
-def test_bench_irons_the_built_in_action_without_the_demonstrations(capsys):
+def test_table_10_irons_the_built_in_action_and_records_the_figures(capsys, tmp_path):
+    bench = IronBench.build(CgdaConfig(iron=IronConfig(generations=30, stagnation=8)))  # a tenth of the thesis' budget
+    bench_cgda_common.figures = FigureRecording(tmp_path / "figures.rrd")
+    try:
+        table_iron(bench, bench.task.action(), 1, 0, Teo.build().motion, "built-in action")
+    finally:
+        bench_cgda_common.figures.close()
+        bench_cgda_common.figures = None
+    out = capsys.readouterr().out
+    rows = {line.split()[0]: line for line in out.splitlines() if line.strip().startswith(("FTE", "IET", "OET"))}
+    assert set(rows) == {"FTE", "IET", "OET"} and "310" in rows["FTE"].split()[1]  # 10 + 30 generations of 10
+    verify(tmp_path / "figures.rrd")
+    entities = {chunk.entity_path.lstrip("/") for chunk in RrdReader(tmp_path / "figures.rrd").stream()}
+    for strategy in ("fte", "iet", "oet"):
+        assert f"figures/evaluations/table10_iron/{strategy}/rep0" in entities
+        assert f"figures/features/table10_iron/{strategy}/force" in entities
+    assert "figures/features/table10_iron/generalized/z" in entities
+
+
+def test_bench_skips_what_needs_the_demonstrations(capsys):
     parser = argparse.ArgumentParser()
     bench_cgda.add_arguments(parser)
-    args = parser.parse_args(["--tables", "10,gmr", "--repetitions", "1", "--data", "/nowhere"])
-    assert bench_cgda.run(args) == 0
-    out = capsys.readouterr().out
-    assert "Iron demonstrations: skipped" in out and "Table 10 - iron (built-in action" in out
-    rows = {line.split()[0]: line for line in out.splitlines() if line.strip().startswith(("FTE", "IET", "OET"))}
-    assert set(rows) == {"FTE", "IET", "OET"} and "3010" in rows["FTE"]  # 10 + 300 generations of 10
-    assert "GMR baseline: skipped" in out
+    assert bench_cgda.run(parser.parse_args(["--tables", "gmr", "--data", "/nowhere"])) == 0
+    assert "GMR baseline: skipped" in capsys.readouterr().out

@@ -27,8 +27,9 @@ from pathlib import Path
 
 import numpy as np
 
-from clients.commands.bench_cgda_common import (Row, Teo, oet_episodes, offline_episodes, planning_line, print_table,
-                                                stats, thesis_cell)
+from clients.commands import bench_cgda_common
+from clients.commands.bench_cgda_common import (FigureRecording, Row, Teo, log_rows, oet_episodes, offline_episodes,
+                                                planning_line, print_table, stats, thesis_cell)
 from policies.cgda.config import CgdaConfig, CollaboratorConfig, GeneralizationConfig
 from policies.cgda.demonstrations import DemonstrationsMissing, load_demonstrations
 from policies.cgda.experiments import EpisodeResult
@@ -56,6 +57,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--data", type=Path, default=DEFAULT_DATA,
                         help="folder of the cgda-icra2018 demonstrations (skipped when absent)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the first repetition")
+    parser.add_argument("--record", type=Path, metavar="FILE.rrd",
+                        help="also write the thesis' figures (evaluations per goal, features per strategy, GMR) "
+                             "as Rerun time series")
     parser.add_argument("--repetitions", type=int, default=0, help="override the repetition count of every table")
     parser.add_argument("--tables", default="4,3,5,6,7,8,9,collab,data,10,gmr",
                         help="comma-separated subset of: 4, 3, 5, 6, 7, 8, 9, collab, data, 10, gmr")
@@ -87,6 +91,7 @@ def table_paint(teo: Teo, config: CgdaConfig, reps: int, seed: int, title: str, 
     wall = PaintWall(config.paint)
     rows = [offline_episodes(teo, wall, wall.action(), config, "iet", name, config.optimizer.stop, reps, seed,
                              wall.centres) for name in OPTIMIZERS]
+    log_rows("table4_paint", rows)
     print_table(title, PAINT_HEADER, _paint_rows(rows, thesis))
     sst = rows[0].results
     print(f"  SST per run: evaluations max {max(r.evaluations for r in sst)}, painted min "
@@ -97,9 +102,10 @@ def table_paint(teo: Teo, config: CgdaConfig, reps: int, seed: int, title: str, 
 def table_wax(teo: Teo, config: CgdaConfig, reps: int, seed: int) -> None:
     wax = WaxCircle(config.wax)
     stop = replace(config.optimizer.stop, tolerance=config.wax.tolerance, max_generations=config.wax.max_generations)
-    rows = []
+    rows, episodes = [], []
     for name in OPTIMIZERS:
         row = offline_episodes(teo, wax, wax.action(), config, "iet", name, stop, reps, seed)
+        episodes.append(row)
         errors = [float(np.max(np.linalg.norm(r.features - wax.action().goals, axis=1))) * 100 for r in row.results]
         thesis = THESIS["table3_sst"] if name == "sst" else {}
         rows.append([OPTIMIZER_LABELS[name], stats([r.evaluations for r in row.results], 0),
@@ -108,6 +114,7 @@ def table_wax(teo: Teo, config: CgdaConfig, reps: int, seed: int) -> None:
     print_table(f"Table 3 - wax, IET, {wax.config.goals} goals on a {wax.config.diameter * 100:.0f} cm circle "
                  f"(executed; {reps} repetitions)",
                  ["optimizer", "evaluations", "thesis", "discrepancy [cm]", "worst goal error [cm]", "s/run"], rows)
+    log_rows("table3_wax", episodes, feature_names=("x", "y", "z"), goals=wax.action().goals)
 
 
 def table_strategies(teo: Teo, config: CgdaConfig, reps: int, seed: int) -> list[Row]:
@@ -121,6 +128,7 @@ def table_strategies(teo: Teo, config: CgdaConfig, reps: int, seed: int) -> list
             replace(offline_episodes(teo, wall, action, config, "iet", "sst", config.optimizer.stop, reps, seed,
                                      wall.centres), label="IET"),
             replace(oet_episodes(teo, wall, action, config, reps, seed), label="OET")]
+    log_rows("table9_paint", rows, feature_names=("painted",), goals=action.goals)
     out = []
     for row in rows:
         t = THESIS["table9_oet"] if row.label == "OET" else {}
@@ -148,6 +156,7 @@ def table_strategies(teo: Teo, config: CgdaConfig, reps: int, seed: int) -> list
 def table_collaboration(teo: Teo, config: CgdaConfig, reps: int, seed: int, collaborator: CollaboratorConfig) -> None:
     wall = PaintWall(config.paint)
     row = oet_episodes(teo, wall, wall.action(), config, reps, seed, collaborator)
+    log_rows("collaborative_paint", [row], feature_names=("painted",))
     rows = []
     for i, r in enumerate(row.results):
         rows.append([str(seed + i), f"{r.final[0]:.1f}", str(r.collaborator_cells), str(r.waypoints), str(r.wasted),
@@ -184,6 +193,7 @@ def table_data(teo: Teo, config: CgdaConfig, data: Path, reps: int, seed: int) -
     through_end = paint_action.through_end()
     row = oet_episodes(teo, wall, through_end, replace(config, oet=oet), reps, seed,
                        stop=replace(config.optimizer.stop, tolerance=half_cell))
+    log_rows("demonstrated_paint", [row], feature_names=("painted",), goals=through_end.goals)
     print(f"  OET against the demonstrations' generalized paint trajectory (n = {paint_action.n} goals, then where the "
           f"demonstrations ended, {through_end.goals[-1, 0]:.1f} %; a goal counts as met within half a cell): painted "
           f"{stats(_painted(row.results))} %, evaluations {stats([r.evaluations for r in row.results], 0)}, discrepancy "
@@ -221,6 +231,15 @@ def table_gmr(teo: Teo, config: CgdaConfig, data: Path, paint_oet: list[float] |
         return
     oet_iron = iron[2]["OET"] if iron else []
     force_scale = config.iron.force_scale
+    figures = bench_cgda_common.figures
+    if figures is not None:
+        for axis, name in enumerate("xyz"):
+            figures.series(f"figures/gmr/paint/regressed/{name}", "sample", paint.positions[:, axis])
+            figures.series(f"figures/gmr/iron/regressed/{name}", "sample", ironing.positions[:, axis])
+            figures.series(f"figures/gmr/iron/executed/{name}", "sample", ironing.features[:, axis])
+        figures.series("figures/gmr/paint/executed/painted", "sample", paint.features[:, 0])
+        figures.series("figures/gmr/iron/executed/force", "sample", ironing.features[:, 3] * config.iron.force_scale)
+        figures.series("figures/gmr/iron/regressed/force", "sample", ironing.regressed_force)
     rows = [["paint", f"K = {config.gmr.paint_components}", f"{paint.features[-1, 0]:.1f} % painted",
              f"{THESIS_GMR['paint']:.2f} %", f"{stats(paint_oet)} % painted (OET)" if paint_oet else "-", "-"],
             ["iron", f"K = {config.gmr.iron_components}",
@@ -249,6 +268,18 @@ def reachability(teo: Teo, config: CgdaConfig) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.record is None:
+        return run_tables(args)
+    bench_cgda_common.figures = FigureRecording(args.record)
+    try:
+        return run_tables(args)
+    finally:
+        bench_cgda_common.figures.close()
+        bench_cgda_common.figures = None
+        print(f"figures written to {args.record}")
+
+
+def run_tables(args: argparse.Namespace) -> int:
     config = CgdaConfig()
     teo = Teo.build()
     quick = bool(args.quick)

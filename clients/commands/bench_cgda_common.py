@@ -114,3 +114,58 @@ def planning_line(results: list[EpisodeResult]) -> str:
 
     return (f"median / p90 / max wall-clock {spread(wall)}, CPU {spread(cpu)}; evaluations per waypoint median "
             f"{np.median(evaluations):.0f}, p90 {np.percentile(evaluations, 90):.0f}")
+
+
+class FigureRecording:
+    """``npst bench cgda --record FILE.rrd``: the thesis' figures as Rerun time series.
+
+    - ``figures/evaluations/<table>/<row>/rep<k>``: evaluations per goal (Figures 8, 10-14), on the
+      ``goal`` sequence;
+    - ``figures/features/<table>/<row>/<feature>``: the executed features after each waypoint of the
+      first repetition, and ``.../generalized/<feature>`` the goals (Figure 17), on ``waypoint``;
+    - ``figures/gmr/<task>/...``: the GMR baseline's regressed and executed trajectories (Figures 16
+      and 18), on ``sample``.
+    """
+
+    def __init__(self, path) -> None:
+        import rerun as rr
+
+        self._rr = rr
+        self.stream = rr.RecordingStream("npst-bench-cgda")
+        self.stream.save(str(path))
+
+    def series(self, entity: str, timeline: str, values) -> None:
+        rr = self._rr
+        values = np.asarray(values, dtype=float).reshape(-1)
+        if values.size:
+            self.stream.send_columns(entity, indexes=[rr.TimeColumn(timeline, sequence=np.arange(1, values.size + 1))],
+                                     columns=rr.Scalars.columns(scalars=values))
+
+    def rows(self, table: str, rows: list[Row], feature_names: tuple[str, ...] = (), scale=None,
+             goals: np.ndarray | None = None) -> None:
+        for row in rows:
+            label = row.label.split()[0].lower()
+            for k, result in enumerate(row.results):
+                self.series(f"figures/evaluations/{table}/{label}/rep{k}", "goal", result.goal_evaluations)
+            if feature_names and row.results:
+                self.features(table, label, row.results[0].features, feature_names, scale)
+        if goals is not None and feature_names:
+            self.features(table, "generalized", goals, feature_names, scale)
+
+    def features(self, table: str, label: str, features: np.ndarray, names: tuple[str, ...], scale=None) -> None:
+        features = np.atleast_2d(features) * (1.0 if scale is None else np.asarray(scale))
+        for i, name in enumerate(names):
+            self.series(f"figures/features/{table}/{label}/{name}", "waypoint", features[:, i])
+
+    def close(self) -> None:
+        self.stream.flush()
+        self.stream.disconnect()
+
+
+figures: FigureRecording | None = None
+"""Set by ``npst bench cgda --record FILE.rrd``; the tables log their rows to it."""
+
+
+def log_rows(table: str, rows: list[Row], **kwargs) -> None:
+    if figures is not None:
+        figures.rows(table, rows, **kwargs)

@@ -33,6 +33,8 @@ class GmrRun:
     features: np.ndarray
     """(samples, m) the executed features after each regressed position."""
     mixture: GaussianMixture
+    regressed_force: np.ndarray | None = None
+    """Iron: the force the mixture regresses (N), which position-only execution cannot command."""
 
 
 def mirrored_paint_demonstrations(data, rest_tool: np.ndarray) -> list[FeatureTrajectory]:
@@ -72,7 +74,8 @@ def gmr_iron(bench, data, action, motion_factory) -> tuple[GmrRun, float]:
     regressed = mixture.regress(np.linspace(0.0, 1.0, gmr.samples))
     positions = regressed[:, :3] + bench.task.demo_shift(bench.generalized(data))[:3]
     world = bench.world(action, motion_factory)
-    return GmrRun(positions, execute_positions(world, bench.simulator, positions), mixture), world.peak_force
+    features = execute_positions(world, bench.simulator, positions)
+    return GmrRun(positions, features, mixture, regressed[:, 3]), world.peak_force
 
 
 def at_goals(run: GmrRun, nodes: np.ndarray) -> np.ndarray:

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from clients.commands.bench_cgda_common import planning_line, print_table, stats
+from clients.commands.bench_cgda_common import Row, log_rows, planning_line, print_table, stats
 from policies.cgda.config import CgdaConfig, GeneralizationConfig, OetConfig, StopConfig
 from policies.cgda.experiments import EpisodeResult, run_oet, run_offline
 from policies.cgda.generalization import GeneralizedAction, generalize
@@ -122,6 +122,9 @@ def table_iron(bench: IronBench, action: GeneralizedAction, reps: int, seed: int
                 f"({reps} repetitions). RIT = planning (median per goal for OET) + motion (mean per waypoint)",
                 ["strategy", "evaluations", "thesis", "discrepancy", "thesis", "RIT", "thesis",
                  "peak force [N]", "at waypoints [N]", "waypoints"], rows)
+    log_rows("table10_iron", [Row(label, [e.result for e in runs], 0.0) for label, runs in episodes.items()],
+             feature_names=("x", "y", "z", "force"), scale=[1.0, 1.0, 1.0, bench.config.iron.force_scale],
+             goals=action.goals)
     goal_force = float(np.max(action.goals[:, 3])) * bench.config.iron.force_scale
     print(f"  target force about {bench.config.iron.target_force:g} N (the generalized goals peak at "
           f"{goal_force:.1f} N); OET planning per goal: {planning_line([e.result for e in episodes['OET']])} "

@@ -9,7 +9,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from clients.commands.bench_cgda_common import Teo, offline_episodes, print_table, stats, thesis_cell
+from clients.commands.bench_cgda_common import Teo, log_rows, offline_episodes, print_table, stats, thesis_cell
 from policies.cgda.config import CgdaConfig
 from policies.cgda.paint import PaintWall
 from policies.cgda.wax import WaxCircle
@@ -57,6 +57,7 @@ def table_sweep(number: str, teo: Teo, config: CgdaConfig, reps: int, seed: int)
             outcome = stats([float(r.final[0]) for r in results], 1)
             discrepancy = stats([r.discrepancy for r in results], 2)
         label = "none" if value is None else (f"{value:g} m" if kind == "spatial" else f"{value:g} deg")
+        log_rows(f"table{number}_{task_name}_{kind}", [replace(row, label=label.replace(" ", ""))])
         rows.append([label, stats([r.evaluations for r in results], 0), thesis_cell(thesis.get(value), 0), discrepancy,
                      outcome, f"{row.seconds / reps:.2f}"])
     what = ("dilatation of the task's box, checked at each waypoint" if kind == "spatial"
