@@ -23,19 +23,9 @@ class IronRecording(OetRecording):
         self._half = [float(half_size[0]), float(half_size[1]), 0.005]
 
     def blueprint(self) -> rrb.Blueprint:
-        return rrb.Blueprint(
-            rrb.Horizontal(
-                rrb.Spatial3DView(name="TEO and the board", origin="/world"),
-                rrb.Vertical(
-                    rrb.TimeSeriesView(name="Force [N]: perceived, goal, wrist", origin="/metrics/features/force"),
-                    rrb.TimeSeriesView(name="Position [m] vs generalized", origin="/metrics/features"),
-                    rrb.TimeSeriesView(name="RIT", origin="/metrics/rit"),
-                    rrb.TextLogView(name="Events", origin="/events"),
-                ),
-                column_shares=[3, 2],
-            ),
-            collapse_panels=True,
-        )
+        return self.layout("TEO and the board", [("Force [N]: perceived, goal, wrist", "/metrics/features/force"),
+                                                 ("Position [m] vs generalized", "/metrics/features"),
+                                                 ("RIT", "/metrics/rit")])
 
     def log_static(self, recorder: Recorder) -> None:
         super().log_static(recorder)

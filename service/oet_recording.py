@@ -4,6 +4,7 @@ RIT times and the evaluations; a mode's recording adds its task (the wall, the b
 from __future__ import annotations
 
 import rerun as rr
+import rerun.blueprint as rrb
 
 from service.recording import Recorder
 from service.robots.base import LinkGeometry
@@ -16,6 +17,19 @@ class OetRecording:
         self._last = -1.0
         self._planned_logged = 0
         self._moved_logged = 0
+
+    @staticmethod
+    def layout(scene: str, series: list[tuple[str, str]]) -> rrb.Blueprint:
+        """TEO and the task in 3D beside the ``(name, origin)`` time series and the events."""
+        return rrb.Blueprint(
+            rrb.Horizontal(
+                rrb.Spatial3DView(name=scene, origin="/world"),
+                rrb.Vertical(*(rrb.TimeSeriesView(name=name, origin=origin) for name, origin in series),
+                             rrb.TextLogView(name="Events", origin="/events")),
+                column_shares=[3, 2],
+            ),
+            collapse_panels=True,
+        )
 
     def log_static(self, recorder: Recorder) -> None:
         recorder.link_shapes("world/robot", self._geometry)

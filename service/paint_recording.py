@@ -21,19 +21,8 @@ class PaintRecording(OetRecording):
         self._last_wall: bytes | None = None
 
     def blueprint(self) -> rrb.Blueprint:
-        return rrb.Blueprint(
-            rrb.Horizontal(
-                rrb.Spatial3DView(name="TEO and the wall", origin="/world"),
-                rrb.Vertical(
-                    rrb.TimeSeriesView(name="Painted % vs generalized action", origin="/metrics/paint"),
-                    rrb.TimeSeriesView(name="RIT", origin="/metrics/rit"),
-                    rrb.TimeSeriesView(name="Evaluations", origin="/metrics/search"),
-                    rrb.TextLogView(name="Events", origin="/events"),
-                ),
-                column_shares=[3, 2],
-            ),
-            collapse_panels=True,
-        )
+        return self.layout("TEO and the wall", [("Painted % vs generalized action", "/metrics/paint"),
+                                                ("RIT", "/metrics/rit"), ("Evaluations", "/metrics/search")])
 
     def log_static(self, recorder: Recorder) -> None:
         super().log_static(recorder)
