@@ -1,6 +1,7 @@
 """The daemon's iron mode over real Zenoh: TEO irons with OET, presses the board, and recovers when
 the board is moved."""
 
+import argparse
 import time
 
 import msgpack
@@ -8,6 +9,7 @@ import numpy as np
 import pytest
 
 from clients.api import NpstClient, free_local_endpoint
+from clients.commands import iron
 from clients.review import read_recording
 from service.config import load_config
 from service.daemon import Daemon
@@ -23,6 +25,22 @@ def iron_daemon(tmp_path):
     daemon.start()
     yield daemon
     daemon.stop()
+
+
+def _iron_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="npst")
+    iron.register(parser.add_subparsers())
+    return parser
+
+
+def test_iron_client_arguments_and_payloads():
+    args = _iron_parser().parse_args(["iron", "--push", "0,0,40", "--duration", "0.3"])
+    assert msgpack.unpackb(iron.payload(args)) == {"push": [0.0, 0.0, 40.0], "duration": 0.3}
+    assert msgpack.unpackb(iron.payload(_iron_parser().parse_args(["iron", "--restart"]))) == {"restart": True}
+    for bad in (["iron"], ["iron", "--board", "1,2"], ["iron", "--board", "nan,0,0"], ["iron", "--restart", "--board",
+                                                                                       "0,0,0"]):
+        with pytest.raises(SystemExit):
+            _iron_parser().parse_args(bad)
 
 
 def _wait_done(client, seconds, after_waypoints=-1):
@@ -48,7 +66,9 @@ def test_oet_irons_presses_and_recovers_when_the_board_moves(iron_daemon, tmp_pa
         assert state["peak_force"] > 15.0  # it pressed the board
         assert np.linalg.norm(np.array(state["features"]) - final) < 0.03
         first = state["waypoints"]
-        client.put("iron", {"board": [0.04, 0.0, 0.0]})
+        move = _iron_parser().parse_args(["iron", "--board", "0.04,0,0", "--connect",
+                                          iron_daemon.config.zenoh.listen[0]])
+        assert move.handler(move) == 0  # npst iron --board 0.04,0,0, over real Zenoh
         moved = _wait_done(client, 20.0, after_waypoints=first)
         events = client.events()
     assert moved["board_top"][0] == pytest.approx(state["board_top"][0] + 0.04)

@@ -55,20 +55,25 @@ def open_session(endpoints: list[str]):
     return zenoh.open(config)
 
 
-def handle(args: argparse.Namespace) -> int:
+def send(args: argparse.Namespace, payload: bytes, what: str, command: str = "paint") -> int:
+    """Put ``payload`` on ``args.key`` through a Zenoh session to ``args.connect``; say ``what`` it did."""
     endpoints = args.connect or [DEFAULT_ENDPOINT]
     try:
         session = open_session(endpoints)
     except Exception as error:  # zenoh raises its own error types
-        print(f"npst paint: cannot open a Zenoh session to {', '.join(endpoints)}: {error}", file=sys.stderr)
+        print(f"npst {command}: cannot open a Zenoh session to {', '.join(endpoints)}: {error}", file=sys.stderr)
         return 1
     try:
-        session.put(args.key, payload(args))
+        session.put(args.key, payload)
     finally:
         session.close()
-    what = "reset the wall" if args.reset else f"cells {','.join(map(str, args.cells))} painted by the collaborator"
-    print(f"npst paint: {what} (put on {args.key})")
+    print(f"npst {command}: {what} (put on {args.key})")
     return 0
+
+
+def handle(args: argparse.Namespace) -> int:
+    what = "reset the wall" if args.reset else f"cells {','.join(map(str, args.cells))} painted by the collaborator"
+    return send(args, payload(args), what)
 
 
 def register(subparsers) -> None:
