@@ -192,8 +192,140 @@ def bench_recording(sim_seconds: float, config_path: str | None) -> int:
     return 0
 
 
+# --- flood --------------------------------------------------------------------------------
+FLOOD_PUBLISHERS = 3
+FLOOD_RATE_HZ = 4000.0  # all publishers together: the flood measured in issue 13
+FLOOD_HELD = (0.5, 0.0, 0.45)  # the operator holds this target throughout
+
+
+def _flooder(endpoint: str, key: str, rate_hz: float, seconds: float, seed: int, ready, go) -> None:
+    """A child process putting on ``key`` at ``rate_hz``: random targets and random bytes, alternately."""
+    rng = np.random.default_rng(seed)
+    with zenoh.open(client_config([endpoint])) as session:
+        publisher = session.declare_publisher(key)
+        ready.release()
+        go.wait()
+        period, sent = 1.0 / rate_hz, 0
+        start = time.monotonic()
+        while (now := time.monotonic()) - start < seconds:
+            if sent % 2:
+                payload = rng.bytes(int(rng.integers(1, 4000)))
+            else:
+                payload = msgpack.packb({"pos": rng.uniform(-1.0, 2.0, 3).tolist(), "vel": rng.uniform(-9, 9, 3).tolist(),
+                                         "seq": int(rng.integers(0, 2**31))})
+            publisher.put(payload)
+            sent += 1
+            wake = start + sent * period
+            if wake > now:
+                time.sleep(wake - now)
+        publisher.undeclare()
+
+
+class _StateLog:
+    """Every state message with its arrival time, from a session of its own (the callback only appends)."""
+
+    def __init__(self, endpoint: str, key: str) -> None:
+        self.samples: list[tuple[float, dict]] = []
+        self._session = zenoh.open(client_config([endpoint]))
+        self._subscriber = self._session.declare_subscriber(
+            key, lambda sample: self.samples.append((time.monotonic(), sample.payload.to_bytes())))
+
+    def between(self, start: float, end: float) -> list[tuple[float, dict]]:
+        return [(t, msgpack.unpackb(p, raw=False)) for t, p in list(self.samples) if start <= t < end]
+
+    def close(self) -> None:
+        self._subscriber.undeclare()
+        self._session.close()
+
+
+def _phase_figures(states: list[tuple[float, dict]], start: float, end: float) -> dict:
+    if len(states) < 2:
+        return {"state_hz": len(states) / (end - start), "max_gap_s": end - start, "rtf": 0.0, "p99_us": float("nan"),
+                "overruns": 0}
+    times = [t for t, _ in states]
+    first, last = states[0][1], states[-1][1]
+    return {"state_hz": len(states) / (end - start),
+            "max_gap_s": max(np.diff([start, *times, end])),
+            "rtf": (last["sim_time"] - first["sim_time"]) / (times[-1] - times[0]),
+            "p99_us": last["tick_us"].get("p99", float("nan")) if last.get("tick_us") else float("nan"),
+            "overruns": last["overruns"] - first["overruns"]}
+
+
+def _hold_target(client, stop: threading.Event, rate_hz: float = 100.0) -> None:
+    while not stop.wait(1.0 / rate_hz):
+        client.send(FLOOD_HELD)
+
+
+def bench_flood(seconds: float, config_path: str | None) -> int:
+    """A quiet phase, then the flood, then one second of recovery, against the same daemon process."""
+    import multiprocessing
+    import tempfile
+    from pathlib import Path
+
+    context = multiprocessing.get_context("spawn")
+    with tempfile.TemporaryDirectory() as folder, \
+            DaemonProcess(config=config_path, record=Path(folder) / "flood.rrd") as daemon, daemon.client() as client:
+        key = f"npst/{daemon.robot}"
+        log = _StateLog(daemon.endpoint, f"{key}/state")
+        client.become_operator("bench")
+        client.watch()
+        stop = threading.Event()
+        operator = threading.Thread(target=_hold_target, args=(client, stop), daemon=True)
+        operator.start()
+        try:
+            time.sleep(2.0)  # reach the held target, fill the tick statistics window
+            quiet_start = time.monotonic()
+            time.sleep(seconds)
+            quiet_end = time.monotonic()
+            ready, go = context.Semaphore(0), context.Event()
+            flooders = [context.Process(target=_flooder, args=(daemon.endpoint, f"{key}/cmd",
+                                                              FLOOD_RATE_HZ / FLOOD_PUBLISHERS, seconds, i, ready, go))
+                        for i in range(FLOOD_PUBLISHERS)]
+            for process in flooders:
+                process.start()
+            for _ in flooders:  # started and connected: their start-up is not part of either phase
+                ready.acquire(timeout=60.0)
+            flood_start = time.monotonic()
+            go.set()
+            for process in flooders:
+                process.join(seconds + 30.0)
+            flood_end = time.monotonic()
+            time.sleep(1.0)
+            after = client.state(fresh=True, timeout=30.0)
+        finally:
+            stop.set()
+            operator.join()
+            log.close()
+        reasons: dict[str, int] = {}
+        for event in client.events():
+            if event["kind"] == "rejected":
+                reason = event["data"]["reason"]
+                reasons[reason] = reasons.get(reason, 0) + event["data"].get("count", 1)
+        quiet = _phase_figures(log.between(quiet_start, quiet_end), quiet_start, quiet_end)
+        flood = _phase_figures(log.between(flood_start, flood_end), flood_start, flood_end)
+        distance_mm = 1000.0 * float(np.linalg.norm(np.subtract(after["ee_position"], FLOOD_HELD)))
+    print(f"npst bench flood: {FLOOD_PUBLISHERS} publishers, {FLOOD_RATE_HZ:.0f} messages/s together (half random "
+          f"targets, half random bytes) for {flood_end - flood_start:.1f} s, against {seconds:.0f} s quiet, same daemon")
+    for name, f in (("quiet", quiet), ("flood", flood)):
+        print(f"  {name:<6} state {f['state_hz']:6.1f} Hz (longest gap {f['max_gap_s'] * 1000:6.0f} ms), real-time "
+              f"factor {f['rtf']:.3f}, tick p99 {f['p99_us']:7.0f} us, overruns {f['overruns']}")
+    print(f"  daemon counters after: accepted {after['accepted']}, rejected {after['rejected']} "
+          f"({', '.join(f'{r} {n}' for r, n in sorted(reasons.items())) or 'none reported'}); of the "
+          f"{FLOOD_RATE_HZ * seconds:.0f} flood messages, those not counted never reached the inbox (downsampled)")
+    checks = [("state rate >= 90% of quiet", flood["state_hz"] >= 0.9 * quiet["state_hz"],
+               f"{flood['state_hz'] / quiet['state_hz'] * 100:.0f} %"),
+              ("real-time factor >= 0.95", flood["rtf"] >= 0.95, f"{flood['rtf']:.3f}"),
+              ("tick p99 <= 2x quiet", flood["p99_us"] <= 2 * quiet["p99_us"], f"{flood['p99_us'] / quiet['p99_us']:.2f}x"),
+              ("arm within 5 mm of the operator 1 s after", distance_mm <= 5.0, f"{distance_mm:.1f} mm")]
+    for name, ok, value in checks:
+        print(f"  {'met   ' if ok else 'MISSED'} {name}: {value}")
+    return 0
+
+
 def run(args) -> int:
     try:
+        if args.target == "flood":
+            return bench_flood(args.seconds, args.config)
         if args.target == "latency":
             return bench_latency(args.seconds, args.config)
         if args.target == "recording":

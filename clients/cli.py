@@ -135,7 +135,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     from clients import bench
 
     if args.seconds is None:
-        args.seconds = 3600.0 if args.target == "recording" else 10.0
+        args.seconds = {"recording": 3600.0, "flood": 5.0}.get(args.target, 10.0)
     return bench.run(args)
 
 
@@ -190,9 +190,9 @@ def build_parser() -> argparse.ArgumentParser:
     review.set_defaults(handler=cmd_review)
 
     bench = sub.add_parser("bench", help="benchmarks: latency, loop, recording, cgda, npst")
-    bench.add_argument("target", choices=("latency", "loop", "recording", "cgda", "npst"))
+    bench.add_argument("target", choices=("latency", "loop", "recording", "flood", "cgda", "npst"))
     bench.add_argument("--seconds", type=float, default=None,
-                       help="length of each measured phase (default 10; recording: simulated seconds, default 3600)")
+                       help="length of each measured phase (default 10; flood: 5; recording: simulated seconds, default 3600)")
     bench.add_argument("--config", help="YAML config for the daemon under test")
     for target in ("cgda", "npst"):
         try:
