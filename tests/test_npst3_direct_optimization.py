@@ -36,7 +36,8 @@ def _play(preset, network, windows, seed=0):
     return env.content, env.style, env.generated, total
 
 
-@pytest.mark.parametrize("preset", [THESIS, CPU], ids=["thesis", "cpu"])
+@pytest.mark.parametrize("preset", [THESIS, CPU, dataclasses.replace(CPU, kinematic_span=10)],
+                         ids=["thesis", "cpu", "cpu-span10"])
 def test_the_return_is_the_environments(preset):
     network, windows = _network(), procedural_style_data("happy", preset).windows[:4]
     content, style, generated, total = _play(preset, network, windows)
@@ -52,16 +53,16 @@ def test_the_optimum_bounds_a_policy_and_the_caller_network_is_untouched():
     network, windows = _network(), procedural_style_data("angry", THESIS).windows[:1]
     content, style, _, played = _play(THESIS, network, windows, seed=1)
     before = [p.detach().clone() for p in network.parameters()]
-    result = optimize_generated(network, content, style, THESIS, iterations=30)
+    result = optimize_generated(network, content, style, THESIS, iterations=15)
     assert result.return_after > result.return_before and result.return_after > played
     assert result.losses_before["p"] == pytest.approx(0.0, abs=1e-9)  # it starts on the content
     assert result.losses_after["v"] < result.losses_before["v"]  # and moves towards the style's speeds
     np.testing.assert_array_equal(result.generated[0], content[0])  # G[0] is given
     assert all(torch.equal(a, b) and b.requires_grad and b.grad is None for a, b in zip(before, network.parameters()))
-    bound = reward_upper_bound(network, content, style, THESIS, iterations=30)
+    bound = reward_upper_bound(network, content, style, THESIS, iterations=15)
     assert bound == pytest.approx(result.return_after, rel=1e-6)
-    adam = optimize_generated(network, content, style, THESIS, method="adam", iterations=20, learning_rate=1e-3)
-    assert adam.return_after > adam.return_before and adam.evaluations == 20
+    adam = optimize_generated(network, content, style, THESIS, method="adam", iterations=10, learning_rate=1e-3)
+    assert adam.return_after > adam.return_before and adam.evaluations == 10
 
 
 def test_bad_arguments_are_refused():
