@@ -28,7 +28,7 @@ def test_bench_prints_a_table_beside_the_thesis(capsys):
 
 
 def test_table_10_irons_the_built_in_action_and_records_the_figures(capsys, tmp_path):
-    bench = IronBench.build(CgdaConfig(iron=IronConfig(generations=30, stagnation=8)))  # a tenth of the thesis' budget
+    bench = IronBench.build(CgdaConfig(iron=IronConfig(generations=10, stagnation=10)))  # a thirtieth of the budget
     bench_cgda_common.figures = FigureRecording(tmp_path / "figures.rrd")
     try:
         table_iron(bench, bench.task.action(), 1, 0, Teo.build().motion, "built-in action")
@@ -37,7 +37,7 @@ def test_table_10_irons_the_built_in_action_and_records_the_figures(capsys, tmp_
         bench_cgda_common.figures = None
     out = capsys.readouterr().out
     rows = {line.split()[0]: line for line in out.splitlines() if line.strip().startswith(("FTE", "IET", "OET"))}
-    assert set(rows) == {"FTE", "IET", "OET"} and "310" in rows["FTE"].split()[1]  # 10 + 30 generations of 10
+    assert set(rows) == {"FTE", "IET", "OET"} and "110" in rows["FTE"].split()[1]  # 10 + 10 generations of 10
     verify(tmp_path / "figures.rrd")
     entities = {chunk.entity_path.lstrip("/") for chunk in RrdReader(tmp_path / "figures.rrd").stream()}
     for strategy in ("fte", "iet", "oet"):

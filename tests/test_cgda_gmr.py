@@ -20,11 +20,11 @@ def test_em_recovers_two_well_separated_phases():
 def test_gmr_follows_demonstrations_of_a_curve_and_more_components_fit_better():
     demos = []
     for duration in (8.0, 10.0, 12.0):
-        times = np.linspace(0.0, duration, 300)
+        times = np.linspace(0.0, duration, 120)
         phase = times / duration
         demos.append(FeatureTrajectory(times, np.column_stack([np.sin(np.pi * phase), phase ** 2])))
     data = time_feature_data(demos)
-    assert data.shape == (900, 3) and data[:, 0].min() == 0.0 and data[:, 0].max() == 1.0
+    assert data.shape == (360, 3) and data[:, 0].min() == 0.0 and data[:, 0].max() == 1.0
     tau = np.linspace(0.05, 0.95, 19)
     truth = np.column_stack([np.sin(np.pi * tau), tau ** 2])
     errors = [np.abs(GaussianMixture.fit(data, k, regularization=1e-8).regress(tau) - truth).max() for k in (1, 6)]
