@@ -21,6 +21,7 @@ def iron_daemon(tmp_path):
     config = load_config("config/teo-iron.yaml")
     config.zenoh.listen = [free_local_endpoint()]
     config.iron.demonstrations = str(tmp_path / "absent")  # the built-in action: no thesis data needed
+    config.cgda.iron.goals = 5  # down, down, press, up, up: a short run
     daemon = Daemon(config, record_path=tmp_path / "iron.rrd")
     daemon.start()
     yield daemon
