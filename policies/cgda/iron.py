@@ -107,9 +107,6 @@ class IronTask:
         out[3] /= self.config.force_scale
         return out
 
-    def force(self, state: np.ndarray) -> float:
-        return float(state[3])
-
     def on_board(self, points: np.ndarray, surface: np.ndarray) -> np.ndarray:
         hx, hy = self.half_size
         return (np.abs(points[:, 0] - surface[0]) <= hx) & (np.abs(points[:, 1] - surface[1]) <= hy)
