@@ -115,3 +115,36 @@ def test_liveliness_of_daemon_and_operator(daemon, client):
         operator.become_operator("tester")
         assert wait_for(lambda: daemon.mode.inbox.operator_count == before + 1)
     assert wait_for(lambda: daemon.mode.inbox.operator_count == before)
+
+
+def test_messages_over_zenohs_limit_are_refused_and_the_link_survives(daemon, client):
+    before = (daemon.mode.inbox.accepted, daemon.mode.inbox.rejected)
+    client.put_raw("cmd", b"x" * (daemon.config.zenoh.max_message_bytes + 1))
+    time.sleep(0.3)
+    assert (daemon.mode.inbox.accepted, daemon.mode.inbox.rejected) == before
+    client.send([0.5, 0.0, 0.4])
+    assert wait_for(lambda: daemon.mode.inbox.accepted == before[0] + 1)
+
+
+def test_the_style_queue_is_bounded():
+    import threading
+
+    from service.bus import Bus
+    from service.config import ZenohConfig
+
+    endpoint = free_local_endpoint()
+    bus = Bus(ZenohConfig(listen=[endpoint], style_queue=4), "queue-test")
+    release = threading.Event()
+    bus.open()
+    bus.serve("style", lambda payload, encoding: {"ok": release.wait(5.0)})
+    try:
+        with NpstClient(robot="queue-test", connect=[endpoint]) as client:
+            time.sleep(0.3)
+            pending = [client._session.get(f"{client.prefix}/style", timeout=1.0) for _ in range(30)]
+            assert wait_for(lambda: bus.queries_dropped >= 30 - 4 - 1)
+            release.set()
+            answered = sum(any(r.ok is not None for r in replies) for replies in pending)
+            assert 1 <= answered <= 5
+    finally:
+        release.set()
+        bus.close()
