@@ -30,10 +30,11 @@ class NoReply(TimeoutError):
 
 
 def client_config(connect: Sequence[str], listen: Sequence[str] = (), multicast_scouting: bool = False,
-                  config_file: str | None = None) -> zenoh.Config:
+                  config_file: str | None = None, mode: str = "peer") -> zenoh.Config:
     """A client session's config; ``config_file`` is Zenoh's own JSON5 (certificates, credentials), whose
-    ``connect`` endpoints are used when ``connect`` is empty."""
-    return zenoh_config(ZenohConfig(mode="peer", listen=list(listen), connect=list(connect),
+    ``connect`` endpoints are used when ``connect`` is empty. ``mode="client"`` routes everything through
+    the one it connects to (a router network); it must reach it at once."""
+    return zenoh_config(ZenohConfig(mode=mode, listen=list(listen), connect=list(connect),
                                     multicast_scouting=multicast_scouting, config_file=config_file))
 
 
@@ -47,16 +48,17 @@ def decode(payload: bytes) -> object:
 class NpstClient:
     def __init__(self, robot: str = "panda", connect: Sequence[str] | None = None,
                  listen: Sequence[str] = (), key_prefix: str = "npst", encoding: str = "msgpack",
-                 zenoh_config: str | None = None) -> None:
+                 zenoh_config: str | None = None, mode: str = "peer") -> None:
         """``connect`` defaults to the file's endpoints with ``zenoh_config`` (Zenoh's own JSON5 config:
-        TLS certificates, user/password), else to tcp/127.0.0.1:7447."""
+        TLS certificates, user/password), else to tcp/127.0.0.1:7447. Through a router, use
+        ``mode="client"``: peers that cannot reach each other directly do not talk through it."""
         if encoding not in ("msgpack", "json"):
             raise ValueError("encoding must be 'msgpack' or 'json'")
         self.prefix = f"{key_prefix}/{robot}"
         self._encoding = encoding
         if connect is None:
             connect = () if zenoh_config else (DEFAULT_ENDPOINT,)
-        self._session = zenoh.open(client_config(connect, listen, config_file=zenoh_config))
+        self._session = zenoh.open(client_config(connect, listen, config_file=zenoh_config, mode=mode))
         self._publishers: dict[str, zenoh.Publisher] = {}
         self._declared: list = []
         self._state: dict | None = None

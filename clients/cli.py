@@ -27,12 +27,15 @@ def _endpoints(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--robot", default="panda", help="robot name, the key prefix npst/<robot>/ (default panda)")
     parser.add_argument("--zenoh-config", metavar="FILE",
                         help="Zenoh's own JSON5 config: TLS certificates, user/password (config/zenoh/ has examples)")
+    parser.add_argument("--zenoh-mode", choices=("peer", "client"), default="peer",
+                        help="client: everything through the endpoint connected to (use it through a router)")
 
 
 def _client(args: argparse.Namespace):
     from clients.api import NpstClient
 
-    return NpstClient(robot=args.robot, connect=args.connect or None, zenoh_config=args.zenoh_config)
+    return NpstClient(robot=args.robot, connect=args.connect or None, zenoh_config=args.zenoh_config,
+                      mode=args.zenoh_mode)
 
 
 # --- daemon -------------------------------------------------------------------------------
@@ -139,6 +142,18 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return bench.run(args)
 
 
+def cmd_router(args: argparse.Namespace) -> int:
+    from clients.router import DEFAULT_LISTEN, run_router
+    from service.config import ConfigError
+
+    listen = args.listen or ([] if args.zenoh_config else [DEFAULT_LISTEN])
+    try:
+        return run_router(listen, args.connect or [], args.zenoh_config, args.duration)
+    except ConfigError as error:
+        print(f"npst router: {error}", file=sys.stderr)
+        return 2
+
+
 def cmd_demo(args: argparse.Namespace) -> int:
     from clients.demo import run_demo
 
@@ -200,6 +215,14 @@ def build_parser() -> argparse.ArgumentParser:
         except ImportError:
             pass
     bench.set_defaults(handler=cmd_bench)
+
+    router = sub.add_parser("router", help="a Zenoh router for daemons and clients on several hosts")
+    router.add_argument("--listen", action="append", metavar="ENDPOINT",
+                        help="endpoint to route on (repeatable; default tcp/127.0.0.1:7447, or the config file's)")
+    router.add_argument("--connect", action="append", metavar="ENDPOINT", help="another router (repeatable)")
+    router.add_argument("--zenoh-config", metavar="FILE", help="Zenoh's own JSON5 config (TLS, access control)")
+    router.add_argument("--duration", type=float, help="stop by itself after this many seconds")
+    router.set_defaults(handler=cmd_router)
 
     demo = sub.add_parser("demo", help="the main job: daemon + scripted figure-eight + review")
     demo.add_argument("--duration", type=float, default=30.0)
