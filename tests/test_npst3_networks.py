@@ -25,6 +25,10 @@ def test_thesis_architecture():
     assert critic.hidden[0][0].in_features == 1024 and critic.output.in_features == 300
     assert actor.output.weight.abs().max() <= 3e-3 and critic.output.bias.abs().max() <= 3e-3
     assert actor.hidden[0][1].eps == 1e-3  # Keras' batch-norm epsilon
+    # Keras' default initialisation: Glorot-uniform weights, zero biases (the outputs stay small-uniform)
+    first = actor.hidden[0][0]
+    assert not first.bias.any() and first.weight.abs().max() <= (6 / (first.in_features + 512)) ** 0.5
+    assert not convs[0].bias.any() and critic.output.bias.abs().max() > 0
 
 
 def test_cpu_architecture_is_unchanged():
@@ -32,6 +36,7 @@ def test_cpu_architecture_is_unchanged():
     assert not any(isinstance(m, torch.nn.BatchNorm1d) for m in actor.content_encoder.modules())
     assert critic.first[0].out_features == 128 and critic.hidden[0][0].in_features == 128 + 3
     assert critic.extra[0].out_features == 128 and actor.hidden[0][1].eps == 1e-5
+    assert actor.hidden[0][0].bias.abs().max() > 0  # torch's initialisation
 
 
 def test_thesis_inputs_are_millimetres():

@@ -54,11 +54,13 @@ def test_thesis_preset_follows_the_original_code_and_cpu_keeps_its_behaviour():
     assert THESIS.noise_clip * THESIS.robot_threshold_mm == 15.0 and THESIS.action_noise_clip * 300.0 == 15.0
     assert THESIS.learning_starts == 50 * THESIS.episode_steps and THESIS.target_update_every_step
     assert (THESIS.content_process, THESIS.content_axis_step_mm, THESIS.content_turn_probability) == ("thesis", 6.0, 0.02)
-    assert THESIS.style_cut == 0 and THESIS.actor_critics == "mean"
+    assert THESIS.style_cut == 0 and THESIS.actor_critics == "mean" and THESIS.loss_network == "thesis"
+    assert (THESIS.weight_init, THESIS.adam_eps, THESIS.batch_norm_eps) == ("keras", 1e-7, 1e-3)
     # every field added for the thesis defaults to what the cpu preset and the shipped policies use
     assert (CPU.gram_orientation, CPU.velocity_loss, CPU.conv_padding, CPU.critic_action_path) == (
         "channels", "speed", "valid", "concat")
     assert (CPU.inputs_in_mm, CPU.batch_norm_mode, CPU.style_cut, CPU.actor_critics) == (False, "batch", -1, "q1")
+    assert (CPU.weight_init, CPU.adam_eps, CPU.batch_norm_eps, CPU.loss_network) == ("torch", 1e-8, 1e-5, "project")
 
 
 @pytest.mark.parametrize("override", ["gram_orientation=diagonal", "batch_norm_mode=train", "action_noise_final=2.0"])

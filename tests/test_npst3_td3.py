@@ -122,3 +122,8 @@ def test_exploration_noise_is_clipped():
     clean = agent.act(*obs)
     noisy = np.stack([agent.act(*obs, noise_rng=np.random.default_rng(i), noise_std_mm=100.0) for i in range(20)])
     assert np.abs(noisy - clean).max() <= 3.0 + 1e-9 and np.abs(noisy - clean).max() > 2.9
+
+
+def test_adam_epsilon_from_the_preset():
+    assert TD3(TINY_THESIS, "cpu").actor_optimizer.param_groups[0]["eps"] == 1e-7
+    assert TD3(TINY, "cpu").q_optimizer.param_groups[0]["eps"] == 1e-8

@@ -88,6 +88,15 @@ def _small_uniform_(layer: nn.Linear, bound: float) -> nn.Linear:
     return layer
 
 
+def keras_init_(network: nn.Module, keep: nn.Module) -> None:
+    """Keras' default initialisation (Glorot-uniform weights, zero biases) for every dense and convolution
+    layer of ``network`` but ``keep`` (the output layer, initialised small)."""
+    for module in network.modules():
+        if isinstance(module, (nn.Linear, nn.Conv1d)) and module is not keep:
+            nn.init.xavier_uniform_(module.weight)
+            nn.init.zeros_(module.bias)
+
+
 class _WindowNetwork(nn.Module):
     """The shared front of actor and critic: input features, one encoder per window, concatenated."""
 
@@ -118,6 +127,8 @@ class Actor(_WindowNetwork):
         widths = (self.trunk_features, *preset.actor_hidden)
         self.hidden = nn.Sequential(*[_dense(a, b, preset.batch_norm_eps) for a, b in zip(widths[:-1], widths[1:])])
         self.output = _small_uniform_(nn.Linear(widths[-1], 3), preset.output_init)
+        if preset.weight_init == "keras":
+            keras_init_(self, self.output)
         self.info: dict = {}  # style name, preset, loss network: filled in by the loader, not saved as weights
 
     def pre_tanh(self, content: torch.Tensor, generated: torch.Tensor) -> torch.Tensor:
@@ -149,6 +160,8 @@ class Critic(_WindowNetwork):
             self.extra = nn.Sequential(nn.Linear(widths[-1], preset.critic_extra_hidden), nn.ReLU())
             last = preset.critic_extra_hidden
         self.output = _small_uniform_(nn.Linear(last, 1), preset.output_init)
+        if preset.weight_init == "keras":
+            keras_init_(self, self.output)
 
     def forward(self, content: torch.Tensor, generated: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
         """(B, 50, 3), (B, 50, 3), (B, 3) mm -> (B,) Q value."""

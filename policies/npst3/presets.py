@@ -67,6 +67,10 @@ class Preset:
     # called its Keras models without training=True, so batch norm ran in inference mode throughout)
     batch_norm_mode: str = "batch"
     batch_norm_eps: float = 1e-5  # torch's default; Keras' is 1e-3
+    # "torch": torch's default initialisation; "keras" (original code): Glorot-uniform weights and zero biases,
+    # Keras' defaults, for every layer but the small-uniform outputs
+    weight_init: str = "torch"
+    adam_eps: float = 1e-8  # torch's default; Keras' is 1e-7
     action_scale: float = 0.1  # tanh output times action_scale * RT, in mm per step
     input_features: str = "positions"  # "kinematic": also velocities and the G-C offset (networks.py)
     input_alignment: str = "left"  # "left": samples from index 0, zeros after; "right": newest sample last
@@ -132,8 +136,8 @@ class Preset:
                 raise ValueError(f"preset field {name} must be one of {', '.join(allowed)}, got {getattr(self, name)!r}")
         if not 0.0 <= self.action_noise_final <= 1.0:
             raise ValueError(f"preset field action_noise_final must be within [0, 1], got {self.action_noise_final}")
-        if self.action_noise_clip <= 0 or self.content_axis_step_mm < 0 or self.batch_norm_eps <= 0:
-            raise ValueError("preset fields action_noise_clip and batch_norm_eps must be positive, "
+        if self.action_noise_clip <= 0 or self.content_axis_step_mm < 0 or self.batch_norm_eps <= 0 or self.adam_eps <= 0:
+            raise ValueError("preset fields action_noise_clip, batch_norm_eps and adam_eps must be positive, "
                              "content_axis_step_mm not negative")
 
 
@@ -143,7 +147,7 @@ CHOICES: dict[str, tuple[str, ...]] = {
     "batch_norm_mode": ("batch", "inference"), "actor_critics": ("q1", "mean"),
     "content_process": ("walk", "thesis"), "style_sampling": ("resample", "every_tenth"),
     "gram_orientation": ("channels", "time"), "velocity_loss": ("speed", "axis"),
-    "loss_network": ("project", "thesis"),
+    "loss_network": ("project", "thesis"), "weight_init": ("torch", "keras"),
 }
 
 
@@ -164,6 +168,8 @@ THESIS = Preset(
     inputs_in_mm=True,
     batch_norm_mode="inference",
     batch_norm_eps=1e-3,
+    weight_init="keras",
+    adam_eps=1e-7,
     noise_clip=0.05,  # +-15 mm
     action_noise_clip=0.05,  # +-15 mm
     action_noise_final=0.0,

@@ -55,8 +55,10 @@ class TD3:
         self.actor_target = frozen_copy(self.actor)
         self.qf1_target = frozen_copy(self.qf1)
         self.qf2_target = frozen_copy(self.qf2)
-        self.actor_optimizer = torch.optim.Adam(self.actor.parameters(), lr=preset.actor_lr, foreach=True)
-        self.q_optimizer = torch.optim.Adam([*self.qf1.parameters(), *self.qf2.parameters()], lr=preset.critic_lr, foreach=True)
+        self.actor_optimizer = torch.optim.Adam(self.actor.parameters(), lr=preset.actor_lr, eps=preset.adam_eps,
+                                                foreach=True)
+        self.q_optimizer = torch.optim.Adam([*self.qf1.parameters(), *self.qf2.parameters()], lr=preset.critic_lr,
+                                            eps=preset.adam_eps, foreach=True)
         self.updates = 0
 
     @torch.no_grad()
