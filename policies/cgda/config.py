@@ -177,8 +177,12 @@ class OetConfig:
     """(ours) Put the perceived joints into each evolution's first population, so that small moves
     from where the arm is are searched from the start (the iron task turns it on)."""
     retries_without_change: int = bounded(2, min=0, max=1000)
-    """(ours) When the best waypoint of an evolution is predicted to change no feature (it would be a
-    wasted waypoint), evolve again from a fresh population, up to this many more times."""
+    """(ours) When the best waypoint of an evolution is predicted to move the features by no more than
+    ``goal_tolerance`` (it would be a wasted waypoint), evolve again from a fresh population, up to this
+    many more times; the best attempt is executed."""
+    skip_unreachable: bool = False
+    """(ours) When no waypoint gets closer to X_{j+1} than staying, evolve for the goal after it instead
+    (the iron task turns it on: some of its generalized goals cannot be met, e.g. a force in the air)."""
 
 
 @dataclass

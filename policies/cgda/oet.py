@@ -4,7 +4,8 @@ Each step: perception (the caller reads P_t and the task's state, e.g. the wall 
 collaborator painted, and the robot's searched joints), localization (j = the goal nearest P_t at or
 after the last one reached), evolution of the next waypoint U_{j+1} with mental executions from the
 perceived state against X_{j+1} (fitness: the Euclidean distance between the features after the
-candidate and X_{j+1}; an evolution whose best waypoint would change nothing is run again, up to
+candidate and X_{j+1}; an evolution whose best waypoint would change the features by no more than
+``goal_tolerance`` is run again, up to
 ``retries_without_change`` times), and execution by the caller. The loop ends when the perceived features reach
 X_n (within ``goal_tolerance``), when localized at X_n no candidate gets any closer to it, or after
 ceil(max_steps_factor * n) waypoints. Goals after j that P_t already meets within ``goal_tolerance`` are
@@ -164,30 +165,22 @@ class OetPlanner:
             status.done, status.reason = True, "step limit"
             return None
         target_index = next_target(perceived.features, self.goals, j, self.config.goal_tolerance)
-        target = self.goals[target_index]
-        current = float(np.linalg.norm(np.asarray(perceived.features, dtype=float) - target))
         start = WorldState(np.asarray(perceived.joints, dtype=float), perceived.task)
-        executor, penalty = self.executor, self.executor.penalty
-
-        def fitness(q: np.ndarray) -> float:
-            after = executor.execute(start, q)
-            if after is None:
-                return penalty
-            return float(np.linalg.norm(executor.features(after) - target))
-
         now = np.asarray(perceived.features, dtype=float)
         evaluations = 0
-        for _attempt in range(1 + self.config.retries_without_change):
-            seeds = start.joints[None, :] if self.config.seed_current else None
-            result = self.optimizer.minimize(fitness, self.box, self.rng, self.stop, target=self.stop.tolerance,
-                                             initial=seeds)
-            evaluations += result.evaluations
-            after = executor.execute(start, result.x)
-            predicted = executor.features(after) if after is not None else now
-            if not np.allclose(predicted, now):
+        while True:
+            current = float(np.linalg.norm(now - self.goals[target_index]))
+            result, predicted, spent = self._evolve(start, self.goals[target_index], now)
+            evaluations += spent
+            window = self.config.localization_window
+            furthest = self.n if window <= 0 else min(self.n, j + window)  # never past what localization sees
+            if (not self.config.skip_unreachable or target_index >= furthest
+                    or result.fitness < current - self.config.goal_tolerance):
                 break
+            target_index += 1  # no waypoint gets closer to this goal than staying: aim at the next one
         status.evaluations += evaluations
-        if j == self.n and result.fitness >= current - 1e-12:
+        last = j == self.n or (self.config.skip_unreachable and target_index == self.n)
+        if last and result.fitness >= current - 1e-12:
             status.done, status.reason = True, "final goal, as close as reachable"
             status.last_planning_s = time.perf_counter() - began
             return None
@@ -198,6 +191,34 @@ class OetPlanner:
                                     fitness=result.fitness, predicted=predicted, evaluations=evaluations,
                                     planning_s=planning, planning_cpu_s=time.thread_time() - cpu_began))
         return result.x
+
+    def _evolve(self, start: WorldState, target: np.ndarray, now: np.ndarray):
+        """(the best evolution's result, its predicted features, evaluations) for ``target`` from
+        ``start``. An evolution whose best waypoint would move the features by no more than
+        ``goal_tolerance`` is run again from a fresh population, up to ``retries_without_change``
+        times; the best of the attempts is kept."""
+        executor, penalty = self.executor, self.executor.penalty
+
+        def fitness(q: np.ndarray) -> float:
+            after = executor.execute(start, q)
+            if after is None:
+                return penalty
+            return float(np.linalg.norm(executor.features(after) - target))
+
+        evaluations, best = 0, None
+        for attempt in range(1 + self.config.retries_without_change):
+            # A retry starts afresh: seeded with where the arm is, the first evolution stayed there.
+            seeds = start.joints[None, :] if self.config.seed_current and attempt == 0 else None
+            result = self.optimizer.minimize(fitness, self.box, self.rng, self.stop, target=self.stop.tolerance,
+                                             initial=seeds)
+            evaluations += result.evaluations
+            after = executor.execute(start, result.x)
+            predicted = executor.features(after) if after is not None else now
+            if best is None or result.fitness <= best[0].fitness:
+                best = (result, predicted)
+                if np.linalg.norm(predicted - now) > self.config.goal_tolerance:  # it would get somewhere
+                    break
+        return best[0], best[1], evaluations
 
     def record_motion(self, seconds: float) -> None:
         """The executed motion of the last waypoint took ``seconds``."""
