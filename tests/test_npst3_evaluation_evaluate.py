@@ -37,7 +37,7 @@ def test_evaluation_judges_policies_beside_controls_and_formats_everything():
     net = Autoencoder(channels=8).eval()
     styles = ("happy", "calm", "sad", "angry")
     policies = _policies(styles, net)
-    settings = EvaluationSettings(steps=60, path="ideal", sweep_path="ideal", strengths=(0.5,))
+    settings = EvaluationSettings(steps=50, path="ideal", sweep_path="ideal", strengths=(0.5,))
     evaluation = evaluate_styles(policies, style_set(None, CPU, styles), net, settings)
     assert set(evaluation.judges) == {"dtw", "laban", "forced-choice"}
     assert set(evaluation.controls) == {"operator", "oscillator", "jitter"}

@@ -1,6 +1,5 @@
 from pathlib import Path
 
-import numpy as np
 import pytest
 import torch
 
@@ -12,7 +11,6 @@ from policies.npst3.evaluation.seeds import (evaluate_seeds, format_seeds, group
                                              policy_files)
 from policies.npst3.evaluation.shapes import evaluation_shapes  # noqa: E402
 from policies.npst3.policy_file import load_policy  # noqa: E402
-from policies.npst3.presets import CPU  # noqa: E402
 from policies.npst3.style_data import style_set  # noqa: E402
 
 WEIGHTS = Path(__file__).resolve().parents[1] / "policies" / "weights"

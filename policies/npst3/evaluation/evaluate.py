@@ -180,7 +180,8 @@ class StyleEvaluation:
     def to_dict(self) -> dict:
         listed = lambda matrices: {k: v.tolist() for k, v in matrices.items()}  # noqa: E731
         return {
-            "styles": list(self.styles), "judge_styles": list(self.judge_styles), "settings": asdict(self.settings), "shapes": self.shape_names,
+            "styles": list(self.styles), "judge_styles": list(self.judge_styles), "settings": asdict(self.settings),
+            "shapes": self.shape_names,
             "judges": {"held_out": listed(self.held_out), "policies": listed(self.judges),
                        "controls": {c: listed(m) for c, m in self.controls.items()}},
             "motion": {s: m.to_dict() for s, m in self.motion.items()},
@@ -251,6 +252,5 @@ def evaluate_styles(policies: dict[str, Actor], style_data: dict[str, StyleData]
         confusion = confusion_matrix(np.concatenate(true), np.concatenate(predicted), len(styles))
         operator_labels = np.bincount(classifier.predict(operator_windows), minlength=len(styles))
         baseline_confusion = np.tile(operator_labels, (len(styles), 1))
-    return StyleEvaluation(styles, judges.styles, settings, list(shapes), judges.held_out, confusions, controls, motion, strengths,
-                           figures, baseline, confusion, baseline_confusion, held_out_accuracy,
-                           runs)
+    return StyleEvaluation(styles, judges.styles, settings, list(shapes), judges.held_out, confusions, controls, motion,
+                           strengths, figures, baseline, confusion, baseline_confusion, held_out_accuracy, runs)

@@ -1,9 +1,9 @@
 """Several policy files per style (training seeds, or snapshots): each judged and measured alone, then
 reported as mean ± sd per style, with the median seed's verdict (not only the best one's).
 
-A seed's forced choice is made among it and the main evaluation's policies of the other styles, on
-the same shapes; DTW and Laban judge its windows alone. Seeds are ranked by their judges' mean
-diagonal, and the median seed is the lower middle one.
+A seed's forced choice is made among it and the main evaluation's policies of the other styles (their
+runs on the same shapes, through the main evaluation's path); DTW and Laban judge its windows alone.
+Seeds are ranked by their judges' mean diagonal, and the median seed is the lower middle one.
 """
 
 from __future__ import annotations

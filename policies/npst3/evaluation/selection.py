@@ -99,5 +99,6 @@ def format_scores(scores: list[CandidateScore], style: str) -> str:
              f"{'with neighbours':>16} {'targets met':>12}  within limits"]
     for s in scores:
         lines.append(f"{s.name:{width}} {s.content_mean_mm:13.1f} {s.endpoint_mm:9.1f} {s.velocity_distance_mm:10.2f} "
-                     f"{100 * s.recognised:10.0f}% {100 * s.smoothed:15.0f}% {s.targets_met:12d}  {'yes' if s.qualifies else 'no'}")
+                     f"{100 * s.recognised:10.0f}% {100 * s.smoothed:15.0f}% {s.targets_met:12d}  "
+                     f"{'yes' if s.qualifies else 'no'}")
     return "\n".join(lines)
