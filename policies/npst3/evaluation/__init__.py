@@ -9,5 +9,7 @@
 - ``controls``: the operator alone, a random oscillator and hand-made jitter, judged beside the policies
 - ``rollout``: a policy or control driven online (ideal tracking, smoother, or the daemon's whole path)
 - ``motion_targets``: continuity, frozen and pinned shares, speed and acceleration distances, smoothness
-- ``evaluate`` / ``selection`` / ``seeds`` / ``recording`` / ``reward_share``: what the commands print
+- ``evaluate`` / ``report``: ``npst eval styles`` and its text; ``selection``: ``npst eval select``
+- ``seeds`` / ``recording`` / ``reward_share``: several files per style, the Rerun recording, the
+  return as a share of the reward's direct optimum
 """
