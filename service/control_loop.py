@@ -16,7 +16,7 @@ from collections import deque
 
 import numpy as np
 
-from ruckig import ControlInterface, InputParameter, OutputParameter, Result, Ruckig, RuckigError
+from ruckig import ControlInterface, InputParameter, OutputParameter, Ruckig
 
 from service.config import DaemonConfig, JointLimits
 from service.inbox import CommandInbox
@@ -25,7 +25,7 @@ from service.policy_stage import PolicyStage
 from service.robots.base import LinkFrame, RobotBackend
 from service.robots.ik import DifferentialIK
 from service.robots.panda import MujocoPanda
-from service.smoothing import CartesianSmoother
+from service.smoothing import CartesianSmoother, ruckig_step
 from service.state import EventQueue, Snapshot, Status
 
 
@@ -99,12 +99,7 @@ class JointBrake:
         self._q, self._dq = q, np.zeros(dof)
 
     def step(self) -> tuple[np.ndarray, np.ndarray]:
-        try:
-            result = self._ruckig.update(self._input, self._output)
-        except RuckigError:
-            result = Result.Error
-        if result in (Result.Working, Result.Finished):
-            self._output.pass_to_input(self._input)
+        if ruckig_step(self._ruckig, self._input, self._output) is not None:
             self._q = np.clip(np.array(self._output.new_position), self._lower, self._upper)
             self._dq = np.array(self._output.new_velocity)
         else:  # nothing left to trust: hold the last reference

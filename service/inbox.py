@@ -177,6 +177,12 @@ class CommandInbox:
         self._events.put("operator", f"operator {ident} left", token=token, live=False)
 
     @property
+    def live_operators(self) -> list[str]:
+        """Ids of the live operator tokens, in order of arrival."""
+        with self._lock:
+            return list(self._operators)
+
+    @property
     def operator_count(self) -> int:
         """Live operators that may command: all of them under ``any``, else the active one (0 or 1)."""
         if self._policy == "any":

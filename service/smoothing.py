@@ -18,6 +18,19 @@ from ruckig import ControlInterface, InputParameter, OutputParameter, Result, Ru
 from service.config import CartesianLimits, Workspace
 
 
+def ruckig_step(ruckig: Ruckig, given: InputParameter, output: OutputParameter) -> Result | None:
+    """One Ruckig update: its result when it produced a usable state (then passed on to the input),
+    else None."""
+    try:
+        result = ruckig.update(given, output)
+    except RuckigError:
+        return None
+    if result not in (Result.Working, Result.Finished):
+        return None
+    output.pass_to_input(given)
+    return result
+
+
 class CartesianSmoother:
     def __init__(self, limits: CartesianLimits, workspace: Workspace, dt: float) -> None:
         self._ruckig = Ruckig(3, dt)
@@ -65,13 +78,9 @@ class CartesianSmoother:
 
     def step(self) -> np.ndarray:
         """Advance one control period and return the new set-point (always inside the workspace)."""
-        try:
-            result = self._ruckig.update(self._input, self._output)
-        except RuckigError:
-            result = Result.Error
-        if result not in (Result.Working, Result.Finished):
+        result = ruckig_step(self._ruckig, self._input, self._output)
+        if result is None:
             return self._recover()
-        self._output.pass_to_input(self._input)
         if result == Result.Finished and not self.stopping and any(self._input.target_velocity):
             # Reached the target with the feed-forward velocity: settle on it instead of coasting on.
             self._input.target_velocity = [0.0, 0.0, 0.0]
@@ -117,12 +126,7 @@ class CartesianSmoother:
         self._input.current_velocity = self.velocity.tolist()
         self._input.current_acceleration = self.acceleration.tolist()
         self.hold()
-        try:
-            result = self._ruckig.update(self._input, self._output)
-        except RuckigError:
-            result = Result.Error
-        if result in (Result.Working, Result.Finished):
-            self._output.pass_to_input(self._input)
+        if ruckig_step(self._ruckig, self._input, self._output) is not None:
             self.position = np.clip(np.array(self._output.new_position), self._low, self._high)
             self.velocity = np.array(self._output.new_velocity)
             self.acceleration = np.array(self._output.new_acceleration)

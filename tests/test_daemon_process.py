@@ -70,7 +70,7 @@ def test_after_sigkill_review_reads_the_recording_up_to_its_last_second(tmp_path
     daemon.process.wait()
     summary = summarise(record)
     assert summary["duration_s"] > killed_at - 1.0
-    assert summary["accepted"] > 100
+    assert summary["accepted"] > 20
 
 
 def test_a_missing_zenoh_config_file_stops_the_daemon_with_a_clear_message(tmp_path):

@@ -9,6 +9,7 @@ from clients.api import NpstClient, free_local_endpoint
 from service.config import DaemonConfig
 from service.daemon import Daemon
 from service.state import Status
+from tests.helpers import wait_for
 
 
 def config_for(tmp_path=None, **recording) -> DaemonConfig:
@@ -29,15 +30,6 @@ def restore_signals():
     yield
     for signum, handler in saved.items():
         signal.signal(signum, handler)
-
-
-def wait_for(predicate, timeout=3.0):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(0.02)
-    return False
 
 
 def drive(client, seconds):

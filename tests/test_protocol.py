@@ -10,6 +10,7 @@ import zenoh
 from clients.api import NpstClient, free_local_endpoint
 from service.config import DaemonConfig
 from service.daemon import Daemon
+from tests.helpers import wait_for
 
 
 @pytest.fixture(scope="module")
@@ -31,15 +32,6 @@ def client(daemon):
         client.watch()
         time.sleep(0.3)
         yield client
-
-
-def wait_for(predicate, timeout=3.0):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(0.02)
-    return False
 
 
 @pytest.mark.parametrize("payload, encoding", [

@@ -105,9 +105,17 @@ def test_retention_deletes_the_oldest_files_by_total_and_age_never_the_current(t
 
 
 def test_a_rotating_run_keeps_only_what_retention_allows(tmp_path):
-    path = tmp_path / "kept.rrd"
-    recorder = record_run(path, RecordingConfig(rotate_after_s=1.0, max_total_mb=0.000001), seconds=2.5)
-    assert len(recorder.segments) >= 2
+    import dataclasses
+
+    config = RecordingConfig(rotate_after_s=1.0, max_total_mb=0.000001)
+    loop = build_loop()
+    schema = TeleopRecording(loop.robot.link_geometry(), Workspace(), config.rate_hz)
+    recorder = Recorder(config, tmp_path / "kept.rrd", None, teleop_blueprint(config.trail_seconds), schema.log_static)
+    recorder.start()
+    for frame in range(200):  # 4 s of simulated time at 50 Hz, however busy the machine is
+        schema.snapshot(recorder, dataclasses.replace(loop.latest_snapshot, sim_time=frame / 50.0), [])
+    recorder.close()
+    assert len(recorder.segments) >= 3
     assert [p for p in tmp_path.iterdir()] == [recorder.segments[-1]]  # the segment being written stayed
     assert len(recorder.take_notices()) == len(recorder.segments) - 1
     verify(recorder.segments[-1])

@@ -15,15 +15,6 @@ from service.daemon import Daemon, DuplicateDaemon
 from service.state import Status
 
 
-def wait_for(predicate, timeout=5.0):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(0.02)
-    return False
-
-
 def daemon_behind(router: str, robot: str) -> Daemon:
     """A daemon that listens nowhere, in client mode: it reaches everyone through the router only."""
     config = DaemonConfig()
