@@ -322,8 +322,118 @@ def bench_flood(seconds: float, config_path: str | None) -> int:
     return 0
 
 
+# --- soak ---------------------------------------------------------------------------------
+HOSTILE_PAYLOADS = (b"\xc1\x00\xff", msgpack.packb({"pos": [float("nan"), 0.0, 0.4]}), msgpack.packb({"seq": 1}),
+                    msgpack.packb({"pos": [9.0, -9.0, 9.0], "vel": [50.0, 50.0, 50.0]}), b"[" * 10_000,
+                    msgpack.packb({"pos": [0.5, 0.0, 0.4], "operator": "x" * 200}))
+
+
+def _rss_of(pid: int) -> float:
+    with open(f"/proc/{pid}/status") as handle:
+        for line in handle:
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1]) / 1024.0
+    return float("nan")
+
+
+def _folder_mb(folder) -> float:
+    return sum(p.stat().st_size for p in folder.glob("*.rrd")) / 2**20
+
+
+def _soak_operator(daemon, stop: threading.Event, reconnect_every_s: float, counts: dict) -> None:
+    """Stream a figure-eight at 50 Hz, reconnecting (new session, new operator token) now and then."""
+    trajectory = shape_trajectory("figure8", ShapeSpec(speed=0.15))
+    start = time.monotonic()
+    while not stop.is_set():
+        with daemon.client() as client:
+            client.become_operator()
+            session_end = time.monotonic() + reconnect_every_s
+            while time.monotonic() < session_end and not stop.wait(0.02):
+                client.send(trajectory(time.monotonic() - start))
+        counts["reconnections"] += 1
+
+
+def _soak_hostile(daemon, stop: threading.Event, style_every_s: float, counts: dict) -> None:
+    """Bad payloads at 50 Hz and a style switch every ``style_every_s`` (with a bad one among them)."""
+    with daemon.client() as client:
+        styles = client.style().get("available", ["none"])
+        next_switch, k = time.monotonic(), 0
+        while not stop.wait(0.02):
+            client.put_raw("cmd", HOSTILE_PAYLOADS[k % len(HOSTILE_PAYLOADS)])
+            k += 1
+            if time.monotonic() >= next_switch:
+                name = styles[counts["style_switches"] % len(styles)]
+                reply = client.style(name, strength=0.5 + 0.5 * (counts["style_switches"] % 2), timeout=5.0)
+                counts["style_switches"] += 1
+                counts["style_errors"] += not reply.get("ok")
+                client.style("no-such-style", timeout=5.0)
+                next_switch = time.monotonic() + style_every_s
+        counts["hostile"] = k
+
+
+def bench_soak(minutes: float, config_path: str | None) -> int:
+    """Everything at once for ``minutes``: commands, style switches, hostile payloads, reconnections."""
+    import tempfile
+    from pathlib import Path
+
+    seconds = minutes * 60.0
+    report_every = min(60.0, max(5.0, seconds / 3))
+    counts = {"reconnections": 0, "style_switches": 0, "style_errors": 0, "hostile": 0}
+    rows = []
+    with tempfile.TemporaryDirectory() as folder, \
+            DaemonProcess(config=config_path, record=Path(folder) / "soak.rrd") as daemon, daemon.client() as watcher:
+        stop = threading.Event()
+        workers = [threading.Thread(target=_soak_operator, args=(daemon, stop, 20.0, counts), daemon=True),
+                   threading.Thread(target=_soak_hostile, args=(daemon, stop, 10.0, counts), daemon=True)]
+        for worker in workers:
+            worker.start()
+        print(f"npst bench soak: {minutes:g} min; operator at 50 Hz reconnecting every 20 s, 50 hostile payloads/s, "
+              f"a style switch every 10 s; a row every {report_every:.0f} s")
+        print("   min   RSS MB  tick p50/p99 us  RTF    overruns  recording MB  accepted  rejected  status")
+        started = time.monotonic()
+        previous = watcher.state(timeout=10.0)
+        previous_at = time.monotonic()
+        try:
+            while time.monotonic() - started < seconds and daemon.process.poll() is None:
+                time.sleep(min(report_every, max(0.0, seconds - (time.monotonic() - started))))
+                state, now = watcher.state(fresh=True, timeout=10.0), time.monotonic()
+                row = {"minute": (now - started) / 60.0, "rss": _rss_of(daemon.process.pid),
+                       "p50": state["tick_us"].get("p50", 0.0), "p99": state["tick_us"].get("p99", 0.0),
+                       "rtf": (state["sim_time"] - previous["sim_time"]) / (now - previous_at),
+                       "overruns": state["overruns"] - previous["overruns"], "recording": _folder_mb(Path(folder)),
+                       "accepted": state["accepted"], "rejected": state["rejected"], "status": state["status_name"]}
+                rows.append(row)
+                previous, previous_at = state, now
+                print(f"  {row['minute']:5.1f}  {row['rss']:7.1f}  {row['p50']:6.0f} / {row['p99']:6.0f}   "
+                      f"{row['rtf']:.3f}  {row['overruns']:8d}  {row['recording']:12.1f}  {row['accepted']:8d}  "
+                      f"{row['rejected']:8d}  {row['status']}")
+        finally:
+            stop.set()
+            for worker in workers:
+                worker.join(30.0)
+            alive = watcher.daemon_alive()
+    problems = []
+    if not rows:
+        problems.append("no report at all")
+    else:
+        if any(r["status"] == "fault" for r in rows) or not alive:
+            problems.append("the daemon faulted or lost its alive token")
+        if len(rows) >= 2 and rows[-1]["rss"] > 1.2 * rows[0]["rss"]:
+            problems.append(f"memory grew {rows[-1]['rss'] / rows[0]['rss']:.2f}x from the first report")
+        if min(r["rtf"] for r in rows) < 0.95:
+            problems.append(f"real-time factor fell to {min(r['rtf'] for r in rows):.3f}")
+        if counts["style_errors"]:
+            problems.append(f"{counts['style_errors']} valid style switches refused")
+    print(f"  {counts['reconnections']} reconnections, {counts['style_switches']} style switches, "
+          f"{counts['hostile']} hostile payloads")
+    print("  verdict: " + ("PASS" if not problems else "FAIL: " + "; ".join(problems)))
+    return 0
+
+
 def run(args) -> int:
     try:
+        if args.target == "soak":
+            return bench_soak(args.minutes, args.config)
         if args.target == "flood":
             return bench_flood(args.seconds, args.config)
         if args.target == "latency":

@@ -205,7 +205,8 @@ def build_parser() -> argparse.ArgumentParser:
     review.set_defaults(handler=cmd_review)
 
     bench = sub.add_parser("bench", help="benchmarks: latency, loop, recording, cgda, npst")
-    bench.add_argument("target", choices=("latency", "loop", "recording", "flood", "cgda", "npst"))
+    bench.add_argument("target", choices=("latency", "loop", "recording", "flood", "soak", "cgda", "npst"))
+    bench.add_argument("--minutes", type=float, default=10.0, help="soak: how long (default 10)")
     bench.add_argument("--seconds", type=float, default=None,
                        help="length of each measured phase (default 10; flood: 5; recording: simulated seconds, default 3600)")
     bench.add_argument("--config", help="YAML config for the daemon under test")
