@@ -16,7 +16,7 @@ def test_thesis_preset_is_table_15():
 
 
 def test_both_presets_by_name_and_round_trip():
-    assert set(PRESETS) == {"thesis", "cpu"}
+    assert set(PRESETS) == {"thesis", "cpu", "sliding"}
     for preset in (THESIS, CPU):
         assert get_preset(preset.name) is preset
         assert preset_from_dict(preset_to_dict(preset)) == preset

@@ -1,10 +1,16 @@
 """One NPST3 training episode: follow a content walk, revealed one step ahead, in a given style.
 
 Content C is a random constant-velocity walk that changes direction (or pauses) now and then; the
-style window S is one demonstration window. The generated trajectory G starts at the origin; each
-of the 49 steps adds one point G[t+1] = G[t] + action, while C is known up to C[t+1] (as in
-teleoperation, the operator's target is known one step before the robot must reach it). The reward
-of a step is the NPST3 reward of the trajectories so far; the last step adds the endpoint loss.
+style window S is one demonstration window. The generated trajectory G starts at the origin (or a
+random offset from it); each step adds one point G[t+1] from the action (policies/npst3/actions.py),
+while C is known up to C[t+1] (as in teleoperation, the operator's target is known one step before
+the robot must reach it). The reward of a step is the NPST3 reward of the trajectories so far; the
+last step adds the endpoint loss.
+
+With ``window_mode='restart'`` an episode is one 50-sample window (49 steps). With ``'sliding'`` it
+is ``episode_steps`` long, and both what the actor sees and what the losses score are the newest 50
+samples, measured from the content's first sample in that window: the policy learns to style a
+stream with no window starts, as the daemon then runs it.
 """
 
 from __future__ import annotations
@@ -12,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 
+from policies.npst3.actions import OFFSET_MODES, check_modes, max_action_mm, next_generated_point, sliding_window
 from policies.npst3.autoencoder import Autoencoder
 from policies.npst3.content import thesis_content
 from policies.npst3.losses import LOSS_NAMES, LossForm, kinematic_target, reward, step_losses
@@ -19,30 +26,7 @@ from policies.npst3.presets import Preset, offset_limits
 from policies.npst3.trajectories import pad
 
 
-ACTION_MODES = ("velocity", "content_offset", "content_velocity")
 ENVIRONMENT_LOSSES = (*LOSS_NAMES, "overflow")  # what StyleEpisode.step reports; overflow: see its docstring
-
-
-def next_generated_point(action_mode: str, generated_last: np.ndarray, content_next: np.ndarray,
-                         action_mm: np.ndarray, content_last: np.ndarray | None = None,
-                         offset_limit_mm: float = float("inf")) -> np.ndarray:
-    """G[t+1] from the action.
-
-    - ``velocity`` (thesis): G[t+1] = G[t] + a.
-    - ``content_offset``: G[t+1] = C[t+1] + a, an offset from the known next content point.
-    - ``content_velocity``: G[t+1] = G[t] + (C[t+1] - C[t]) + a, a velocity relative to the content's, with the
-      offset G - C kept within ``offset_limit_mm`` per axis; zero actions follow the content at a fixed offset.
-    """
-    if action_mode == "velocity":
-        return generated_last + action_mm
-    if action_mode == "content_offset":
-        return content_next + action_mm
-    if action_mode == "content_velocity":
-        if content_last is None:
-            raise ValueError("action_mode 'content_velocity' needs content_last")
-        offset = np.clip(generated_last - content_last + action_mm, -offset_limit_mm, offset_limit_mm)
-        return content_next + offset
-    raise ValueError(f"unknown action_mode {action_mode!r} (use one of {', '.join(ACTION_MODES)})")
 
 
 def content_walk(rng: np.random.Generator, preset: Preset, steps: int | None = None) -> np.ndarray:
@@ -73,7 +57,9 @@ class StyleEpisode:
     def __init__(self, preset: Preset, loss_network: Autoencoder, style_windows: np.ndarray, seed: int) -> None:
         if style_windows.ndim != 3 or style_windows.shape[1:] != (preset.window_steps, 3):
             raise ValueError(f"style windows must be (N, {preset.window_steps}, 3), got {style_windows.shape}")
+        check_modes(preset)
         self.preset = preset
+        self.sliding = preset.window_mode == "sliding"
         self.loss_network = loss_network.eval()
         self.style_windows = style_windows
         self.offset_limits_mm = offset_limits(preset)
@@ -87,11 +73,16 @@ class StyleEpisode:
     def observation(self) -> tuple[np.ndarray, np.ndarray]:
         n = len(self.generated)
         steps, align = self.preset.window_steps, self.preset.input_alignment
-        return pad(self.content[:n + 1], steps, align), pad(self.generated, steps, align)
+        if not self.sliding:
+            return pad(self.content[:n + 1], steps, align), pad(self.generated, steps, align)
+        origin = self.content[max(0, n + 1 - steps)]
+        return (pad(sliding_window(self.content, n + 1, steps) - origin, steps, align),
+                pad(sliding_window(self.generated, n, steps - 1) - origin, steps, align))
 
     def reset(self) -> tuple[np.ndarray, np.ndarray]:
+        length = self.preset.episode_steps + 1 if self.sliding else self.preset.window_steps
         self.content = (thesis_content if self.preset.content_process == "thesis" else content_walk)(
-            self.rng, self.preset)
+            self.rng, self.preset, length)
         self.style = self.style_windows[self.rng.integers(len(self.style_windows))]
         self.generated = np.zeros((1, 3))
         if self.preset.initial_offset_mm > 0:
@@ -100,23 +91,35 @@ class StyleEpisode:
 
     def step(self, action_mm: np.ndarray) -> tuple[tuple[np.ndarray, np.ndarray], float, bool, dict[str, float]]:
         """The losses include ``overflow``: the mean squared part of the action, in RT units, that the
-        offset limit cut off (content_velocity; 0 otherwise). Weighted by ``reward.overflow``, it teaches
-        the actor that pushing against the limit buys nothing."""
-        limit = self.preset.action_scale * self.preset.robot_threshold_mm
+        offset limit cut off (offset action modes; 0 otherwise). Weighted by ``reward.overflow``, it
+        teaches the actor that pushing against the limit buys nothing."""
+        preset = self.preset
+        limit = max_action_mm(preset)
         action = np.clip(np.asarray(action_mm, dtype=np.float64), -limit, limit)
         n = len(self.generated) + 1
-        point = next_generated_point(self.preset.action_mode, self.generated[-1], self.content[n - 1], action,
-                                     self.content[n - 2], self.offset_limits_mm[n - 1])
+        index = min(n, preset.window_steps) - 1 if self.sliding else n - 1
+        point = next_generated_point(preset.action_mode, self.generated[-1], self.content[n - 1], action,
+                                     self.content[n - 2], self.offset_limits_mm[index])
         self.generated = np.vstack([self.generated, point])
-        done = n == self.preset.window_steps
-        as_batch = lambda x: torch.as_tensor(pad(x, self.preset.window_steps), dtype=torch.float32)[None]  # noqa: E731
-        losses = step_losses(self.loss_network, as_batch(self.content), as_batch(self.style),
-                             as_batch(self.generated), n, final=done, kinematic_reference=self.kinematic_reference,
-                             form=LossForm.of(self.preset))
-        value = float(reward(losses, self.preset.reward)[0])
+        done = n == (preset.episode_steps + 1 if self.sliding else preset.window_steps)
+        content, generated, length = self._scored_windows(n)
+        as_batch = lambda x: torch.as_tensor(pad(x, preset.window_steps), dtype=torch.float32)[None]  # noqa: E731
+        losses = step_losses(self.loss_network, as_batch(content), as_batch(self.style), as_batch(generated),
+                             length, final=done, kinematic_reference=self.kinematic_reference,
+                             form=LossForm.of(preset))
+        value = float(reward(losses, preset.reward)[0])
         overflow = 0.0
-        if self.preset.action_mode == "content_velocity":
-            unclipped = self.generated[-2] + self.content[n - 1] - self.content[n - 2] + action
-            overflow = float(np.mean(((unclipped - point) / self.preset.robot_threshold_mm) ** 2))
-        value -= self.preset.reward.overflow * overflow
+        if preset.action_mode in OFFSET_MODES:
+            unlimited = self.generated[-2] + self.content[n - 1] - self.content[n - 2] + action
+            overflow = float(np.mean(((unlimited - point) / preset.robot_threshold_mm) ** 2))
+        value -= preset.reward.overflow * overflow
         return self.observation(), value, done, losses.as_floats() | {"overflow": overflow}
+
+    def _scored_windows(self, n: int) -> tuple[np.ndarray, np.ndarray, int]:
+        """Content and generated as the losses see them once G holds ``n`` samples, and their length."""
+        if not self.sliding:
+            return self.content, self.generated, n
+        steps = self.preset.window_steps
+        origin = self.content[max(0, n - steps)]
+        content = sliding_window(self.content, n, steps) - origin
+        return content, sliding_window(self.generated, n, steps) - origin, len(content)

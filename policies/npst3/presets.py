@@ -76,7 +76,11 @@ class Preset:
     input_alignment: str = "left"  # "left": samples from index 0, zeros after; "right": newest sample last
     # "velocity" (thesis): G[t+1] = G[t] + a.  "content_offset": G[t+1] = C[t+1] + a.  "content_velocity":
     # G[t+1] = G[t] + (C[t+1] - C[t]) + a, offset G - C clipped to offset_limit_mm (environment.py)
-    action_mode: str = "velocity"
+    action_mode: str = "velocity"  # also "squashed_velocity": see policies/npst3/actions.py
+    # "restart": each 50-sample window starts afresh (the thesis). "sliding": the windows the policy sees and
+    # the losses score are the newest window_steps samples of an episode_steps-long trajectory, so online
+    # there is no window start at all (policies/npst3/actions.py, environment.py)
+    window_mode: str = "restart"
     offset_limit_mm: float = float("inf")  # content_velocity: |G - C| per axis at most this
     # ... narrowing linearly over the window's last offset_taper_steps samples to offset_limit_end_mm at its end,
     # so that a style may swing wide mid-window yet hand over to the next window close to the operator
@@ -216,7 +220,23 @@ CPU = Preset(
     reward=RewardWeights(position=10.0, endpoint=10.0, kinematic=1.0),
 )
 
-PRESETS: dict[str, Preset] = {p.name: p for p in (THESIS, CPU)}
+# The cpu preset on a stream: sliding windows (no window starts, online or in training) and a squashed
+# offset limit instead of a clip (no absorbing walls). Episodes are 10 s; the content walk spans the
+# operator speeds a user drives at (up to 15 mm per 0.1 s).
+SLIDING = dataclasses.replace(
+    CPU,
+    name="sliding",
+    window_mode="sliding",
+    action_mode="squashed_velocity",
+    offset_limit_mm=30.0,
+    initial_offset_mm=10.0,
+    episode_steps=99,
+    episodes=150,
+    content_speed_mm=(0.5, 15.0),
+    kinematic_span=10,
+)
+
+PRESETS: dict[str, Preset] = {p.name: p for p in (THESIS, CPU, SLIDING)}
 
 
 def get_preset(name: str) -> Preset:
