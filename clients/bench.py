@@ -198,7 +198,7 @@ FLOOD_RATE_HZ = 4000.0  # all publishers together: the flood measured in issue 1
 FLOOD_HELD = (0.5, 0.0, 0.45)  # the operator holds this target throughout
 
 
-def _flooder(endpoint: str, key: str, rate_hz: float, seconds: float, seed: int, ready, go) -> None:
+def _flooder(endpoint: str, key: str, rate_hz: float, seconds: float, seed: int, ready, go, total) -> None:
     """A child process putting on ``key`` at ``rate_hz``: random targets and random bytes, alternately."""
     rng = np.random.default_rng(seed)
     with zenoh.open(client_config([endpoint])) as session:
@@ -219,6 +219,8 @@ def _flooder(endpoint: str, key: str, rate_hz: float, seconds: float, seed: int,
             if wake > now:
                 time.sleep(wake - now)
         publisher.undeclare()
+    with total.get_lock():
+        total.value += sent
 
 
 class _StateLog:
@@ -277,9 +279,9 @@ def bench_flood(seconds: float, config_path: str | None) -> int:
             quiet_start = time.monotonic()
             time.sleep(seconds)
             quiet_end = time.monotonic()
-            ready, go = context.Semaphore(0), context.Event()
-            flooders = [context.Process(target=_flooder, args=(daemon.endpoint, f"{key}/cmd",
-                                                              FLOOD_RATE_HZ / FLOOD_PUBLISHERS, seconds, i, ready, go))
+            ready, go, total = context.Semaphore(0), context.Event(), context.Value("l", 0)
+            flooders = [context.Process(target=_flooder, args=(daemon.endpoint, f"{key}/cmd", FLOOD_RATE_HZ /
+                                                              FLOOD_PUBLISHERS, seconds, i, ready, go, total))
                         for i in range(FLOOD_PUBLISHERS)]
             for process in flooders:
                 process.start()
@@ -305,13 +307,14 @@ def bench_flood(seconds: float, config_path: str | None) -> int:
         flood = _phase_figures(log.between(flood_start, flood_end), flood_start, flood_end)
         distance_mm = 1000.0 * float(np.linalg.norm(np.subtract(after["ee_position"], FLOOD_HELD)))
     print(f"npst bench flood: {FLOOD_PUBLISHERS} publishers, {FLOOD_RATE_HZ:.0f} messages/s together (half random "
-          f"targets, half random bytes) for {flood_end - flood_start:.1f} s, against {seconds:.0f} s quiet, same daemon")
+          f"targets, half random bytes; {total.value} sent in {flood_end - flood_start:.1f} s), against {seconds:.0f} s "
+          f"quiet, same daemon")
     for name, f in (("quiet", quiet), ("flood", flood)):
         print(f"  {name:<6} state {f['state_hz']:6.1f} Hz (longest gap {f['max_gap_s'] * 1000:6.0f} ms), real-time "
               f"factor {f['rtf']:.3f}, tick p99 {f['p99_us']:7.0f} us, overruns {f['overruns']}")
     print(f"  daemon counters after: accepted {after['accepted']}, rejected {after['rejected']} "
-          f"({', '.join(f'{r} {n}' for r, n in sorted(reasons.items())) or 'none reported'}); of the "
-          f"{FLOOD_RATE_HZ * seconds:.0f} flood messages, those not counted never reached the inbox (downsampled)")
+          f"({', '.join(f'{r} {n}' for r, n in sorted(reasons.items())) or 'none reported'}); flood messages that "
+          f"neither count shows were dropped by Zenoh before the inbox (downsampling, congestion)")
     checks = [("state rate >= 90% of quiet", flood["state_hz"] >= 0.9 * quiet["state_hz"],
                f"{flood['state_hz'] / quiet['state_hz'] * 100:.0f} %"),
               ("real-time factor >= 0.95", flood["rtf"] >= 0.95, f"{flood['rtf']:.3f}"),

@@ -261,7 +261,8 @@ class ControlLoop:
                                 age=now - command.received)
             self.events.put("status", f"{self.status.name.lower()} -> {status.name.lower()}",
                             previous=self.status.name.lower(), status=status.name.lower(), code=int(status))
-            self.status = status
+            if self.fault_reason is None:  # another thread may have called fault() meanwhile
+                self.status = status
 
     def _take_snapshot(self) -> None:
         """Keep references to what a snapshot shows (cheap, on the control thread); the Snapshot is
