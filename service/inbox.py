@@ -131,7 +131,6 @@ class CommandInbox:
 
     def _admit(self, command: Command) -> None:
         """Operator policy and sequence checks; raises CommandRejected. Caller holds the lock."""
-        sender = command.operator or ""
         if self._policy != "any":
             if command.operator is None or command.operator not in self._operators:
                 raise CommandRejected("not_operator", "commands need the id of a live operator token "
@@ -142,7 +141,9 @@ class CommandInbox:
                 if self._policy == "exclusive":
                     raise CommandRejected("not_operator", f"operator {self.active_operator} is in control")
                 self._hand_over(command.operator, "takeover")
-        if command.seq is not None:
+        # Per operator: senders without an id cannot be told apart, so their seqs are not compared.
+        sender = command.operator
+        if command.seq is not None and sender is not None:
             last = self._last_seq.get(sender)
             if last is not None and command.seq < last[0] and command.received - last[1] < self._config.seq_reset_s:
                 raise CommandRejected("old_seq", f"seq {command.seq} is lower than the sender's last {last[0]}")

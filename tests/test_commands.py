@@ -124,11 +124,16 @@ def test_seq_backwards_and_operator_ids():
     events = EventQueue()
     now = {"t": 0.0}
     inbox = CommandInbox(WORKSPACE, CommandConfig(seq_reset_s=1.0), events, clock=lambda: now["t"])
-    assert inbox.offer(msgpack.packb({"pos": [0.5, 0, 0.4], "seq": 10}), "") is not None
-    assert inbox.offer(msgpack.packb({"pos": [0.5, 0, 0.4], "seq": 9}), "") is None
-    assert inbox.offer(msgpack.packb({"pos": [0.5, 0, 0.4], "seq": 9, "operator": "b"}), "") is not None
-    now["t"] = 2.0  # the anonymous sender was silent for longer than seq_reset_s: a restart
-    assert inbox.offer(msgpack.packb({"pos": [0.5, 0, 0.4], "seq": 1}), "") is not None
+
+    def offer(seq, **extra):
+        return inbox.offer(msgpack.packb({"pos": [0.5, 0, 0.4], "seq": seq, **extra}), "")
+
+    assert offer(10, operator="a") is not None
+    assert offer(9, operator="a") is None  # backwards from the same operator
+    assert offer(9, operator="b") is not None  # another operator's own sequence
+    assert offer(3) is not None and offer(2) is not None  # senders without an id are not compared
+    now["t"] = 2.0  # operator a was silent for longer than seq_reset_s: a restart
+    assert offer(1, operator="a") is not None
     assert inbox.rejected_by_reason == {"old_seq": 1}
     with pytest.raises(CommandRejected) as error:
         command({"pos": [0.5, 0, 0.4], "operator": "a/b"})
