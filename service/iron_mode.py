@@ -14,15 +14,15 @@ control thread):
 
 from __future__ import annotations
 
+import time
 from collections import deque
 from pathlib import Path
-import time
 
 import numpy as np
 
+from policies.cgda.config import GeneralizationConfig
 from policies.cgda.demonstrations import DemonstrationsMissing
 from policies.cgda.generalization import GeneralizedAction, generalize
-from policies.cgda.config import GeneralizationConfig
 from policies.cgda.iron import IronTask, iron_oet, iron_stops, joints_for, load_iron_demonstrations, sensed_state
 from policies.cgda.mental import MentalExecutor
 from policies.cgda.oet import OetPlanner, PerceivedState
@@ -52,7 +52,7 @@ class IronMode(OetMode):
         iron = config.cgda.iron
         self.simulator = TeoMentalSimulator(config.teo)
         self.task = IronTask.for_teo(iron, config.teo, self.simulator)
-        self.action, self.source = self._action(config)
+        self.action, self.source, self._missing = self._action(config)
         robot = TeoBackend(config.teo)
         self.start_joints = joints_for(self.simulator, self.action.start[:3])
         robot.reset(robot.full_targets(self.start_joints))
@@ -68,16 +68,14 @@ class IronMode(OetMode):
         self._push_ticks = 0
         self._returning = False
 
-    def _action(self, config: DaemonConfig) -> tuple[GeneralizedAction, str]:
-        folder = Path(config.iron.demonstrations)
+    def _action(self, config: DaemonConfig) -> tuple[GeneralizedAction, str, str]:
+        """(the action, where it comes from, why the demonstrations were not used or "")."""
         try:
-            demos = load_iron_demonstrations(folder)
+            demos = load_iron_demonstrations(Path(config.iron.demonstrations))
         except (DemonstrationsMissing, OSError) as error:
-            self._missing = f"demonstrations not found ({error}): ironing the built-in action"
-            return self.task.action(), "built-in"
-        self._missing = ""
+            return self.task.action(), "built-in", f"demonstrations not found ({error}): ironing the built-in action"
         raw = generalize(demos, GeneralizationConfig(t_min_s=config.cgda.iron.t_min_s))
-        return self.task.place_demonstrated(raw), f"{len(demos)} demonstrations"
+        return self.task.place_demonstrated(raw), f"{len(demos)} demonstrations", ""
 
     # --- bus ------------------------------------------------------------------------------
     def declare(self, bus: Bus) -> None:
