@@ -1,0 +1,179 @@
+"""`npst bench npst`: the discrete NPST (Algorithm 8) on catch-ball and the grid-world, Tables 13 and 14.
+
+The ``bench`` parent command belongs elsewhere; it wires this target with :func:`add_arguments` and
+:func:`run` (``--quick`` and ``--seed`` are the bench's shared flags). It trains the policies that are
+missing (IRL + DQN, checkpointed under ``--npst-checkpoints``; the ``quick`` preset for ``--quick``,
+``fast`` otherwise, or ``--npst-preset``), then prints each table with the thesis' columns beside
+ours: mean ± standard deviation over the NPST runs (one evaluation start and one Algorithm 8 run per
+seed), the seeds, the policy seed and the preset that produced the numbers, and the issue's targets.
+``--record FILE.rrd`` writes the episodes (frames, Q-values of Content and of the acting policy,
+losses) and the grid-world's visit heat maps (Figure 23).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+TABLE_TITLES = {"catch": "Table 13 - catch-ball", "grid": "Table 14 - grid-world"}
+ROW_ORDER = ("Content", "Nervous style", "Fall style", "Nervous NPST", "Fall NPST")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    group = parser.add_argument_group("npst (discrete NPST, Tables 13 and 14)")
+    if "--record" not in parser._option_string_actions:  # shared with other bench targets: one --record FILE.rrd
+        group.add_argument("--record", type=Path, metavar="FILE.rrd", help="write a Rerun recording of the episodes")
+    group.add_argument("--npst-preset", help="policy preset (default: quick with --quick, else fast)")
+    group.add_argument("--npst-runs", type=int, help="NPST runs (= evaluation seeds) per row (default: the preset's, 10)")
+    group.add_argument("--npst-tasks", default="catch,grid", help="comma-separated: catch, grid")
+    group.add_argument("--policy-seed", type=int, default=0, help="seed of the trained Content and Style policies")
+    group.add_argument("--npst-checkpoints", type=Path, default=Path("checkpoints/npst"))
+    group.add_argument("--threads", type=int, default=1, help="torch CPU threads (default 1)")
+
+
+def _mean_sd(values, digits: int = 2) -> str:
+    values = [v for v in (values or []) if v is not None and math.isfinite(v)]
+    if not values:
+        return "-"
+    if len(values) == 1:
+        return f"{values[0]:.{digits}f}"
+    return f"{np.mean(values):.{digits}f} ± {np.std(values):.{digits}f}"
+
+
+def _thesis(value, digits: int = 2, unit: str = "") -> str:
+    if value is None:
+        return "-"
+    if isinstance(value, tuple):
+        return " / ".join(f"{v:.0f}" for v in value)
+    return f"{value:.{digits}f}{unit}"
+
+
+def format_table(result) -> str:
+    from policies.npst.tables import THESIS  # noqa: PLC0415
+
+    grid = result.task == "grid"
+    header = ["actions", "L_style", "thesis", "L_content", "thesis"] + (["steps", "thesis"] if grid else []) + \
+        ["wins [%]", "thesis"]
+    rows = []
+    for label in ROW_ORDER:
+        row, thesis = result.rows[label], THESIS[result.task][label]
+        if label == "Content":
+            l_style = " / ".join(f"{v:.1f}" for v in row.l_style)
+        else:
+            l_style = _mean_sd(row.l_style)
+        cells = [label, l_style, _thesis(thesis["l_style"]), _mean_sd(row.l_content, 3), _thesis(thesis["l_content"])]
+        if grid:
+            cells += [_mean_sd(row.steps, 1), _thesis(thesis["steps"], 1)]
+        cells += [_mean_sd(row.wins, 0), _thesis(thesis["wins"], 0)]
+        rows.append(cells)
+    widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(header)]
+    lines = ["  " + "  ".join(h.ljust(w) for h, w in zip(header, widths)),
+             "  " + "  ".join("-" * w for w in widths)]
+    lines += ["  " + "  ".join(c.ljust(w) for c, w in zip(r, widths)) for r in rows]
+    return "\n".join(lines)
+
+
+def describe(result) -> str:
+    from policies.npst.presets import changes_from_thesis  # noqa: PLC0415
+
+    preset = result.preset
+    seeds = result.seeds
+    changed = changes_from_thesis(preset)
+    lines = [f"  every number above: preset '{preset.name}', policy seed {result.policy_seed}, NPST/evaluation seeds "
+             f"{seeds[0]}-{seeds[-1]} ({len(seeds)} runs; mean ± sd over them; Content's L_style: against nervous / "
+             "fall, one pair of trained policies)"]
+    if changed:
+        lines.append("  preset differs from the thesis' in: " + ", ".join(f"{k} {v[0]} -> {v[1]}" for k, v in changed.items()))
+    npst_seconds = ", ".join(f"{label} {result.rows[label].seconds:.2f} s/run" for label in ("Nervous NPST", "Fall NPST"))
+    trained = ", ".join(f"{k} {v:.0f} s" for k, v in result.train_seconds.items())
+    lines.append(f"  training (wall time when trained, on a shared machine): {trained}; Algorithm 8: {npst_seconds}")
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    import torch  # noqa: PLC0415 - keep `npst --help` fast
+
+    from policies.npst.dqn import load_or_train  # noqa: PLC0415
+    from policies.npst.presets import POLICIES, get_preset  # noqa: PLC0415
+    from policies.npst.recording import NpstRecording, visit_counts  # noqa: PLC0415
+    from policies.npst.tables import measure, targets  # noqa: PLC0415
+
+    torch.set_num_threads(max(1, args.threads))
+    quick = bool(getattr(args, "quick", False))
+    preset_name = args.npst_preset or ("quick" if quick else "fast")
+    tasks = [t.strip() for t in str(args.npst_tasks).split(",") if t.strip()]
+    first_seed = int(getattr(args, "seed", 0) or 0)
+    began = time.perf_counter()
+    print(f"npst bench npst: {'quick' if quick else 'full'} run, preset '{preset_name}', policy seed {args.policy_seed}, "
+          f"first NPST seed {first_seed}; policies missing under {args.npst_checkpoints} are trained first")
+    recording = NpstRecording(args.record) if args.record else None
+    try:
+        for task in tasks:
+            try:
+                preset = get_preset(preset_name, task)
+            except ValueError as error:
+                print(f"npst bench npst: {error}")
+                return 2
+            started = time.perf_counter()
+            policies = {p: load_or_train(preset, p, args.policy_seed, args.npst_checkpoints, progress=True)
+                        for p in POLICIES}
+            trained_in = time.perf_counter() - started
+            runs = args.npst_runs or preset.npst_runs
+            result = measure(task, policies, runs, first_seed, keep_frames=2 if recording else 0)
+            table = format_table(result)
+            print(f"\n{TABLE_TITLES[task]} (policies ready in {trained_in:.0f} s, measured in "
+                  f"{time.perf_counter() - started - trained_in:.0f} s)")
+            print(table)
+            print(describe(result))
+            for text, met in targets(result):
+                print(f"  [{'met' if met else 'MISSED'}] {text}")
+            if recording is not None:
+                recording.text(f"{task}/table", f"{TABLE_TITLES[task]}\n\n{table}\n\n{describe(result)}")
+                for row in result.rows.values():
+                    for episode in row.episodes:
+                        if episode.frames:
+                            recording.episode(task, episode)
+                if task == "grid":
+                    shape = (preset.height, preset.width)
+                    for label in ROW_ORDER:
+                        counts = visit_counts(result.rows[label].episodes, shape)
+                        recording.heat_map(label, counts, preset.grid_target)
+                        if label != "Content":
+                            print(f"  visits of {label} over {runs} runs (rows top to bottom; target "
+                                  f"{preset.grid_target}): " + heat_summary(counts, preset.grid_target))
+    finally:
+        if recording is not None:
+            recording.close()
+            print(f"\nrecording: {args.record}")
+    print(f"\ndone in {time.perf_counter() - began:.1f} s")
+    return 0
+
+
+def heat_summary(counts: np.ndarray, target: tuple[int, int]) -> str:
+    """Where the visits are: share on the target's column, on the target and its vertical neighbours,
+    between the target's row and the bottom."""
+    total = counts.sum()
+    if total == 0:
+        return "none"
+    r, c = target
+    column = counts[:, c].sum() / total
+    around = counts[max(r - 1, 0):r + 2, c].sum() / total
+    below = counts[r:, :].sum() / total
+    return (f"{around:.0%} on the target or its vertical neighbours, {column:.0%} on its column, "
+            f"{below:.0%} from its row down")
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="npst bench npst", description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true")
+    parser.add_argument("--seed", type=int, default=0)
+    add_arguments(parser)
+    return run(parser.parse_args(argv))
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,75 @@
+"""Algorithm 8 on the real games and networks (untrained, small): the two steps do what they should."""
+
+import copy
+
+import numpy as np
+import pytest
+import torch
+
+from policies.npst.algorithm8 import npst_run, play, style_step
+from policies.npst.networks import QNetwork, flat_weights, weight_distance
+from policies.npst.presets import get_preset
+from tests.npst_helpers import one_torch_thread  # noqa: F401 - autouse fixture
+
+
+def _nets(task):
+    preset = get_preset("quick", task).replace(npst_bank_episodes=4)
+    n = 3 if task == "catch" else 4
+    torch.manual_seed(1)
+    content, style = QNetwork(preset, n).eval(), QNetwork(preset, n).eval()
+    return preset, content, style
+
+
+def test_generated_starts_as_the_style_and_moves_towards_content():
+    preset, content, style = _nets("catch")
+    episode, generated = npst_run(preset, content, style, seed=0)
+    assert episode.l_style[0] == 0.0  # G is a copy of S when it first acts
+    assert episode.steps == preset.height - 1 == len(episode.l_content) == len(episode.actions)
+    assert episode.l_style_final > 0
+    pulled, _ = npst_run(preset.replace(lbfgs_step=1.0), content, style, seed=0)  # a stronger style step
+    assert 0 < pulled.l_style_final < episode.l_style_final
+    alone = play(preset, style, content, seed=0, label="style")
+    assert episode.l_content[0] == pytest.approx(alone.l_content[0])  # same first state, same network
+    assert episode.l_content[-1] < alone.l_content[-1]
+    assert weight_distance(generated, style) == pytest.approx(episode.l_style_final, rel=1e-4)
+
+
+def test_runs_are_seeded():
+    preset, content, style = _nets("grid")
+    preset = preset.replace(max_steps=8)
+    a, _ = npst_run(preset, content, style, seed=4)
+    b, _ = npst_run(preset, content, style, seed=4)
+    assert a.actions == b.actions and a.l_content == b.l_content and a.l_style == b.l_style
+
+
+def test_style_step_pulls_a_fixed_distance_and_the_squared_norm_resets():
+    preset, content, style = _nets("grid")
+    anchor = flat_weights(style)
+    moved = copy.deepcopy(style)
+    with torch.no_grad():
+        for p in moved.parameters():
+            p.add_(0.01 * torch.randn_like(p))
+    start = weight_distance(moved, style)
+    unsquared = copy.deepcopy(moved)
+    after = style_step(unsquared, anchor, preset.replace(lbfgs_iterations=3, lbfgs_step=0.5))
+    assert after == pytest.approx(start - 1.5, abs=1e-3)
+    squared = copy.deepcopy(moved)
+    assert style_step(squared, anchor, preset.replace(lbfgs_iterations=2), style_norm="squared") < 1e-4
+    assert weight_distance(squared, style) < 1e-4
+
+
+def test_squared_norm_with_ten_iterations_leaves_generated_acting_as_the_style():
+    preset, content, style = _nets("grid")
+    preset = preset.replace(max_steps=10)
+    episode, _ = npst_run(preset, content, style, seed=0, style_norm="squared")
+    alone = play(preset, style, content, seed=0, label="style")
+    assert max(episode.l_style) < 1e-3
+    assert episode.actions == alone.actions[:len(episode.actions)]
+
+
+def test_box_bounds_hold_every_weight_near_the_style():
+    preset, content, style = _nets("catch")
+    preset = preset.replace(lbfgs_bounds=1e-3, lbfgs_iterations=1)
+    _, generated = npst_run(preset, content, style, seed=0)
+    assert float((flat_weights(generated) - flat_weights(style)).abs().max()) <= 1e-3 + 1e-7
+    assert np.isfinite(weight_distance(generated, style))
