@@ -6,18 +6,21 @@ asks for, and any shortfall in style is the reward's; a low share says the train
 that module or function is not there, the share is skipped with the reason.
 
 Each episode is one training episode's length of an evaluation shape (its first samples) with one
-take window as the style (the middle one), the policy online with ideal tracking as in training.
+take window as the style (the middle one), the policy online with ideal tracking as in training,
+and the kinematic term's reference taken from all the take's windows, as the environment takes it.
 """
 
 from __future__ import annotations
 
 import importlib
+import inspect
 from dataclasses import dataclass
 
 import numpy as np
 import torch
 
 from policies.npst3.evaluation.rollout import roll_out
+from policies.npst3.losses import kinematic_target
 from policies.npst3.networks import Actor
 from policies.npst3.online import OnlineStyleTransfer
 from policies.npst3.style_data import StyleData
@@ -67,20 +70,26 @@ def reward_shares(policies: dict[str, Actor], style_data: dict[str, StyleData], 
     if isinstance(functions, str):
         return functions
     upper_bound, episode_losses, episode_return = functions
+    # the environment's kinematic reference (all the take's windows), where the bound can take it
+    takes_reference = "kinematic_reference" in inspect.signature(upper_bound).parameters
+    as_tensor = lambda x: torch.as_tensor(x, dtype=torch.float32)  # noqa: E731
     out = {}
     for style, policy in policies.items():
         preset, network = policy.info["preset"], policy.info["loss_network"]
         windows = style_data[style].windows
         style_window = windows[len(windows) // 2]
+        reference = kinematic_target(as_tensor(windows), getattr(preset, "kinematic_span", 1)) if takes_reference else None
         policy_returns, bounds = [], []
         for name in contents:
             content = shapes[name][:episode_samples(preset)] - shapes[name][0]
             generated = roll_out(OnlineStyleTransfer(policy), content, "ideal").targets_mm
-            as_tensor = lambda x: torch.as_tensor(x, dtype=torch.float32)  # noqa: E731
             with torch.no_grad():
-                losses = episode_losses(network, as_tensor(content), as_tensor(style_window), preset)(as_tensor(generated))
+                losses = episode_losses(network, as_tensor(content), as_tensor(style_window), preset,
+                                        reference)(as_tensor(generated))
                 policy_returns.append(float(episode_return(losses, preset.reward)))
-            bounds.append(float(upper_bound(network, content, style_window, preset, iterations=iterations)))
+            bound_options = {"kinematic_reference": reference} if takes_reference else {}
+            bounds.append(float(upper_bound(network, content, style_window, preset, iterations=iterations,
+                                            **bound_options)))
         shares = [b / p if p < 0 else float("nan") for b, p in zip(bounds, policy_returns)]
         out[style] = RewardShare(style, float(np.mean(policy_returns)), float(np.mean(bounds)), float(np.mean(shares)))
     return out
