@@ -24,7 +24,7 @@ def test_a_policy_return_is_reported_against_the_direct_optimum_or_skipped():
     calm = shares["calm"]
     assert calm.policy_return < 0 and calm.bound_return < 0
     assert calm.share == pytest.approx(calm.bound_return / calm.policy_return)  # one content: the ratio itself
-    assert "bound / policy" in format_reward_shares(shares)
+    assert "bound / policy" in format_reward_shares(shares) and "(line, one" in format_reward_shares(shares)
     with pytest.raises(ValueError, match="no shape"):
         reward_shares({"calm": policy}, data, evaluation_shapes(60), contents=("helix",))
 

@@ -34,6 +34,7 @@ class RewardShare:
     policy_return: float  # mean over the contents
     bound_return: float
     share: float  # mean over the contents of bound / policy (returns are negative: 1 = the policy reaches the bound)
+    contents: tuple[str, ...] = CONTENTS
 
 
 BOUND_MODULE = "policies.npst3.direct_optimization"
@@ -91,13 +92,15 @@ def reward_shares(policies: dict[str, Actor], style_data: dict[str, StyleData], 
             bounds.append(float(upper_bound(network, content, style_window, preset, iterations=iterations,
                                             **bound_options)))
         shares = [b / p if p < 0 else float("nan") for b, p in zip(bounds, policy_returns)]
-        out[style] = RewardShare(style, float(np.mean(policy_returns)), float(np.mean(bounds)), float(np.mean(shares)))
+        out[style] = RewardShare(style, float(np.mean(policy_returns)), float(np.mean(bounds)), float(np.mean(shares)),
+                                 tuple(contents))
     return out
 
 
 def format_reward_shares(shares: dict[str, RewardShare] | str) -> str:
+    contents = CONTENTS if isinstance(shares, str) or not shares else next(iter(shares.values())).contents
     title = (f"Reward share: each policy's return under its preset's reward against the direct optimum "
-             f"({', '.join(CONTENTS)}, one training episode each)")
+             f"({', '.join(contents)}, one training episode each)")
     if isinstance(shares, str):
         return f"{title}: skipped, {shares}"
     lines = [title, f"{'style':8}{'policy return':>15}{'bound':>12}{'bound / policy':>16}"]
