@@ -41,11 +41,16 @@ class Recording:
 
 
 def segments(path: Path) -> list[Path]:
-    """The file and the segments a long run rotated into (``name.part2.rrd``, ...), in order."""
+    """The file and the segments a long run rotated into (``name.part2.rrd``, ...), in order.
+
+    Recording retention deletes the oldest segments first, the first file included, so a run whose
+    first file is gone is read from the segments that are left."""
     path = Path(path)
     pattern = re.compile(re.escape(path.stem) + r"\.part(\d+)" + re.escape(path.suffix) + "$")
     parts = sorted((int(m.group(1)), p) for p in path.parent.glob(f"{path.stem}.part*{path.suffix}")
                    if (m := pattern.match(p.name)))
+    if parts and not path.exists():
+        return [p for _, p in parts]
     return [path, *(p for _, p in parts)]
 
 

@@ -139,3 +139,15 @@ def test_unknown_and_missing_files(tmp_path):
     (tmp_path / "x.mov").write_text("")
     with pytest.raises(MotionFormatError, match="unsupported"):
         load_motion(tmp_path / "x.mov")
+
+
+def test_c3d_parameter_pointing_backwards_is_refused_not_looped_on(tmp_path):
+    points = np.arange(4 * 2 * 3, dtype=float).reshape(4, 2, 3)
+    path = tmp_path / "crafted.c3d"
+    write_c3d(path, points, 100.0, ["LWRA", "RFIN"])
+    data = bytearray(path.read_bytes())
+    group_offset = 512 + 4 + 2 + len("POINT")  # the POINT group's next-offset field
+    struct.pack_into("<h", data, group_offset, -(2 + len("POINT")))  # back onto the group itself
+    path.write_bytes(bytes(data))
+    with pytest.raises(MotionFormatError, match="points backwards"):
+        load_c3d(path)

@@ -70,6 +70,18 @@ def test_long_runs_rotate_into_segments_that_all_verify(tmp_path):
     assert single["accepted"] > 0
 
 
+def test_review_reads_what_retention_left_when_the_first_file_is_gone(tmp_path):
+    path = tmp_path / "long.rrd"
+    recorder = record_run(path, RecordingConfig(rotate_after_s=1.0), seconds=4.0)
+    assert len(recorder.segments) >= 3
+    whole = summarise(path)
+    path.unlink()  # retention deletes the oldest segment first
+    assert segments(path) == recorder.segments[1:]
+    left = summarise(path)
+    assert left["segments"] == len(recorder.segments) - 1
+    assert left["accepted"] > 0 and 0 < left["duration_s"] < whole["duration_s"]
+
+
 def test_an_unreachable_live_viewer_never_holds_up_the_file(tmp_path):
     loop = build_loop()
     config = RecordingConfig(flush_timeout_s=0.5)

@@ -315,9 +315,11 @@ def _c3d_parameters(data: bytes, block: int, path: Path) -> dict[tuple[str, str]
                 raw.append((group_id, name, _c3d_value(data, start, kind, shape)))
             if next_offset == 0:
                 break
+            if next_offset < 0:  # a pointer backwards (or onto itself) would loop forever on a crafted file
+                raise MotionFormatError(f"{path}: parameter {name!r} points backwards ({next_offset}); not a C3D file")
             position = offset_field + next_offset
-    except struct.error:
-        raise MotionFormatError(f"{path}: truncated parameter section") from None
+    except (struct.error, KeyError):
+        raise MotionFormatError(f"{path}: truncated or malformed parameter section") from None
     return {(groups.get(g, str(g)), n): v for g, n, v in raw}
 
 
