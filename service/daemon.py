@@ -176,7 +176,9 @@ class Daemon:
         while not stop.wait(period):
             self._publish_and_record()
             if getattr(self.mode, "faulted", False):
-                self.fail(getattr(getattr(self.mode, "loop", None), "fault_reason", None) or "control fault")
+                reason = getattr(self.mode, "fault_reason", None) or getattr(getattr(self.mode, "loop", None),
+                                                                             "fault_reason", None)
+                self.fail(reason or "control fault")
 
     def _publish_and_record(self) -> None:
         events = self.events.drain()

@@ -5,6 +5,10 @@ through the joint executor (:class:`policies.cgda.motion.WaypointStepper`, Rucki
 the planner thread perceives, evolves the next waypoint with mental executions on its own MuJoCo data,
 and hands it over. Bus callbacks only store what they received; the control thread applies it.
 
+A fault (the planner thread raised, or another thread of the daemon failed) takes no more waypoints:
+the move under way is a rest-to-rest Ruckig trajectory within the joint limits, so the arm finishes it,
+comes to rest and holds there; the daemon then reports the fault and exits non-zero.
+
 A mode provides :meth:`perceive` and may hook :meth:`apply_messages` (each tick, first),
 :meth:`after_step` (each tick, after the physics step), :meth:`on_motion_start`,
 :meth:`on_motion_end` and :meth:`on_done`.
@@ -14,6 +18,7 @@ from __future__ import annotations
 
 import threading
 import time
+import traceback
 
 import numpy as np
 
@@ -51,6 +56,7 @@ class OetMode(DaemonMode):
         self._motion_started = 0.0
         self._ticks = 0
         self._recording = recording
+        self.fault_reason: str | None = None
 
     # --- hooks ----------------------------------------------------------------------------
     def perceive(self) -> PerceivedState:
@@ -71,6 +77,8 @@ class OetMode(DaemonMode):
 
     def restart(self) -> None:
         """Start the action again from what is perceived next (control thread)."""
+        if self.faulted:
+            return
         self._restart_planner = True
         self.status = "planning"
         self._need_plan.set()
@@ -89,6 +97,26 @@ class OetMode(DaemonMode):
     def sim_time(self) -> float:
         return self.sim_seconds
 
+    # --- faults ---------------------------------------------------------------------------
+    def fault(self, reason: str, detail: str = "") -> None:
+        """Take no more waypoints; the move under way ends at rest (any thread)."""
+        if self.fault_reason is not None:
+            return
+        self.fault_reason = reason
+        self._waypoint = None
+        self.status = "fault"
+        self._stop_planner.set()
+        self._need_plan.set()
+        self.events.put("error", f"fault, the arm finishes its move and holds: {reason}", detail=detail)
+
+    @property
+    def faulted(self) -> bool:
+        return self.fault_reason is not None
+
+    @property
+    def at_rest(self) -> bool:
+        return not self.motion.moving
+
     # --- control thread -------------------------------------------------------------------
     def run(self, stop: threading.Event) -> None:
         while not stop.is_set():
@@ -97,7 +125,7 @@ class OetMode(DaemonMode):
 
     def tick(self) -> None:
         self.apply_messages()
-        waypoint = self._waypoint
+        waypoint = None if self.faulted else self._waypoint
         if waypoint is not None:
             self._waypoint = None
             self.motion.start(waypoint)
@@ -108,7 +136,7 @@ class OetMode(DaemonMode):
         self.sim_seconds += self.robot.timestep
         self._ticks += 1
         self.after_step(self._ticks, finished)
-        if finished:
+        if finished and not self.faulted:
             self.planner.record_motion(self.sim_seconds - self._motion_started)
             self.on_motion_end()
             self.status = "planning"
@@ -116,6 +144,12 @@ class OetMode(DaemonMode):
 
     # --- planner thread -------------------------------------------------------------------
     def _plan_loop(self) -> None:
+        try:
+            self._plan_until_stopped()
+        except Exception as error:  # noqa: BLE001 - whatever the planner raised, the arm must come to rest
+            self.fault(f"planner failed: {error!r}", traceback.format_exc(limit=8))
+
+    def _plan_until_stopped(self) -> None:
         while True:
             self._need_plan.wait()
             self._need_plan.clear()

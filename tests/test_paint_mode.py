@@ -78,3 +78,41 @@ def _wait(predicate, timeout=10.0):
             pass
         time.sleep(0.05)
     return False
+
+
+def test_a_failing_planner_faults_the_mode_the_arm_comes_to_rest_and_the_daemon_exits_non_zero(tmp_path):
+    config = load_config("config/teo-paint.yaml")
+    config.zenoh.listen = [free_local_endpoint()]
+    daemon = Daemon(config, record_path=tmp_path / "paint.rrd")
+    calls = {"n": 0}
+    perceive = daemon.mode.perceive
+
+    def failing_perceive():
+        calls["n"] += 1
+        if calls["n"] > 2:  # after two waypoints: a planner bug
+            raise RuntimeError("perception broke")
+        return perceive()
+
+    daemon.mode.perceive = failing_perceive
+    daemon.start()
+    try:
+        with NpstClient(robot="teo", connect=config.zenoh.listen) as client:
+            client.wait_for_daemon(5.0)
+            client.watch()
+            deadline = time.monotonic() + 60.0
+            while time.monotonic() < deadline and not daemon.mode.faulted:
+                time.sleep(0.1)
+            assert daemon.mode.faulted and "perception broke" in daemon.mode.fault_reason
+            deadline = time.monotonic() + 30.0
+            while time.monotonic() < deadline and not daemon.mode.at_rest:
+                time.sleep(0.1)
+            assert daemon.mode.at_rest
+            resting = daemon.mode.robot.joint_positions().copy()
+            time.sleep(0.5)
+            assert abs(daemon.mode.robot.joint_positions() - resting).max() < 1e-2  # it holds, takes no waypoint
+            time.sleep(0.5)
+            errors = [e for e in client.events() if e["kind"] == "error"]
+        assert any("perception broke" in e["message"] for e in errors)
+    finally:
+        daemon.stop()
+    assert daemon.exit_code == 1
