@@ -75,9 +75,13 @@ def test_seq_going_backwards_is_rejected_until_the_sender_was_silent(start_daemo
     inbox = daemon.mode.inbox
     with client_of(daemon) as client:
         client.become_operator("a")
+        client.wait_for_daemon(10.0)
         for sent in range(1, 6):  # one at a time: Zenoh's downsampling drops a put too close to the previous
-            client.send(HELD)
-            assert wait_for(lambda: inbox.accepted == sent)
+            for _ in range(5):  # a put dropped on the way (downsampling, a busy machine) is sent again, seq higher
+                client.send(HELD)
+                if wait_for(lambda: inbox.accepted == sent, timeout=2.0):
+                    break
+            assert inbox.accepted == sent
         client._seq = 1  # a replayed or reordered command
         client.send(HELD)
         assert wait_for(lambda: inbox.rejected_by_reason.get("old_seq") == 1)
