@@ -63,6 +63,9 @@ class StyleEpisode:
         self.loss_network = loss_network.eval()
         self.style_windows = style_windows
         self.offset_limits_mm = offset_limits(preset)
+        self.loss_form = LossForm.of(preset)
+        # samples of an episode's content: one window, or the whole sliding stream
+        self.episode_samples = preset.episode_steps + 1 if self.sliding else preset.window_steps
         self.kinematic_reference = kinematic_target(torch.as_tensor(style_windows, dtype=torch.float32),
                                                      preset.kinematic_span)
         self.rng = np.random.default_rng(seed)
@@ -80,9 +83,8 @@ class StyleEpisode:
                 pad(sliding_window(self.generated, n, steps - 1) - origin, steps, align))
 
     def reset(self) -> tuple[np.ndarray, np.ndarray]:
-        length = self.preset.episode_steps + 1 if self.sliding else self.preset.window_steps
         self.content = (thesis_content if self.preset.content_process == "thesis" else content_walk)(
-            self.rng, self.preset, length)
+            self.rng, self.preset, self.episode_samples)
         self.style = self.style_windows[self.rng.integers(len(self.style_windows))]
         self.generated = np.zeros((1, 3))
         if self.preset.initial_offset_mm > 0:
@@ -97,16 +99,16 @@ class StyleEpisode:
         limit = max_action_mm(preset)
         action = np.clip(np.asarray(action_mm, dtype=np.float64), -limit, limit)
         n = len(self.generated) + 1
-        index = min(n, preset.window_steps) - 1 if self.sliding else n - 1
+        limit_index = min(n, preset.window_steps) - 1  # a sliding window's newest sample is its last
         point = next_generated_point(preset.action_mode, self.generated[-1], self.content[n - 1], action,
-                                     self.content[n - 2], self.offset_limits_mm[index])
+                                     self.content[n - 2], self.offset_limits_mm[limit_index])
         self.generated = np.vstack([self.generated, point])
-        done = n == (preset.episode_steps + 1 if self.sliding else preset.window_steps)
+        done = n == len(self.content)
         content, generated, length = self._scored_windows(n)
         as_batch = lambda x: torch.as_tensor(pad(x, preset.window_steps), dtype=torch.float32)[None]  # noqa: E731
         losses = step_losses(self.loss_network, as_batch(content), as_batch(self.style), as_batch(generated),
                              length, final=done, kinematic_reference=self.kinematic_reference,
-                             form=LossForm.of(preset))
+                             form=self.loss_form)
         value = float(reward(losses, preset.reward)[0])
         overflow = 0.0
         if preset.action_mode in OFFSET_MODES:

@@ -33,7 +33,7 @@ import torch
 
 from policies.npst3.autoencoder import Autoencoder
 from policies.npst3.actions import next_generated_point, sliding_window, squash
-from policies.npst3.losses import LOSS_NAMES, kinematic_target, step_losses
+from policies.npst3.losses import LOSS_NAMES, LossForm, kinematic_target, step_losses
 from policies.npst3.networks import Actor
 from policies.npst3.policy_file import PolicyFileError, load_policy
 from policies.npst3.trajectories import pad
@@ -102,6 +102,7 @@ class OnlineStyleTransfer:
         self._previous_operator = np.zeros(3)
         self._start_pending = True
         preset = info.get("preset")
+        self._loss_form = LossForm.of(preset) if preset is not None else None  # logged as the policy was trained
         self.sliding = getattr(preset, "window_mode", "restart") == "sliding"
         self._operator_history: list[np.ndarray] = []
         self._commanded_history: list[np.ndarray] = []
@@ -219,6 +220,6 @@ class OnlineStyleTransfer:
         if self.loss_network is not None and self.style_window_mm is not None:
             as_batch = lambda x: torch.as_tensor(pad(x, self.window_steps), dtype=torch.float32)[None]  # noqa: E731
             computed = step_losses(self.loss_network, as_batch(c), as_batch(self.style_window_mm[:n]),
-                                   as_batch(g), n, final, self._kinematic_reference)
+                                   as_batch(g), n, final, self._kinematic_reference, self._loss_form)
             losses = computed.as_floats()
         self.last_losses = losses
