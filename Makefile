@@ -19,6 +19,7 @@ demo: $(STAMP)
 	$(BIN)/npst demo
 
 test: $(STAMP)
+	$(BIN)/ruff check .
 	$(BIN)/python -m pytest -q tests
 
 bench: $(STAMP)

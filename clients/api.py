@@ -13,7 +13,7 @@ import json
 import threading
 import time
 import uuid
-from typing import Sequence
+from collections.abc import Sequence
 
 import msgpack
 import zenoh
@@ -70,7 +70,7 @@ class NpstClient:
         self._operator: tuple[str, object] | None = None  # (id, liveliness token)
 
     # --- context management ---------------------------------------------------------------
-    def __enter__(self) -> "NpstClient":
+    def __enter__(self) -> NpstClient:
         return self
 
     def __exit__(self, *_) -> None:
@@ -194,7 +194,7 @@ class NpstClient:
 
 def free_local_endpoint() -> str:
     """A TCP endpoint on loopback with a port that is free right now."""
-    import socket
+    import socket  # noqa: PLC0415 - only tests and benchmarks need a free port
 
     with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as probe:
         probe.bind(("127.0.0.1", 0))

@@ -152,10 +152,10 @@ def bench_recording(sim_seconds: float, config_path: str | None) -> int:
     import tempfile
     from pathlib import Path
 
-    from service.control_loop import build_panda_loop
+    from service.events import EventQueue
     from service.recording import Recorder
-    from service.state import EventQueue
-    from service.teleop_recording import TeleopRecording, teleop_blueprint
+    from service.teleop.loop import build_panda_loop
+    from service.teleop.recording import TeleopRecording, teleop_blueprint
 
     config = load_config(config_path) if config_path else DaemonConfig()
     loop = build_panda_loop(config, EventQueue())

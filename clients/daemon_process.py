@@ -25,7 +25,7 @@ class DaemonProcess:
         self._log = log
         self.process: subprocess.Popen | None = None
 
-    def start(self, timeout: float = 60.0) -> "DaemonProcess":
+    def start(self, timeout: float = 60.0) -> DaemonProcess:
         env = dict(os.environ, RERUN_ANALYTICS="0", PYTHONUNBUFFERED="1")
         output = open(self._log, "w") if self._log else subprocess.DEVNULL
         self.process = subprocess.Popen(self._args, stdout=output, stderr=subprocess.STDOUT, env=env)
@@ -53,7 +53,7 @@ class DaemonProcess:
             self.process.wait()
             return -9
 
-    def __enter__(self) -> "DaemonProcess":
+    def __enter__(self) -> DaemonProcess:
         return self.start()
 
     def __exit__(self, *_) -> None:

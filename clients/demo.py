@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 import time
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 
 from clients.daemon_process import DaemonProcess
@@ -28,7 +28,7 @@ def style_schedule(available: list[str], duration: float) -> list[tuple[float, s
 
 
 def run_demo(args) -> int:
-    stamp = datetime.now(timezone.utc).strftime("%Y%m%dT%H%M%SZ")
+    stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%SZ")
     record = Path("recordings") / f"{stamp}-demo-panda.rrd"
     log = Path("recordings") / f"{stamp}-demo-daemon.log"
     record.parent.mkdir(parents=True, exist_ok=True)

@@ -13,7 +13,7 @@ os.environ.setdefault("RERUN_ANALYTICS", "0")
 import numpy as np
 from rerun.chunk import RrdReader
 
-from service.state import Status
+from service.teleop.state import Status
 
 TIMELINE = "sim_time"
 TRACKING_STATUS = int(Status.TRACKING)

@@ -13,13 +13,13 @@ from __future__ import annotations
 import json
 import queue
 import threading
-from typing import Callable
+from collections.abc import Callable
 
 import zenoh
 
-from service.commands import encode_payload
 from service.config import ZenohConfig
 from service.config_schema import ConfigError
+from service.wire import encode_payload
 
 MSGPACK = zenoh.Encoding("application/msgpack")
 QueryHandler = Callable[[bytes | None, str], dict]

@@ -17,7 +17,7 @@ import socket
 import sys
 import threading
 import time
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 
 from service.bus import Bus
@@ -30,7 +30,7 @@ GIL_SWITCH_INTERVAL_S = 0.0002
 
 
 def default_recording_path(directory: str, robot: str) -> Path:
-    stamp = datetime.now(timezone.utc).strftime("%Y%m%dT%H%M%SZ")
+    stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%SZ")
     return Path(directory) / f"{stamp}-{robot}.rrd"
 
 
@@ -40,14 +40,14 @@ class DuplicateDaemon(RuntimeError):
 
 def make_mode(config: DaemonConfig) -> DaemonMode:
     if config.robot.model == "teo" and config.teo.scene == "iron":
-        from service.iron_mode import IronMode
+        from service.iron.mode import IronMode  # noqa: PLC0415 - a mode's modules load only when it runs
 
         return IronMode(config)
     if config.robot.model == "teo":
-        from service.paint_mode import PaintMode
+        from service.paint.mode import PaintMode  # noqa: PLC0415 - a mode's modules load only when it runs
 
         return PaintMode(config)
-    from service.teleop_mode import TeleopMode
+    from service.teleop.mode import TeleopMode  # noqa: PLC0415 - a mode's modules load only when it runs
 
     return TeleopMode(config)
 
@@ -187,7 +187,7 @@ class Daemon:
                 self.bus.publish("events", event.to_message())
             self.bus.publish("state", self.mode.state_message())
             self._publish_failures = 0
-        except Exception as error:  # noqa: BLE001 - one failed publish must not end the daemon; a second of them does
+        except Exception as error:
             self._publish_failures += 1
             if self._publish_failures == 1:
                 print(f"npst daemon: publish failed: {error}", file=sys.stderr)

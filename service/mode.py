@@ -8,8 +8,8 @@ from abc import ABC, abstractmethod
 import rerun.blueprint as rrb
 
 from service.bus import Bus
+from service.events import EventQueue
 from service.recording import Recorder
-from service.state import EventQueue
 
 
 class DaemonMode(ABC):
@@ -21,14 +21,14 @@ class DaemonMode(ABC):
     def declare(self, bus: Bus) -> None:
         """Declare the mode's subscribers and queryables (callbacks only store and signal)."""
 
-    def start(self) -> None:
+    def start(self) -> None:  # noqa: B027 - an optional hook
         """Start helpers (worker processes, planner threads) before the control thread runs."""
 
     @abstractmethod
     def run(self, stop: threading.Event) -> None:
         """The control thread: tick in real time until ``stop`` is set."""
 
-    def stop(self) -> None:
+    def stop(self) -> None:  # noqa: B027 - an optional hook
         """Stop the helpers; the control thread has already ended."""
 
     @property

@@ -18,8 +18,8 @@ import shutil
 import sys
 import time
 import uuid
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
 os.environ.setdefault("RERUN_ANALYTICS", "0")
 
@@ -28,8 +28,8 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from service.config import RecordingConfig
+from service.events import Event
 from service.robots.base import LinkFrame, LinkGeometry
-from service.state import Event
 
 SIM_TIMELINE = "sim_time"
 EVENT_LEVELS = {"error": "ERROR", "rejected": "WARN", "watchdog": "WARN", "clamped": "DEBUG"}
@@ -102,7 +102,7 @@ class _ColumnBuffer:
 
 class Recorder:
     def __init__(self, config: RecordingConfig, path: Path | None, viewer_url: str | None,
-                 blueprint: rrb.Blueprint, log_static: Callable[["Recorder"], None]) -> None:
+                 blueprint: rrb.Blueprint, log_static: Callable[[Recorder], None]) -> None:
         self._config = config
         self.path = Path(path) if path is not None else None
         self._viewer_url = viewer_url

@@ -2,13 +2,21 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 import time
+from pathlib import Path
 
 import msgpack
 
 from service.config import DaemonConfig
-from service.control_loop import ControlLoop, build_panda_loop
-from service.state import EventQueue
+from service.events import EventQueue
+from service.teleop.loop import ControlLoop, build_panda_loop
+
+REPO = Path(__file__).resolve().parents[1]
+# the thesis authors' published data, beside the checkout (absent on a user's machine: what needs it skips)
+SHARED_DATA = REPO.parent / "shared" / "data"
 
 
 def build_loop(config: DaemonConfig | None = None) -> ControlLoop:
@@ -27,3 +35,13 @@ def wait_for(predicate, timeout: float = 10.0) -> bool:
             return True
         time.sleep(0.02)
     return False
+
+
+RERUN = str(Path(sys.executable).with_name("rerun"))
+
+
+def verify(path: Path) -> None:
+    """The rerun CLI accepts the recording at ``path``."""
+    result = subprocess.run([RERUN, "rrd", "verify", str(path)], capture_output=True, text=True,
+                            env=dict(os.environ, RERUN_ANALYTICS="0"), timeout=60)
+    assert result.returncode == 0, result.stdout + result.stderr

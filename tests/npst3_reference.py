@@ -34,7 +34,7 @@ def cut(window: np.ndarray, n: int) -> np.ndarray:
 def thesis_step_losses(content, style, generated, n, final, kernel, bias, rt=300.0) -> dict[str, float]:
     """Every term of the original reward once G holds ``n`` samples."""
     fc, fs, fg = (features(cut(x, n), kernel, bias, rt) for x in (content, style, generated))
-    gram = lambda f: f @ f.T  # noqa: E731 - 25 x 25, over time
+    gram = lambda f: f @ f.T
     p = float(np.mean(((generated[n - 1] - content[n - 1]) / rt) ** 2))
     dg, ds = generated[n - 1] - generated[n - 2], style[n - 1] - style[n - 2]
     return {"content": float(np.mean((fc - fg) ** 2)), "style": float(np.mean((gram(fs) - gram(fg)) ** 2)),

@@ -28,8 +28,18 @@ from pathlib import Path
 import numpy as np
 
 from clients.commands import bench_cgda_common
-from clients.commands.bench_cgda_common import (FigureRecording, Row, Teo, log_rows, oet_episodes, offline_episodes,
-                                                planning_line, print_table, stats, thesis_cell)
+from clients.commands.bench_cgda_common import (
+    FigureRecording,
+    Row,
+    Teo,
+    log_rows,
+    oet_episodes,
+    offline_episodes,
+    planning_line,
+    print_table,
+    stats,
+    thesis_cell,
+)
 from policies.cgda.config import CgdaConfig, CollaboratorConfig, GeneralizationConfig
 from policies.cgda.demonstrations import DemonstrationsMissing, load_demonstrations
 from policies.cgda.experiments import EpisodeResult

@@ -53,7 +53,7 @@ def _thesis(value, digits: int = 2, unit: str = "") -> str:
 
 
 def format_table(result) -> str:
-    from policies.npst.tables import THESIS  # noqa: PLC0415
+    from policies.npst.tables import THESIS
 
     grid = result.task == "grid"
     header = ["actions", "L_style", "thesis", "L_content", "thesis"] + (["steps", "thesis"] if grid else []) + \
@@ -78,7 +78,7 @@ def format_table(result) -> str:
 
 
 def describe(result) -> str:
-    from policies.npst.presets import changes_from_thesis  # noqa: PLC0415
+    from policies.npst.presets import changes_from_thesis
 
     preset = result.preset
     seeds = result.seeds
@@ -95,12 +95,12 @@ def describe(result) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    import torch  # noqa: PLC0415 - keep `npst --help` fast
+    import torch
 
-    from policies.npst.dqn import load_or_train  # noqa: PLC0415
-    from policies.npst.presets import POLICIES, get_preset  # noqa: PLC0415
-    from policies.npst.recording import NpstRecording, visit_counts  # noqa: PLC0415
-    from policies.npst.tables import measure, targets  # noqa: PLC0415
+    from policies.npst.dqn import load_or_train
+    from policies.npst.presets import POLICIES, get_preset
+    from policies.npst.recording import NpstRecording, visit_counts
+    from policies.npst.tables import measure, targets
 
     torch.set_num_threads(max(1, args.threads))
     quick = bool(getattr(args, "quick", False))

@@ -86,15 +86,15 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
 
 
 def run_eval_styles(args: argparse.Namespace) -> int:
-    import torch  # noqa: PLC0415
+    import torch
 
-    from policies.npst3.evaluation.evaluate import EVAL_STEPS, EvaluationSettings, evaluate_styles  # noqa: PLC0415
-    from policies.npst3.evaluation.report import format_evaluation  # noqa: PLC0415
-    from policies.npst3.evaluation.shapes import evaluation_shapes  # noqa: PLC0415
-    from policies.npst3.evaluation.seeds import evaluate_seeds, format_seeds, group_by_style, policy_files  # noqa: PLC0415
-    from policies.npst3.online import PolicyFileError, load_style_policies  # noqa: PLC0415
-    from policies.npst3.policy_file import load_policy  # noqa: PLC0415
-    from policies.npst3.style_data import style_set  # noqa: PLC0415
+    from policies.npst3.evaluation.evaluate import EVAL_STEPS, EvaluationSettings, evaluate_styles
+    from policies.npst3.evaluation.report import format_evaluation
+    from policies.npst3.evaluation.seeds import evaluate_seeds, format_seeds, group_by_style, policy_files
+    from policies.npst3.evaluation.shapes import evaluation_shapes
+    from policies.npst3.online import PolicyFileError, load_style_policies
+    from policies.npst3.policy_file import load_policy
+    from policies.npst3.style_data import style_set
 
     torch.set_num_threads(1)  # the daemon's policy worker runs on one thread too; timings are per step
     if args.validation and args.update_metadata:
@@ -120,7 +120,7 @@ def run_eval_styles(args: argparse.Namespace) -> int:
     except (PolicyFileError, FileNotFoundError, ValueError) as error:
         print(f"npst eval styles: {error}", file=sys.stderr)
         return 2
-    from policies.npst3.evaluation.judges import fit_judges  # noqa: PLC0415
+    from policies.npst3.evaluation.judges import fit_judges
 
     judges = fit_judges({s: d.windows for s, d in data.items()})
     evaluation = evaluate_styles(policies, data, first.info["loss_network"], settings, judges)
@@ -137,14 +137,14 @@ def run_eval_styles(args: argparse.Namespace) -> int:
         report["seeds"] = {style: [{"name": r.name, "diagonals": r.diagonals, "motion": r.motion.to_dict()}
                                    for r in result.seeds] for style, result in seeds.items()}
     if args.reward_share:
-        from policies.npst3.evaluation.reward_share import format_reward_shares, reward_shares  # noqa: PLC0415
+        from policies.npst3.evaluation.reward_share import format_reward_shares, reward_shares
 
         shares = reward_shares(policies, data, evaluation_shapes(steps))
         print()
         print(format_reward_shares(shares))
         report["reward_share"] = shares if isinstance(shares, str) else {s: vars(v) for s, v in shares.items()}
     if args.record is not None:
-        from policies.npst3.evaluation.recording import record_evaluation  # noqa: PLC0415
+        from policies.npst3.evaluation.recording import record_evaluation
 
         path = record_evaluation(args.record, evaluation.shape_names, evaluation.runs,
                                  {s: data[s].windows for s in policies}, first.info["preset"].style_window_stride)
@@ -179,16 +179,16 @@ def _candidate_files(paths: list[Path]) -> list[Path]:
 
 
 def run_eval_select(args: argparse.Namespace) -> int:
-    import shutil  # noqa: PLC0415
+    import shutil
 
-    import torch  # noqa: PLC0415
+    import torch
 
-    from policies.npst3.evaluation.judges import fit_judges  # noqa: PLC0415
-    from policies.npst3.evaluation.shapes import EVAL_STEPS  # noqa: PLC0415
-    from policies.npst3.online import PolicyFileError  # noqa: PLC0415
-    from policies.npst3.policy_file import load_policy  # noqa: PLC0415
-    from policies.npst3.evaluation.selection import SelectionLimits, format_scores, score_candidates  # noqa: PLC0415
-    from policies.npst3.style_data import style_set  # noqa: PLC0415
+    from policies.npst3.evaluation.judges import fit_judges
+    from policies.npst3.evaluation.selection import SelectionLimits, format_scores, score_candidates
+    from policies.npst3.evaluation.shapes import EVAL_STEPS
+    from policies.npst3.online import PolicyFileError
+    from policies.npst3.policy_file import load_policy
+    from policies.npst3.style_data import style_set
 
     torch.set_num_threads(1)
     files = _candidate_files(args.candidates)

@@ -25,8 +25,8 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
 
 
 def run_import_ae(args: argparse.Namespace) -> int:
-    from policies.npst3.autoencoder import save_autoencoder  # noqa: PLC0415 - keep `npst --help` fast
-    from policies.npst3.keras_import import DEFAULT_IMPORT_PATH, autoencoder_from_keras, import_metadata  # noqa: PLC0415
+    from policies.npst3.autoencoder import save_autoencoder
+    from policies.npst3.keras_import import DEFAULT_IMPORT_PATH, autoencoder_from_keras, import_metadata
 
     try:
         if args.robot_threshold_mm <= 0:

@@ -51,16 +51,16 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
 
 def _evaluation_shapes() -> dict:
     try:
-        from policies.npst3.evaluation.shapes import evaluation_shapes  # noqa: PLC0415
+        from policies.npst3.evaluation.shapes import evaluation_shapes
     except ImportError:
-        from policies.npst3.evaluate import content_shapes as evaluation_shapes  # noqa: PLC0415
+        from policies.npst3.evaluate import content_shapes as evaluation_shapes
     return evaluation_shapes()
 
 
 def _contents(args: argparse.Namespace, preset) -> dict:
-    import numpy as np  # noqa: PLC0415
+    import numpy as np
 
-    from policies.npst3.direct_optimization import TEST_TRAJECTORIES, load_test_trajectories  # noqa: PLC0415
+    from policies.npst3.direct_optimization import TEST_TRAJECTORIES, load_test_trajectories
 
     steps = preset.episode_steps + 1 if getattr(preset, "window_mode", "restart") == "sliding" else preset.window_steps
     tests = load_test_trajectories(args.tests, preset.robot_threshold_mm) if Path(args.tests).is_dir() else {}
@@ -79,10 +79,10 @@ def _contents(args: argparse.Namespace, preset) -> dict:
 
 
 def _recording(path: Path):
-    import os  # noqa: PLC0415
+    import os
 
     os.environ.setdefault("RERUN_ANALYTICS", "0")
-    import rerun as rr  # noqa: PLC0415
+    import rerun as rr
 
     path.parent.mkdir(parents=True, exist_ok=True)
     stream = rr.RecordingStream("npst-optimize")
@@ -92,7 +92,7 @@ def _recording(path: Path):
 
 def _record(stream, entity: str, content, style_window, generated) -> None:
     """Content (grey), the style window (blue) and the optimised G (orange) as 3-D lines, in mm."""
-    import rerun as rr  # noqa: PLC0415
+    import rerun as rr
 
     for part, points, colour in (("content", content, (160, 160, 160)), ("style", style_window, (60, 120, 230)),
                                  ("generated", generated, (240, 140, 30))):
@@ -106,15 +106,15 @@ def _weights(preset, only: list[str] | None):
 
 
 def run_optimize(args: argparse.Namespace) -> int:
-    import numpy as np  # noqa: PLC0415
-    import torch  # noqa: PLC0415
+    import numpy as np
+    import torch
 
-    from policies.npst3.direct_optimization import extent_mm, optimize_generated, speed_distance  # noqa: PLC0415
-    from policies.npst3.losses import kinematic_target  # noqa: PLC0415
-    from policies.npst3.motion_generator import STYLES  # noqa: PLC0415
-    from policies.npst3.presets import get_preset, with_overrides  # noqa: PLC0415
-    from policies.npst3.style_data import style_set, training_windows  # noqa: PLC0415
-    from policies.npst3.train_ae import default_loss_network_path, load_or_train_autoencoder  # noqa: PLC0415
+    from policies.npst3.direct_optimization import extent_mm, optimize_generated, speed_distance
+    from policies.npst3.losses import kinematic_target
+    from policies.npst3.motion_generator import STYLES
+    from policies.npst3.presets import get_preset, with_overrides
+    from policies.npst3.style_data import style_set, training_windows
+    from policies.npst3.train_ae import default_loss_network_path, load_or_train_autoencoder
 
     try:
         preset = with_overrides(get_preset(args.preset), args.overrides)

@@ -60,7 +60,7 @@ def send(args: argparse.Namespace, payload: bytes, what: str, command: str = "pa
     endpoints = args.connect or [DEFAULT_ENDPOINT]
     try:
         session = open_session(endpoints)
-    except Exception as error:  # zenoh raises its own error types
+    except Exception as error:  # noqa: BLE001 - zenoh raises its own error types
         print(f"npst {command}: cannot open a Zenoh session to {', '.join(endpoints)}: {error}", file=sys.stderr)
         return 1
     try:

@@ -43,13 +43,13 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
 
 
 def run_train(args: argparse.Namespace) -> int:
-    from policies.npst3.evaluation.evaluate import style_fidelity  # noqa: PLC0415 - keep `npst --help` fast
-    from policies.npst3.motion_generator import STYLES  # noqa: PLC0415
-    from policies.npst3.policy_file import load_policy  # noqa: PLC0415
-    from policies.npst3.presets import get_preset, with_overrides  # noqa: PLC0415
-    from policies.npst3.style_data import load_style_file, load_style_set, procedural_style_data  # noqa: PLC0415
-    from policies.npst3.train import TrainConfig, train_style  # noqa: PLC0415
-    from policies.npst3.train_ae import load_or_train_autoencoder  # noqa: PLC0415
+    from policies.npst3.evaluation.evaluate import style_fidelity
+    from policies.npst3.motion_generator import STYLES
+    from policies.npst3.policy_file import load_policy
+    from policies.npst3.presets import get_preset, with_overrides
+    from policies.npst3.style_data import load_style_file, load_style_set, procedural_style_data
+    from policies.npst3.train import TrainConfig, train_style
+    from policies.npst3.train_ae import load_or_train_autoencoder
 
     try:
         preset = with_overrides(get_preset(args.preset), args.overrides)

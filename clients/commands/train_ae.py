@@ -26,7 +26,7 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
 
 
 def _motion_files(paths: list[Path]) -> list[Path]:
-    from policies.npst3.style_data import MOTION_SUFFIXES  # noqa: PLC0415
+    from policies.npst3.style_data import MOTION_SUFFIXES
 
     files: list[Path] = []
     for path in paths:
@@ -38,13 +38,13 @@ def _motion_files(paths: list[Path]) -> list[Path]:
 
 
 def run_train_ae(args: argparse.Namespace) -> int:
-    import numpy as np  # noqa: PLC0415
+    import numpy as np
 
-    from policies.npst3.autoencoder import save_autoencoder  # noqa: PLC0415
-    from policies.npst3.motion_loaders import MotionFormatError, load_motion  # noqa: PLC0415
-    from policies.npst3.presets import get_preset  # noqa: PLC0415
-    from policies.npst3.train_ae import DEFAULT_AUTOENCODER_PATH, train_autoencoder  # noqa: PLC0415
-    from policies.npst3.trajectories import motion_to_windows, scale_each_to_threshold  # noqa: PLC0415
+    from policies.npst3.autoencoder import save_autoencoder
+    from policies.npst3.motion_loaders import MotionFormatError, load_motion
+    from policies.npst3.presets import get_preset
+    from policies.npst3.train_ae import DEFAULT_AUTOENCODER_PATH, train_autoencoder
+    from policies.npst3.trajectories import motion_to_windows, scale_each_to_threshold
 
     try:
         preset = get_preset(args.preset)

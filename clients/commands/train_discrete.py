@@ -30,10 +30,10 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
 
 
 def run_train_discrete(args: argparse.Namespace) -> int:
-    import torch  # noqa: PLC0415 - keep `npst --help` fast
+    import torch
 
-    from policies.npst.dqn import policy_path, train_policy  # noqa: PLC0415
-    from policies.npst.presets import changes_from_thesis, get_preset  # noqa: PLC0415
+    from policies.npst.dqn import policy_path, train_policy
+    from policies.npst.presets import changes_from_thesis, get_preset
 
     try:
         preset = get_preset(args.preset, args.task)

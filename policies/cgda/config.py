@@ -17,7 +17,6 @@ from typing import Literal
 
 from policies.config_fields import bounded
 
-
 OptimizerName = Literal["sst", "pso", "affg_pso", "fi_pso"]
 
 

@@ -51,7 +51,8 @@ class GaussianMixture:
         covariances = np.array([np.cov(data[s].T) + ridge for s in slices])
         weights = np.full(components, 1.0 / components)
         previous = -np.inf
-        for iteration in range(1, iterations + 1):
+        iteration = 0
+        for iteration in range(1, iterations + 1):  # noqa: B007 - the count of iterations run is returned
             log_p = np.stack([np.log(w) + _log_gaussian(data, m, c) for w, m, c in zip(weights, means, covariances)],
                              axis=1)
             total = np.logaddexp.reduce(log_p, axis=1)

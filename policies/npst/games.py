@@ -129,7 +129,7 @@ class GridWorld(_Game):
             if (start.row, start.column) != self.target:
                 return start
 
-    def evaluation_start(self, seed: int) -> GridStart:  # noqa: ARG002 - the thesis' fixed start
+    def evaluation_start(self, seed: int) -> GridStart:
         return GridStart(*self.preset.grid_start)
 
     def reset(self, start: GridStart) -> np.ndarray:

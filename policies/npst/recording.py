@@ -22,7 +22,7 @@ from policies.npst.algorithm8 import Episode
 from policies.npst.games import CATCH_ACTIONS, GRID_ACTIONS
 
 os.environ.setdefault("RERUN_ANALYTICS", "0")
-import rerun as rr  # noqa: E402
+import rerun as rr
 
 
 def _slug(label: str) -> str:

@@ -22,8 +22,19 @@ import numpy as np
 import torch
 
 from policies.npst3.autoencoder import Autoencoder
-from policies.npst3.losses import (KINEMATIC_ORDERS, LOSS_NAMES, LossForm, content_loss, cut_and_pad, gram,
-                                   kinematic_target, log_kinematics, position_loss, style_loss_to_gram, velocity_loss)
+from policies.npst3.losses import (
+    KINEMATIC_ORDERS,
+    LOSS_NAMES,
+    LossForm,
+    content_loss,
+    cut_and_pad,
+    gram,
+    kinematic_target,
+    log_kinematics,
+    position_loss,
+    style_loss_to_gram,
+    velocity_loss,
+)
 from policies.npst3.presets import Preset, RewardWeights
 
 WEIGHT_OF = {"content": "content", "style": "style", "p": "position", "ep": "endpoint", "v": "velocity",

@@ -25,7 +25,6 @@ from policies.npst3.losses import LOSS_NAMES, LossForm, kinematic_target, reward
 from policies.npst3.presets import Preset, offset_limits
 from policies.npst3.trajectories import pad
 
-
 ENVIRONMENT_LOSSES = (*LOSS_NAMES, "overflow")  # what StyleEpisode.step reports; overflow: see its docstring
 
 

@@ -269,7 +269,7 @@ def load_c3d(path: str | Path, marker: str | int | None = None) -> Motion:
     if isinstance(marker, str):
         stripped = [label.strip().lower() for label in labels]
         if marker.lower() not in stripped:
-            raise MotionFormatError(f"{path}: no marker {marker!r} (markers: {', '.join(l.strip() for l in labels)})")
+            raise MotionFormatError(f"{path}: no marker {marker!r} (markers: {', '.join(label.strip() for label in labels)})")
         index = stripped.index(marker.lower())
     else:
         index = int(marker or 0)

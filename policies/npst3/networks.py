@@ -22,7 +22,6 @@ from torch import nn
 
 from policies.npst3.presets import Preset, offset_limits
 
-
 INPUT_FEATURES = ("positions", "kinematic")
 
 

@@ -31,8 +31,8 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from policies.npst3.actions import next_generated_point, squash
 from policies.npst3.autoencoder import Autoencoder
-from policies.npst3.actions import next_generated_point, sliding_window, squash
 from policies.npst3.losses import LOSS_NAMES, LossForm, kinematic_target, step_losses
 from policies.npst3.networks import Actor
 from policies.npst3.policy_file import PolicyFileError, load_policy

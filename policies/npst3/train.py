@@ -31,7 +31,7 @@ from policies.npst3.style_data import StyleData, training_windows
 from policies.npst3.td3 import TD3
 
 os.environ.setdefault("RERUN_ANALYTICS", "0")
-import rerun as rr  # noqa: E402
+import rerun as rr
 
 
 @dataclass

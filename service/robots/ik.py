@@ -16,7 +16,6 @@ import numpy as np
 
 from service.config import IkConfig, JointLimits
 
-
 NULL_SPACE_DAMPING_RATIO = 0.01
 """Damping of the position task's null-space projector, relative to ``ik.damping``: small enough that
 the lower tasks' motion leaves the tool position alone, large enough to stay finite at singularities."""

@@ -11,8 +11,16 @@ from __future__ import annotations
 import numpy as np
 
 from policies.cgda.config import PsoConfig, StopConfig
-from policies.cgda.optimizers.base import (Box, Budget, CountingObjective, Objective, OptimizationResult, Optimizer,
-                                           initial_population, result_of)
+from policies.cgda.optimizers.base import (
+    Box,
+    Budget,
+    CountingObjective,
+    Objective,
+    OptimizationResult,
+    Optimizer,
+    initial_population,
+    result_of,
+)
 
 
 class ParticleSwarm(Optimizer):

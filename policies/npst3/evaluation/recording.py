@@ -18,7 +18,7 @@ from policies.npst3.evaluation.evaluate import ShapeRuns
 
 os.environ.setdefault("RERUN_ANALYTICS", "0")
 
-import rerun as rr  # noqa: E402 - after the analytics switch
+import rerun as rr
 
 TIMELINE = "sim_time"
 RATE_HZ = 10.0

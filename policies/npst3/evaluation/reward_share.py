@@ -55,7 +55,7 @@ def _bound_functions(module_name: str):
 def episode_samples(preset: object) -> int:
     """Samples of one training episode's content: a window, or a sliding episode's steps plus one."""
     if getattr(preset, "window_mode", "restart") == "sliding":
-        return int(getattr(preset, "episode_steps")) + 1
+        return int(preset.episode_steps) + 1
     return int(preset.window_steps)
 
 

@@ -49,7 +49,7 @@ class _Robot:
 
     def __init__(self, mode: str) -> None:
         from service.config import DaemonConfig  # noqa: PLC0415 - only the smoother and daemon modes need the service
-        from service.smoothing import CartesianSmoother  # noqa: PLC0415
+        from service.teleop.smoother import CartesianSmoother  # noqa: PLC0415
 
         config = DaemonConfig()
         self.mode = mode

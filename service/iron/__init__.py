@@ -1,0 +1,1 @@
+"""TEO irons: the iron mode and its recording."""

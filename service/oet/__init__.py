@@ -1,0 +1,1 @@
+"""What TEO's CGDA modes (paint, iron) share: the online OET loop and its recording."""

@@ -1,0 +1,200 @@
+"""What TEO's paint and iron modes share: a CGDA action executed online by the OET loop.
+
+Threads: the control thread ticks TEO's physics and moves the searched joints to the current waypoint
+through the joint executor (:class:`policies.cgda.motion.WaypointStepper`, Ruckig in joint space);
+the planner thread perceives, evolves the next waypoint with mental executions on its own MuJoCo data,
+and hands it over. Bus callbacks only store what they received; the control thread applies it.
+
+A fault (the planner thread raised, or another thread of the daemon failed) takes no more waypoints:
+the move under way is a rest-to-rest Ruckig trajectory within the joint limits, so the arm finishes it,
+comes to rest and holds there; the daemon then reports the fault and exits non-zero.
+
+A mode provides :meth:`perceive` and may hook :meth:`apply_messages` (each tick, first),
+:meth:`after_step` (each tick, after the physics step), :meth:`on_motion_start`,
+:meth:`on_motion_end` and :meth:`on_done`.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+import traceback
+
+import numpy as np
+
+from policies.cgda.motion import MotionLimits, WaypointStepper
+from policies.cgda.oet import OetPlanner, PerceivedState
+from service.config import DaemonConfig
+from service.events import EventQueue
+from service.mode import DaemonMode
+from service.pacing import RealTimeClock
+from service.recording import Recorder
+from service.robots.teo import TeoBackend
+
+
+class OetMode(DaemonMode):
+    name = "oet"
+
+    def __init__(self, config: DaemonConfig, robot: TeoBackend, planner: OetPlanner, recording) -> None:
+        self.config = config
+        self.events = EventQueue()
+        self.robot = robot
+        self.planner = planner
+        low, high = config.teo.search_box()
+        indices = config.teo.search_indices()
+        self.motion = WaypointStepper(robot, indices, MotionLimits.of(config.teo.limits, indices), low, high)
+        self.motion.hold(robot.joint_positions())
+        self.sim_seconds = 0.0
+        self.status = "planning"
+        self.clock = RealTimeClock(robot.timestep)
+        self._lock = threading.Lock()
+        self._restart_planner = False
+        self._waypoint: np.ndarray | None = None
+        self._need_plan = threading.Event()
+        self._need_plan.set()
+        self._stop_planner = threading.Event()
+        self._motion_started = 0.0
+        self._ticks = 0
+        self._recording = recording
+        self.fault_reason: str | None = None
+
+    # --- hooks ----------------------------------------------------------------------------
+    def perceive(self) -> PerceivedState:
+        raise NotImplementedError
+
+    def apply_messages(self) -> None:
+        """Apply what the bus callbacks stored (control thread)."""
+
+    def after_step(self, ticks: int, finished: bool) -> None:
+        """After each physics step; ``finished`` on the step that ends a move."""
+
+    def on_motion_start(self) -> None: ...
+
+    def on_motion_end(self) -> None: ...
+
+    def on_done(self) -> None:
+        """The planner says the action is over (``planner.status.reason`` says why)."""
+
+    def restart(self) -> None:
+        """Start the action again from what is perceived next (control thread)."""
+        if self.faulted:
+            return
+        self._restart_planner = True
+        self.status = "planning"
+        self._need_plan.set()
+
+    # --- lifecycle ------------------------------------------------------------------------
+    def start(self) -> None:
+        self._planner_thread = threading.Thread(target=self._plan_loop, name="oet-planner", daemon=True)
+        self._planner_thread.start()
+
+    def stop(self) -> None:
+        self._stop_planner.set()
+        self._need_plan.set()
+        self._planner_thread.join(timeout=10.0)
+
+    @property
+    def sim_time(self) -> float:
+        return self.sim_seconds
+
+    # --- faults ---------------------------------------------------------------------------
+    def fault(self, reason: str, detail: str = "") -> None:
+        """Take no more waypoints; the move under way ends at rest (any thread)."""
+        if self.fault_reason is not None:
+            return
+        self.fault_reason = reason
+        self._waypoint = None
+        self.status = "fault"
+        self._stop_planner.set()
+        self._need_plan.set()
+        self.events.put("error", f"fault, the arm finishes its move and holds: {reason}", detail=detail)
+
+    @property
+    def faulted(self) -> bool:
+        return self.fault_reason is not None
+
+    @property
+    def at_rest(self) -> bool:
+        return not self.motion.moving
+
+    # --- control thread -------------------------------------------------------------------
+    def run(self, stop: threading.Event) -> None:
+        while not stop.is_set():
+            self.clock.wait()
+            self.tick()
+
+    def tick(self) -> None:
+        self.apply_messages()
+        waypoint = None if self.faulted else self._waypoint
+        if waypoint is not None:
+            self._waypoint = None
+            self.motion.start(waypoint)
+            self._motion_started = self.sim_seconds
+            self.on_motion_start()
+            self.status = "moving"
+        finished = self.motion.tick()
+        self.sim_seconds += self.robot.timestep
+        self._ticks += 1
+        self.after_step(self._ticks, finished)
+        if finished and not self.faulted:
+            self.planner.record_motion(self.sim_seconds - self._motion_started)
+            self.on_motion_end()
+            self.status = "planning"
+            self._need_plan.set()
+
+    # --- planner thread -------------------------------------------------------------------
+    def _plan_loop(self) -> None:
+        try:
+            self._plan_until_stopped()
+        except Exception as error:  # noqa: BLE001 - whatever the planner raised, the arm must come to rest
+            self.fault(f"planner failed: {error!r}", traceback.format_exc(limit=8))
+
+    def _plan_until_stopped(self) -> None:
+        while True:
+            self._need_plan.wait()
+            self._need_plan.clear()
+            if self._stop_planner.is_set():
+                return
+            if self._restart_planner:
+                self._restart_planner = False
+                self.planner.reset()
+            waypoint = self.planner.plan_next(self.perceive())
+            if waypoint is None:
+                self.status = "done"
+                self.on_done()
+                continue
+            self._waypoint = waypoint
+
+    # --- state and recording --------------------------------------------------------------
+    def base_state(self) -> dict:
+        status = self.planner.status
+        return {
+            "sim_time": self.sim_seconds,
+            "wall_time": time.time(),
+            "mode": self.name,
+            "status_name": self.status,
+            "joint_positions": self.robot.joint_positions().tolist(),
+            "tool_position": self.robot.tool_position().tolist(),
+            "goal_index": status.goal_index,
+            "goals": self.planner.n,
+            "evaluations": status.evaluations,
+            "waypoints": status.steps,
+            "last_rit_s": status.last_rit_s,
+            "last_planning_s": status.last_planning_s,
+            "last_motion_s": status.last_motion_s,
+            "real_time_factor": self.clock.real_time_factor,
+            "overruns": self.clock.overruns,
+        }
+
+    def median_planning(self) -> str:
+        planning = self.planner.planning_times()
+        return f"{1000 * float(np.median(planning)):.1f} ms" if len(planning) else "n/a"
+
+    def blueprint(self):
+        return self._recording.blueprint()
+
+    def log_static(self, recorder: Recorder) -> None:
+        self._recording.log_static(recorder)
+
+    def record(self, recorder: Recorder) -> None:
+        self._recording.record(recorder, self)

@@ -1,0 +1,288 @@
+"""The policy stage: what sits between the operator's target and Ruckig.
+
+At style ``none`` or strength 0 the operator's target passes straight through at command rate.
+Otherwise a style policy, running at its own rate in a separate process (so inference can never
+hold the control thread), proposes a styled target; the stage blends it with the operator's by
+``strength``. The control thread only ever reads the latest proposal: ``target`` costs microseconds.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from service.config import PolicyConfig
+from service.events import EventQueue
+from service.teleop.state import Snapshot, Status
+
+NO_STYLE = "none"
+
+
+def resolve_weights_dir(configured: str) -> Path:
+    """A relative ``weights_dir`` is looked up from the working directory, then from the installed project."""
+    path = Path(configured)
+    if path.is_absolute() or path.exists():
+        return path
+    project = Path(__file__).resolve().parents[1]
+    return project / path
+
+
+class StyleError(ValueError):
+    """A style request that cannot be honoured; nothing was changed."""
+
+
+@dataclass(frozen=True)
+class StyleState:
+    style: str
+    strength: float
+    available: list[str]
+
+    def to_message(self) -> dict:
+        return {"style": self.style, "strength": self.strength, "available": self.available}
+
+
+@dataclass(frozen=True)
+class PolicyStep:
+    """One step of the style policy, kept for the recording."""
+
+    sim_time: float
+    style: str
+    target: np.ndarray
+    losses: dict[str, float]
+    content_window: np.ndarray
+    generated_window: np.ndarray
+    compute_ms: float
+
+
+class PolicyStage:
+    """Pass-through by default; style policies when a worker process has loaded them."""
+
+    def __init__(self, config: PolicyConfig, events: EventQueue) -> None:
+        self._config = config
+        self._events = events
+        self._available: list[str] = [NO_STYLE]
+        self._style = NO_STYLE
+        self._strength = config.strength
+        self._lock = threading.Lock()
+        self._styled: tuple[np.ndarray, np.ndarray] | None = None
+        self._blend_key: tuple | None = None
+        self._blend: tuple[np.ndarray, np.ndarray] | None = None
+        self.latest_step: PolicyStep | None = None
+        self.steps = 0
+        self.fallbacks = 0
+        self._worker: _PolicyWorker | None = None
+
+    # --- control thread -------------------------------------------------------------------
+    def target(self, operator_position: np.ndarray, operator_velocity: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        styled = self._styled
+        strength = self._strength
+        if styled is None or strength <= 0.0:
+            return operator_position, operator_velocity
+        key = (id(operator_position), id(styled), strength)
+        if key != self._blend_key:  # blend once per new input, so the caller can tell nothing changed
+            position, velocity = styled
+            self._blend = (operator_position + strength * (position - operator_position),
+                           operator_velocity + strength * (velocity - operator_velocity))
+            self._blend_key = key
+        return self._blend
+
+    # --- style requests (any thread) ------------------------------------------------------
+    @property
+    def state(self) -> StyleState:
+        return StyleState(self._style, self._strength, list(self._available))
+
+    def request(self, style: str | None = None, strength: float | None = None) -> StyleState:
+        """Validate and apply a style/strength change; it takes effect at the next policy step."""
+        if style is not None and (not isinstance(style, str) or style not in self._available):
+            raise StyleError(f"unknown style {style!r}; available: {', '.join(self._available)}")
+        if strength is not None:
+            if isinstance(strength, bool) or not isinstance(strength, (int, float)) or not 0.0 <= strength <= 1.0:
+                raise StyleError(f"strength must be a number in [0, 1], got {strength!r}")
+        with self._lock:
+            before = (self._style, self._strength)
+            if style is not None:
+                self._style = style
+            if strength is not None:
+                self._strength = float(strength)
+            if self._style == NO_STYLE:
+                self._styled = None
+            after = (self._style, self._strength)
+        if after != before:
+            self._events.put("style", f"style {after[0]} at strength {after[1]:.2f}",
+                             style=after[0], strength=after[1], previous_style=before[0], previous_strength=before[1])
+        return self.state
+
+    # --- lifecycle ------------------------------------------------------------------------
+    def start(self, snapshot_source: Callable[[], Snapshot | None]) -> None:
+        """Load the configured style policies in a worker process and start stepping them."""
+        wanted = []
+        weights_dir = resolve_weights_dir(self._config.weights_dir)
+        for style in self._config.styles:
+            weights = weights_dir / f"{style}.pt"
+            if style == NO_STYLE:
+                continue
+            if weights.exists():
+                wanted.append(style)
+            else:
+                self._events.put("error", f"style {style!r} not loaded: no weights file {weights}")
+        if not wanted:
+            return
+        worker = _PolicyWorker(self._config, weights_dir)
+        loaded, problems = worker.start(wanted)
+        for problem in problems:
+            self._events.put("error", problem)
+        if not loaded:
+            worker.stop()
+            return
+        self._worker = worker
+        self._available = [NO_STYLE, *loaded]
+        if self._config.style != NO_STYLE:
+            try:
+                self.request(self._config.style)
+            except StyleError as error:
+                self._events.put("error", f"configured style unavailable: {error}")
+        self._thread = threading.Thread(target=self._supervised_run, args=(snapshot_source,), name="policy",
+                                        daemon=True)
+        self._stop = threading.Event()
+        self._thread.start()
+
+    def stop(self) -> None:
+        if self._worker is None:
+            return
+        self._stop.set()
+        self._thread.join(timeout=5.0)
+        self._worker.stop()
+        self._worker = None
+
+    def _supervised_run(self, snapshot_source: Callable[[], Snapshot | None]) -> None:
+        """The policy thread; if it fails, styles are switched off (the operator's targets pass) and said so."""
+        try:
+            self._run(snapshot_source)
+        except Exception as error:  # noqa: BLE001 - recoverable: teleoperation goes on without styles
+            with self._lock:
+                self._styled, self._available, self._style = None, [NO_STYLE], NO_STYLE
+            self._events.put("error", f"style policy thread failed, only style 'none' is available now: {error!r}")
+
+    def _run(self, snapshot_source: Callable[[], Snapshot | None]) -> None:
+        period = 1.0 / self._config.rate_hz
+        deadline = time.monotonic()
+        window_style: str | None = None
+        previous: np.ndarray | None = None
+        while not self._stop.is_set():
+            deadline += period
+            self._stop.wait(max(0.0, deadline - time.monotonic()))
+            deadline = max(deadline, time.monotonic() - period)
+            snapshot = snapshot_source()
+            style = self._style
+            if snapshot is None or snapshot.status != Status.TRACKING or style == NO_STYLE or self._strength <= 0.0:
+                window_style, previous, self._styled = None, None, None
+                continue
+            started = time.perf_counter()
+            fresh = style != window_style
+            reply = self._worker.step(style, snapshot.operator_target, snapshot.ee_position, fresh,
+                                      self._config.step_timeout_s)
+            if reply is None:
+                window_style, previous, self._styled = None, None, None
+                if not self._worker.alive:
+                    self._events.put("error", "style policy worker died; only style 'none' is available now")
+                    with self._lock:
+                        self._available, self._style = [NO_STYLE], NO_STYLE
+                    return
+                self._events.put("error", "style policy did not answer; passing operator targets through")
+                continue
+            target = np.asarray(reply["target"], dtype=float)
+            problem = check_policy_target(target, snapshot.operator_target, self._config.max_offset_m)
+            if problem is not None:
+                # Start a fresh window next step: the policy's own history led it here.
+                window_style, previous, self._styled = None, None, None
+                self.fallbacks += 1
+                self._events.put("policy_fallback", f"style {style}: {problem}; using the operator's target",
+                                 style=style, problem=problem)
+                continue
+            velocity = np.zeros(3) if previous is None else (target - previous) / period
+            previous, window_style = target, style
+            if self._style == style:
+                self._styled = (target, velocity)
+            self.steps += 1
+            self.latest_step = PolicyStep(snapshot.sim_time, style, target, reply["losses"], reply["content"],
+                                          reply["generated"], (time.perf_counter() - started) * 1e3)
+
+
+def check_policy_target(target: np.ndarray, operator: list[float], max_offset: float) -> str | None:
+    """Why a policy's target may not be used (not finite, too far from the operator's), or None."""
+    if target.shape != (3,) or not np.all(np.isfinite(target)):
+        return f"target {np.asarray(target).tolist()} is not 3 finite numbers"
+    offset = float(np.linalg.norm(target - np.asarray(operator, dtype=float)))
+    if offset > max_offset:
+        return f"target is {offset * 1000:.0f} mm from the operator's (max {max_offset * 1000:.0f} mm)"
+    return None
+
+
+class _PolicyWorker:
+    """A child process that owns torch and the style networks; talks over a pipe. Each request carries
+    an id that the reply echoes, so an answer that comes after its timeout is recognised and dropped
+    instead of being taken for the answer to the next request."""
+
+    def __init__(self, config: PolicyConfig, weights_dir: Path) -> None:
+        self._config = config
+        self._weights_dir = weights_dir
+        self._context = multiprocessing.get_context("spawn")
+        self._conn = None
+        self._process = None
+        self._request_id = 0
+        self.late_replies = 0
+
+    def start(self, styles: list[str], timeout: float = 120.0) -> tuple[list[str], list[str]]:
+        from service.teleop.style_worker import serve  # noqa: PLC0415 - the worker's module imports torch
+
+        parent, child = self._context.Pipe()
+        self._process = self._context.Process(
+            target=serve, args=(child, str(self._weights_dir), styles, self._config), name="npst-policy", daemon=True)
+        self._process.start()
+        child.close()
+        self._conn = parent
+        if not parent.poll(timeout):
+            return [], [f"style policy worker did not start within {timeout:.0f} s"]
+        try:
+            kind, loaded, problems = parent.recv()
+        except EOFError:
+            return [], ["style policy worker exited while loading"]
+        return list(loaded), list(problems)
+
+    def step(self, style: str, operator: list[float], robot: list[float], fresh: bool,
+             timeout: float = 1.0) -> dict | None:
+        self._request_id += 1
+        request_id = self._request_id
+        deadline = time.monotonic() + timeout
+        try:
+            self._conn.send(("step", request_id, style, np.asarray(operator), np.asarray(robot), fresh))
+            while self._conn.poll(max(0.0, deadline - time.monotonic())):
+                kind, reply_id, payload = self._conn.recv()
+                if reply_id == request_id:
+                    return payload if kind == "ok" else None
+                self.late_replies += 1  # the answer to a request that timed out
+        except (EOFError, OSError, BrokenPipeError):
+            return None
+        return None
+
+    @property
+    def alive(self) -> bool:
+        return self._process is not None and self._process.is_alive()
+
+    def stop(self) -> None:
+        if self._conn is not None:
+            try:
+                self._conn.send(("stop",))
+            except (OSError, BrokenPipeError):
+                pass
+            self._conn.close()
+        if self._process is not None:
+            self._process.join(timeout=5.0)
+            if self._process.is_alive():
+                self._process.terminate()

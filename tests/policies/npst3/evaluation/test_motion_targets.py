@@ -1,0 +1,66 @@
+import numpy as np
+import pytest
+
+from policies.npst3.evaluation.motion_targets import (
+    MotionTargets,
+    log_dimensionless_jerk,
+    pool,
+    run_figures,
+    wasserstein_1,
+    window_ends,
+)
+from policies.npst3.evaluation.rollout import Rollout
+
+
+def _rollout(executed: np.ndarray, operator: np.ndarray, starts: list[int]) -> Rollout:
+    window_starts = np.zeros(len(executed), dtype=bool)
+    window_starts[starts] = True
+    return Rollout(operator, executed.copy(), executed, window_starts, np.zeros(len(executed), dtype=int),
+                   np.zeros(len(executed) - 1), "ideal")
+
+
+def test_wasserstein_of_shifted_and_equal_samples():
+    a = np.random.default_rng(0).normal(size=400)
+    assert wasserstein_1(a, a + 3.0) == pytest.approx(3.0)
+    assert wasserstein_1(a, a[::-1]) == 0.0
+    assert wasserstein_1([0.0, 1.0], [0.0]) == pytest.approx(0.5)
+    with pytest.raises(ValueError, match="non-empty"):
+        wasserstein_1([], [1.0])
+
+
+def test_log_dimensionless_jerk_prefers_a_smooth_reach():
+    s = np.linspace(0, 1, 50)
+    reach = (10 * s ** 3 - 15 * s ** 4 + 6 * s ** 5)[:, None] * np.array([100.0, 0.0, 0.0])
+    shaky = reach + np.random.default_rng(1).normal(0, 2.0, reach.shape)
+    smooth, rough = log_dimensionless_jerk(np.stack([reach, shaky]))
+    assert smooth > rough
+
+
+def test_a_frozen_offset_pinned_at_the_limit_and_a_jump_at_a_window_start():
+    operator = np.outer(np.arange(100.0), [4.0, 0.0, 0.0])
+    pinned = operator + np.array([17.0, -5.0, 0.0])
+    figures = run_figures(_rollout(pinned, operator, [1, 50]), np.full(100, 17.0))
+    assert figures.frozen_share == 1.0 and figures.pinned_share == 1.0
+    assert figures.boundary_ratio == pytest.approx(1.0)
+    jumped = pinned.copy()
+    jumped[50:] += np.array([0.0, 0.0, 20.0])
+    figures = run_figures(_rollout(jumped, operator, [1, 50]), np.full(100, 30.0))
+    assert figures.boundary_ratio > 4.0 and figures.pinned_share == 0.0
+    assert list(window_ends(_rollout(jumped, operator, [1, 50]))) == [49]
+    assert list(window_ends(_rollout(jumped, operator, [1]))) == [49, 98]  # no window starts: every 5 s
+
+
+def test_pooled_figures_and_their_checks():
+    rng = np.random.default_rng(2)
+    operator = np.cumsum(rng.normal(0, 3.0, (150, 3)), axis=0)
+    take = np.cumsum(rng.normal(0, 3.0, (20, 50, 3)), axis=1)
+    same = pool([run_figures(_rollout(operator, operator, [1]), np.full(150, 17.0))], take)
+    assert same.speed_ratio == pytest.approx(1.0) and same.content_mean_mm == 0.0
+    checks = same.checks()
+    assert not checks["speed"] and not checks["frozen"] and checks["content"] and checks["pinned"]
+    assert same.continuity_kind == "largest" and not same.meets()
+    assert set(same.to_dict()["checks"]) == set(checks)
+    with pytest.raises(ValueError, match="positive"):
+        MotionTargets(frozen_share=0.0)
+    with pytest.raises(ValueError, match="no runs"):
+        pool([], take)

@@ -1,0 +1,148 @@
+import dataclasses
+
+import numpy as np
+import pytest
+import torch
+
+torch.set_num_threads(1)  # shared CI cores: no thread oversubscription
+
+from policies.npst3.autoencoder import Autoencoder
+from policies.npst3.networks import Actor
+from policies.npst3.online import OnlineStyleTransfer, PolicyFileError, blend, load_style_policies
+from policies.npst3.policy_file import save_policy
+from policies.npst3.presets import CPU, with_overrides
+
+
+def _constant_actor(preset, action_mm):
+    """A real actor whose output is a fixed action (zero last-layer weights, bias = atanh(action / max))."""
+    actor = Actor(preset).eval()
+    with torch.no_grad():
+        actor.output.weight.zero_()
+        actor.output.bias.copy_(torch.atanh(torch.as_tensor(action_mm) / actor.max_action_mm))
+    actor.info = {"style": "calm", "preset": preset, "loss_network": Autoencoder(channels=8).eval()}
+    return actor
+
+
+def _run(online, operator_m, robot_m, steps):
+    online.reset(operator_m(0), robot_m)
+    targets, robot = [], robot_m
+    for t in range(1, steps + 1):
+        robot = online.step(operator_m(t), robot)  # ideal tracking robot
+        targets.append(robot)
+    return np.asarray(targets)
+
+
+def test_windows_fill_with_padding_and_restart_every_49_steps():
+    online = OnlineStyleTransfer(_constant_actor(CPU, [1.0, 0, 0]))
+    operator = lambda t: np.array([0.4 + 0.003 * t, 0.0, 0.3])
+    online.reset(operator(0), operator(0))
+    robot = operator(0)
+    for t in range(1, 5):
+        robot = online.step(operator(t), robot)
+    assert online.window_content.shape == (5, 3) and online.window_generated.shape == (5, 3)
+    np.testing.assert_allclose(online.window_content[0], 0.0)
+    for t in range(5, 50):
+        robot = online.step(operator(t), robot)
+    assert online.windows_started == 1 and len(online.window_generated) == 50  # 49 steps fill a window
+    robot = online.step(operator(50), robot)
+    assert online.windows_started == 2 and len(online.window_generated) == 2
+    assert set(online.last_losses) == {"content", "style", "p", "ep", "v", "kinematic"}
+    assert all(np.isfinite(v) for v in online.last_losses.values())
+
+
+def test_content_offset_policy_stays_anchored_to_operator():
+    preset = dataclasses.replace(CPU, action_mode="content_offset", action_scale=0.05)
+    online = OnlineStyleTransfer(_constant_actor(preset, [10.0, 0, 0]))  # always 10 mm off in x
+    operator = lambda t: np.array([0.4 + 0.1 * np.sin(t / 15), 0.05 * np.cos(t / 10), 0.3])
+    targets = _run(online, operator, operator(0), 300)  # six windows
+    distance = np.linalg.norm(targets - np.array([operator(t) for t in range(1, 301)]), axis=1)
+    np.testing.assert_allclose(distance, 0.01, atol=1e-4)  # exactly the policy's offset, in every window
+
+
+def test_content_velocity_policy_stays_within_its_offset_limit_over_many_windows():
+    assert CPU.action_mode == "content_velocity"
+    online = OnlineStyleTransfer(_constant_actor(CPU, [5.0, 0, -2.0]))  # keeps pushing away from the operator
+    operator = lambda t: np.array([0.4 + 0.1 * np.sin(t / 15), 0.05 * np.cos(t / 10), 0.3])
+    targets = _run(online, operator, operator(0), 300)
+    offset_mm = (targets - np.array([operator(t) for t in range(1, 301)])) * 1000.0
+    assert np.abs(offset_mm).max() <= CPU.offset_limit_mm + 1e-6
+    np.testing.assert_allclose(offset_mm[-100:], np.tile([CPU.offset_limit_mm, 0, -CPU.offset_limit_mm], (100, 1)),
+                               atol=1e-6)  # pinned at the limit, not drifting
+
+
+def test_a_tapered_offset_limit_hands_each_window_over_close_to_the_operator():
+    preset = with_overrides(CPU, ["offset_limit_mm=30", "offset_limit_end_mm=12"])
+    online = OnlineStyleTransfer(_constant_actor(preset, [5.0, 0, -2.0]))
+    operator = lambda t: np.array([0.4 + 0.1 * np.sin(t / 15), 0.05 * np.cos(t / 10), 0.3])
+    targets = _run(online, operator, operator(0), 300)
+    widest_mm = np.abs((targets - np.array([operator(t) for t in range(1, 301)])) * 1000.0).max(axis=1)
+    assert widest_mm.max() == pytest.approx(30.0)  # mid-window: the full limit
+    window_ends = np.flatnonzero(widest_mm[5:] <= 12.0 + 1e-6) + 5  # after the first window's start
+    assert len(window_ends) == 6 and np.all(np.diff(window_ends) == 49)  # every window ends within 12 mm
+
+
+def test_velocity_policy_does_not_drift_over_many_windows():
+    preset = dataclasses.replace(CPU, action_mode="velocity")
+    online = OnlineStyleTransfer(_constant_actor(preset, [2.0, 0, 0]))  # keeps walking away at 2 mm/step
+    operator = lambda t: np.array([0.4, 0.0, 0.3])
+    targets = _run(online, operator, operator(0), 600)  # twelve windows
+    distance = np.linalg.norm(targets - operator(0), axis=1)
+    assert distance[-150:].max() <= distance[:150].max() + 1e-3  # bounded: no accumulation
+
+
+def test_windows_join_without_jump():
+    online = OnlineStyleTransfer(_constant_actor(CPU, [5.0, -5.0, 0]))
+    operator = lambda t: np.array([0.4 + 0.002 * t, 0.0, 0.3])
+    targets = _run(online, operator, operator(0), 150)
+    steps = np.linalg.norm(np.diff(targets, axis=0), axis=1)
+    assert steps.max() < 0.01  # never more than the operator's 2 mm plus a few mm of correction
+
+
+def test_load_style_policies_names_the_bad_file(tmp_path):
+    save_policy(tmp_path / "calm.pt", Actor(CPU), CPU, "calm", Autoencoder(channels=8), {})
+    policies = load_style_policies(tmp_path, ["calm"])
+    assert set(policies) == {"calm"} and policies["calm"].info["style"] == "calm"
+    with pytest.raises(PolicyFileError, match="sad.pt"):
+        load_style_policies(tmp_path, ["calm", "sad"])
+    np.testing.assert_allclose(blend(np.zeros(3), np.ones(3), 0.25), [0.25] * 3)
+    np.testing.assert_allclose(blend(np.zeros(3), np.ones(3), 2.0), [1.0] * 3)
+
+
+def test_sliding_policy_online_is_exactly_its_training_environment():
+    """The daemon's runtime and the training episode turn the same operator stream into the same points."""
+    from policies.npst3.environment import StyleEpisode, content_walk
+    from policies.npst3.presets import SLIDING
+
+    preset = dataclasses.replace(SLIDING, initial_offset_mm=0.0, episode_steps=79)
+    torch.manual_seed(3)
+    actor = Actor(preset).eval()
+    actor.info = {"style": "calm", "preset": preset, "loss_network": Autoencoder(channels=8).eval()}
+    styles = np.cumsum(np.random.default_rng(0).normal(size=(2, 50, 3)), axis=1)
+    env = StyleEpisode(preset, Autoencoder(channels=8), styles - styles[:, :1], seed=0)
+    obs = env.reset()
+    base = np.array([450.0, -20.0, 380.0])
+    content = content_walk(np.random.default_rng(4), preset, preset.episode_steps + 1)
+    env.content = content.copy()
+    obs = env.observation()
+    done = False
+    while not done:
+        with torch.no_grad():
+            action = actor(*(torch.as_tensor(x, dtype=torch.float32)[None] for x in obs))[0].numpy()
+        obs, _, done, _ = env.step(action.astype(np.float64))
+    online = OnlineStyleTransfer(actor)
+    online.reset((base + content[0]) / 1000.0, (base + content[0]) / 1000.0)
+    targets = [online.step((base + c) / 1000.0, np.zeros(3)) * 1000.0 for c in content[1:]]
+    np.testing.assert_allclose(np.asarray(targets) - base, env.generated[1:], atol=1e-3)
+    assert online.windows_started == 1  # a stream, never a window restart
+
+
+def test_sliding_policy_has_no_jump_where_a_window_would_restart():
+    from policies.npst3.presets import SLIDING
+
+    online = OnlineStyleTransfer(_constant_actor(SLIDING, [4.0, -3.0, 2.0]))
+    operator = lambda t: np.array([0.4 + 0.004 * t, 0.0, 0.3])
+    targets = _run(online, operator, operator(0), 160)
+    steps = np.linalg.norm(np.diff(targets, axis=0), axis=1)[30:]  # once the offset has settled
+    assert steps.max() <= 1.5 * np.median(steps)  # nothing happens at samples 49, 99, 149
+    offsets = targets - np.array([operator(t) for t in range(1, 161)])
+    assert np.all(np.abs(offsets) < SLIDING.offset_limit_mm / 1000.0)

@@ -1,0 +1,118 @@
+"""The daemon's paint mode over real Zenoh: TEO paints the wall and skips the collaborator's cells."""
+
+import time
+
+import msgpack
+import pytest
+
+from clients.api import NpstClient, free_local_endpoint
+from clients.review import summarise
+from service.config import load_config
+from service.daemon import Daemon
+from tests.helpers import verify
+
+
+@pytest.fixture()
+def paint_daemon(tmp_path):
+    config = load_config("config/teo-paint.yaml")
+    config.zenoh.listen = [free_local_endpoint()]
+    daemon = Daemon(config, record_path=tmp_path / "paint.rrd")
+    daemon.start()
+    yield daemon
+    daemon.stop()
+
+
+def test_collaborator_cells_are_skipped_and_the_wall_is_finished(paint_daemon, tmp_path):
+    collaborator_cells = [3, 7, 12]
+    with NpstClient(robot="teo", connect=paint_daemon.config.zenoh.listen) as client:
+        client.wait_for_daemon(5.0)
+        client.watch()
+        client.state(timeout=5.0)
+        client.put("paint", {"cells": collaborator_cells})
+        client.put_raw("paint", msgpack.packb({"cells": [99]}))  # out of range: rejected, nothing changes
+        client.put_raw("paint", b"\xc1")
+        deadline = time.monotonic() + 90.0
+        state = client.state()
+        while time.monotonic() < deadline and state["status_name"] != "done":
+            time.sleep(0.2)
+            state = client.state()
+        events = client.events()
+    assert state["status_name"] == "done", state
+    assert state["painted_percentage"] == 100.0
+    owners = state["wall"]
+    assert [owners[i] for i in collaborator_cells] == ["collaborator"] * 3
+    assert owners.count("robot") == len(owners) - 3
+    assert state["waypoints"] <= 3 * state["goals"]
+    assert state["last_planning_s"] > 0 and state["evaluations"] > 0
+    reasons = sorted(e["data"]["reason"] for e in events if e["kind"] == "rejected")
+    assert reasons == ["bad_cells", "undecodable"]
+    robot_cells = [e["data"]["cell"] for e in events if e["kind"] == "paint" and e["data"].get("painter") == "robot"]
+    assert not set(robot_cells) & set(collaborator_cells)
+
+    paint_daemon.stop()
+    verify(tmp_path / "paint.rrd")
+    summary = summarise(tmp_path / "paint.rrd")
+    assert summary["painted_pct"] == 100.0
+    assert (summary["cells_by_robot"], summary["cells_by_collaborator"]) == (13, 3)
+    assert summary["planning_ms"]["count"] == state["waypoints"]
+
+
+def test_reset_starts_a_fresh_wall(paint_daemon):
+    with NpstClient(robot="teo", connect=paint_daemon.config.zenoh.listen) as client:
+        client.wait_for_daemon(5.0)
+        client.watch()
+        client.put("paint", {"cells": list(range(16))})
+        assert _wait(lambda: client.state()["painted_percentage"] == 100.0)
+        client.put("paint", {"reset": True})
+        assert _wait(lambda: client.state()["painted_percentage"] < 100.0)
+        assert _wait(lambda: "robot" in client.state()["wall"], timeout=30.0)
+
+
+def _wait(predicate, timeout=10.0):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        try:
+            if predicate():
+                return True
+        except TimeoutError:
+            pass
+        time.sleep(0.05)
+    return False
+
+
+def test_a_failing_planner_faults_the_mode_the_arm_comes_to_rest_and_the_daemon_exits_non_zero(tmp_path):
+    config = load_config("config/teo-paint.yaml")
+    config.zenoh.listen = [free_local_endpoint()]
+    daemon = Daemon(config, record_path=tmp_path / "paint.rrd")
+    calls = {"n": 0}
+    perceive = daemon.mode.perceive
+
+    def failing_perceive():
+        calls["n"] += 1
+        if calls["n"] > 2:  # after two waypoints: a planner bug
+            raise RuntimeError("perception broke")
+        return perceive()
+
+    daemon.mode.perceive = failing_perceive
+    daemon.start()
+    try:
+        with NpstClient(robot="teo", connect=config.zenoh.listen) as client:
+            client.wait_for_daemon(5.0)
+            client.watch()
+            deadline = time.monotonic() + 60.0
+            while time.monotonic() < deadline and not daemon.mode.faulted:
+                time.sleep(0.1)
+            assert daemon.mode.faulted and "perception broke" in daemon.mode.fault_reason
+            deadline = time.monotonic() + 30.0
+            while time.monotonic() < deadline and not daemon.mode.at_rest:
+                time.sleep(0.1)
+            assert daemon.mode.at_rest
+            resting = daemon.mode.robot.joint_positions().copy()
+            time.sleep(0.5)
+            assert abs(daemon.mode.robot.joint_positions() - resting).max() < 1e-2  # it holds, takes no waypoint
+            time.sleep(0.5)
+            errors = [e for e in client.events() if e["kind"] == "error"]
+        assert any("perception broke" in e["message"] for e in errors)
+    finally:
+        daemon.stop()
+    assert daemon.exit_code == 1

@@ -1,0 +1,109 @@
+"""The policy stage with the real style worker process and the shipped weights."""
+
+import time
+
+import numpy as np
+import pytest
+
+from service.config import PolicyConfig
+from service.events import EventQueue
+from service.teleop.state import Status
+from service.teleop.style_stage import NO_STYLE, PolicyStage, StyleError
+from tests.helpers import REPO, build_loop, packed
+
+WEIGHTS = REPO / "policies" / "weights"
+
+
+def test_pass_through_and_request_validation():
+    stage = PolicyStage(PolicyConfig(styles=[]), EventQueue())
+    operator, velocity = np.array([0.5, 0.0, 0.4]), np.zeros(3)
+    assert stage.target(operator, velocity)[0] is operator
+    with pytest.raises(StyleError):
+        stage.request("angry")
+    with pytest.raises(StyleError):
+        stage.request(strength=-0.1)
+    assert stage.state.style == NO_STYLE
+
+
+@pytest.mark.skipif(not (WEIGHTS / "calm.pt").exists(), reason="no shipped style weights in policies/weights")
+def test_styled_targets_come_from_the_worker_and_a_dead_worker_falls_back_to_none():
+    loop = build_loop()
+    events = EventQueue()
+    stage = PolicyStage(PolicyConfig(styles=["calm"], weights_dir=str(WEIGHTS)), events)
+    loop.stage = stage
+    snapshot = {"value": None}
+    stage.start(lambda: snapshot["value"])
+    try:
+        assert stage.state.available == [NO_STYLE, "calm"]
+        stage.request("calm", 1.0)
+        wall = 0.0
+        for _ in range(800):  # 0.8 s of simulated tracking
+            loop.inbox.offer(packed([0.5, 0.05, 0.45]), "", received=wall)
+            loop.tick(wall)
+            wall += loop.dt
+        assert loop.status == Status.TRACKING
+        snapshot["value"] = loop.latest_snapshot
+        deadline = time.monotonic() + 10.0
+        while stage.steps < 3 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert stage.steps >= 3
+        styled = stage.target(np.array([0.5, 0.05, 0.45]), np.zeros(3))[0]
+        assert np.all(np.isfinite(styled)) and np.linalg.norm(styled - [0.5, 0.05, 0.45]) < 0.1
+        assert set(stage.latest_step.losses) >= {"content", "style"}
+
+        stage._worker._process.kill()
+        deadline = time.monotonic() + 10.0
+        while stage.state.available != [NO_STYLE] and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert stage.state.available == [NO_STYLE] and stage.state.style == NO_STYLE
+        assert any("worker died" in e.message for e in events.drain())
+    finally:
+        stage.stop()
+
+
+def test_policy_targets_that_are_not_finite_or_far_off_are_refused():
+    from service.teleop.style_stage import check_policy_target
+
+    operator = [0.5, 0.0, 0.4]
+    assert check_policy_target(np.array([0.51, 0.0, 0.4]), operator, 0.1) is None
+    assert "finite" in check_policy_target(np.array([np.nan, 0.0, 0.4]), operator, 0.1)
+    assert "mm from the operator" in check_policy_target(np.array([0.7, 0.0, 0.4]), operator, 0.1)
+
+
+def _tracking_loop_with(stage):
+    loop = build_loop()
+    loop.stage = stage
+    wall = 0.0
+    for _ in range(300):
+        loop.inbox.offer(packed([0.5, 0.05, 0.45]), "", received=wall)
+        loop.tick(wall)
+        wall += loop.dt
+    return loop
+
+
+@pytest.mark.skipif(not (WEIGHTS / "calm.pt").exists(), reason="no shipped style weights in policies/weights")
+def test_late_worker_replies_are_dropped_and_far_targets_fall_back_to_the_operator():
+    events = EventQueue()
+    # a policy may offset up to ~30 mm; with 0.5 mm allowed every styled target is refused
+    stage = PolicyStage(PolicyConfig(styles=["calm"], weights_dir=str(WEIGHTS), max_offset_m=0.001), events)
+    snapshot = {"value": None}
+    stage.start(lambda: snapshot["value"])
+    try:
+        worker = stage._worker
+        operator, robot = [0.5, 0.05, 0.45], [0.5, 0.06, 0.45]
+        assert worker.step("calm", operator, robot, True, timeout=1e-6) is None  # answered too late
+        reply = worker.step("calm", operator, robot, False, timeout=5.0)
+        assert reply is not None and worker.late_replies == 1  # the late answer was not taken for this one
+
+        loop = _tracking_loop_with(stage)
+        stage.request("calm", 1.0)
+        snapshot["value"] = loop.latest_snapshot
+        deadline = time.monotonic() + 10.0
+        while stage.fallbacks < 2 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert stage.fallbacks >= 2 and stage.steps == 0
+        operator_target = np.array([0.5, 0.05, 0.45])
+        assert stage.target(operator_target, np.zeros(3))[0] is operator_target
+        assert any(e.kind == "policy_fallback" for e in events.drain())
+    finally:
+        stage.stop()

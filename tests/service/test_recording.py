@@ -1,0 +1,123 @@
+"""Recordings are real Rerun files: verified by the rerun CLI and read back by ``npst review``."""
+
+import os
+import time
+from pathlib import Path
+
+from clients.review import read_recording, segments, summarise
+from service.config import RecordingConfig, Workspace
+from service.events import Event
+from service.recording import Recorder
+from service.teleop.recording import TeleopRecording, teleop_blueprint
+from tests.helpers import build_loop, packed, verify
+
+
+def record_run(path: Path, config: RecordingConfig, seconds: float) -> Recorder:
+    loop = build_loop()
+    schema = TeleopRecording(loop.robot.link_geometry(), Workspace(), config.rate_hz)
+    recorder = Recorder(config, path, None, teleop_blueprint(config.trail_seconds), schema.log_static)
+    recorder.start()
+    wall = 0.0
+    latencies_logged = 0
+    started = time.monotonic()
+    while time.monotonic() - started < seconds:
+        for _ in range(20):
+            loop.inbox.offer(packed([0.5, 0.1, 0.45], stamp=wall - 0.002), "", received=wall)
+            loop.tick(wall)
+            wall += loop.dt
+        recorder.at(loop.sim_time)
+        for event in loop.events.drain():
+            recorder.event(event)
+        new_latencies, latencies_logged = loop.latencies.since(latencies_logged)
+        schema.snapshot(recorder, loop.latest_snapshot, new_latencies)
+    recorder.event(Event("style", "style calm at strength 0.50"))
+    recorder.close()
+    return recorder
+
+
+def test_recording_verifies_and_reads_back(tmp_path):
+    path = tmp_path / "run.rrd"
+    record_run(path, RecordingConfig(), seconds=1.0)
+    verify(path)
+    recording = read_recording(path)
+    assert len(recording.values("metrics/tracking/error_mm")) > 10
+    summary = summarise(path)
+    assert summary["accepted"] > 100
+    assert summary["style_switches"] == ["style calm at strength 0.50"]
+    assert summary["latency_ms"]["p50"] > 1.0
+    assert summary["duration_s"] > 0.5
+
+
+def test_long_runs_rotate_into_segments_that_all_verify(tmp_path):
+    path = tmp_path / "long.rrd"
+    recorder = record_run(path, RecordingConfig(rotate_after_s=1.0), seconds=4.0)
+    assert len(recorder.segments) >= 2
+    assert segments(path) == recorder.segments
+    for segment in recorder.segments:
+        verify(segment)
+    single = summarise(path)
+    assert single["segments"] == len(recorder.segments)
+    assert single["accepted"] > 0
+
+
+def test_review_reads_what_retention_left_when_the_first_file_is_gone(tmp_path):
+    path = tmp_path / "long.rrd"
+    recorder = record_run(path, RecordingConfig(rotate_after_s=1.0), seconds=4.0)
+    assert len(recorder.segments) >= 3
+    whole = summarise(path)
+    path.unlink()  # retention deletes the oldest segment first
+    assert segments(path) == recorder.segments[1:]
+    left = summarise(path)
+    assert left["segments"] == len(recorder.segments) - 1
+    assert left["accepted"] > 0 and 0 < left["duration_s"] < whole["duration_s"]
+
+
+def test_an_unreachable_live_viewer_never_holds_up_the_file(tmp_path):
+    loop = build_loop()
+    config = RecordingConfig(flush_timeout_s=0.5)
+    schema = TeleopRecording(loop.robot.link_geometry(), Workspace(), config.rate_hz)
+    path = tmp_path / "with-viewer.rrd"
+    recorder = Recorder(config, path, "rerun+http://127.0.0.1:9/proxy", teleop_blueprint(5.0), schema.log_static)
+    recorder.start()
+    for _ in range(200):
+        loop.tick(0.0)
+    recorder.at(loop.sim_time)
+    schema.snapshot(recorder, loop.latest_snapshot, [])
+    started = time.monotonic()
+    recorder.close()
+    assert time.monotonic() - started < 20.0
+    verify(path)
+    assert summarise(path)["duration_s"] >= 0.0
+
+
+def test_retention_deletes_the_oldest_files_by_total_and_age_never_the_current(tmp_path):
+    from service.recording import apply_retention
+
+    now = time.time()
+    sizes = {"a.rrd": 400_000, "b.rrd": 400_000, "c.rrd": 400_000, "current.rrd": 400_000}
+    for age_h, (name, size) in zip((50, 30, 2, 100), sizes.items()):
+        (tmp_path / name).write_bytes(b"x" * size)
+        os.utime(tmp_path / name, (now - age_h * 3600, now - age_h * 3600))
+    (tmp_path / "notes.txt").write_text("not a recording")
+    notices = apply_retention(tmp_path, tmp_path / "current.rrd", max_total_mb=1.0, max_age_h=40, now=now)
+    # a.rrd: older than 40 h; b.rrd: the total was still over 1 MB; c.rrd fits; current.rrd is never deleted
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["c.rrd", "current.rrd", "notes.txt"]
+    assert len(notices) == 2 and "older than 40 h" in notices[0] and "over 1 MB" in notices[1]
+    assert apply_retention(tmp_path, None, max_total_mb=0.0, max_age_h=0.0, now=now) == []  # both off
+
+
+def test_a_rotating_run_keeps_only_what_retention_allows(tmp_path):
+    import dataclasses
+
+    config = RecordingConfig(rotate_after_s=1.0, max_total_mb=0.000001)
+    loop = build_loop()
+    schema = TeleopRecording(loop.robot.link_geometry(), Workspace(), config.rate_hz)
+    recorder = Recorder(config, tmp_path / "kept.rrd", None, teleop_blueprint(config.trail_seconds), schema.log_static)
+    recorder.start()
+    for frame in range(200):  # 4 s of simulated time at 50 Hz, however busy the machine is
+        schema.snapshot(recorder, dataclasses.replace(loop.latest_snapshot, sim_time=frame / 50.0), [])
+    recorder.close()
+    assert len(recorder.segments) >= 3
+    assert [p for p in tmp_path.iterdir()] == [recorder.segments[-1]]  # the segment being written stayed
+    assert len(recorder.take_notices()) == len(recorder.segments) - 1
+    verify(recorder.segments[-1])
