@@ -58,8 +58,8 @@ def dtw(a: np.ndarray, b: np.ndarray) -> float:
         raise ValueError("DTW needs two non-empty trajectories")
     if distances.shape[0] > distances.shape[1]:  # fewer, longer rows: fewer Python iterations
         distances = distances.T
-    row = None
-    for i in range(distances.shape[0]):
+    row = _next_row(None, distances[0])
+    for i in range(1, distances.shape[0]):
         row = _next_row(row, distances[i])
     return float(row[-1])
 

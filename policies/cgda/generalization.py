@@ -98,7 +98,7 @@ def generalize(demonstrations: list[FeatureTrajectory],
     return GeneralizedAction(goals=averages, start=start, nodes=nodes, d_time=d_time, rbf=rbf, end=end)
 
 
-def linear_action(start: np.ndarray, end: np.ndarray, n: int, duration: float = 0.0) -> GeneralizedAction:
+def linear_action(start: list[float] | np.ndarray, end: list[float] | np.ndarray, n: int, duration: float = 0.0) -> GeneralizedAction:
     """A straight feature trajectory from ``start`` to ``end`` in n equal goals (X_n = end)."""
     start = np.atleast_1d(np.asarray(start, dtype=float))
     end = np.atleast_1d(np.asarray(end, dtype=float))
@@ -107,7 +107,7 @@ def linear_action(start: np.ndarray, end: np.ndarray, n: int, duration: float = 
                              nodes=fractions[:, 0], d_time=duration)
 
 
-def action_from_goals(start: np.ndarray, goals: np.ndarray, duration: float = 0.0) -> GeneralizedAction:
+def action_from_goals(start: list[float] | np.ndarray, goals: np.ndarray, duration: float = 0.0) -> GeneralizedAction:
     goals = np.asarray(goals, dtype=float)
     goals = goals.reshape(-1, 1) if goals.ndim == 1 else goals
     n = len(goals)

@@ -19,6 +19,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
+from typing import Protocol, cast
 
 import numpy as np
 
@@ -26,7 +27,7 @@ from policies.cgda.config import IronConfig, OetConfig, StopConfig
 from policies.cgda.demonstrations import FORCE_STREAM, RIGHT_ARM_STREAM, demonstration_files, read_stream
 from policies.cgda.features import FeatureTrajectory
 from policies.cgda.generalization import GeneralizedAction, action_from_goals
-from policies.cgda.motion import JointMotion, MotionResult
+from policies.cgda.motion import JointMotion, JointRobot, MotionResult
 from policies.cgda.world import ExecutedWorld
 
 STATE_SIZE = 7
@@ -92,7 +93,7 @@ class IronTask:
         state[4:] = self.surface
         return state
 
-    def state(self, tool: np.ndarray, force: float, surface: np.ndarray | None = None) -> np.ndarray:
+    def state(self, tool: list[float] | np.ndarray, force: float, surface: np.ndarray | None = None) -> np.ndarray:
         out = np.empty(STATE_SIZE)
         out[:3] = tool
         out[3] = force
@@ -219,13 +220,22 @@ def sensed_state(task: IronTask, backend, force: float) -> np.ndarray:
     return task.state(backend.tool_position(), force, surface)
 
 
+class ForceSensingRobot(JointRobot, Protocol):
+    """A robot with a wrist force sensor on the tool (TEO's ``TeoBackend`` of the iron scene)."""
+
+    def pressing_force(self) -> float: ...
+
+
 class IronWorld(ExecutedWorld):
     """The executed iron scene: perception reads the sole's position and the wrist force sensor of the
     physically simulated TEO (``TeoBackend`` with ``scene='iron'``), never the mental model. The
     perceived force is the sensor's mean over the last ``sensing_s`` of each move."""
 
+    task: IronTask
+
     def __init__(self, motion: JointMotion, task: IronTask) -> None:
-        self.backend = motion.robot
+        # JointMotion only needs a JointRobot; the iron scene's backend also senses the pressing force.
+        self.backend = cast(ForceSensingRobot, motion.robot)
         self.force_trace: list[float] = []
         self._window = max(1, int(round(task.config.sensing_s / self.backend.timestep)))
         super().__init__(motion, task)

@@ -14,6 +14,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from policies.cgda.constraints import ConstraintSet
+from policies.cgda.generalization import GeneralizedAction
 
 
 class ToolSimulator(Protocol):
@@ -37,6 +38,10 @@ class TaskModel(Protocol):
     def features(self, state: Any) -> np.ndarray: ...
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]: ...
+
+    def action(self) -> GeneralizedAction:
+        """The task's own generalized action (what a planner follows when given none)."""
+        ...
 
 
 @dataclass(frozen=True)
@@ -74,7 +79,7 @@ class MentalExecutor:
 
     def execute_all(self, state: WorldState, waypoints: np.ndarray) -> tuple[list[WorldState], bool]:
         """States after each waypoint in turn; stops at the first forbidden one (second value False)."""
-        states = []
+        states: list[WorldState] = []
         for waypoint in np.atleast_2d(waypoints):
             next_state = self.execute(state, waypoint)
             if next_state is None:

@@ -45,7 +45,7 @@ from policies.cgda.constraints import build_constraints
 from policies.cgda.generalization import GeneralizedAction
 from policies.cgda.localization import localize, next_target
 from policies.cgda.mental import MentalExecutor, TaskModel, ToolSimulator, WorldState
-from policies.cgda.optimizers import Box, Optimizer, make_optimizer
+from policies.cgda.optimizers import Box, OptimizationResult, Optimizer, make_optimizer
 
 
 @dataclass(frozen=True)
@@ -192,7 +192,8 @@ class OetPlanner:
                                     planning_s=planning, planning_cpu_s=time.thread_time() - cpu_began))
         return result.x
 
-    def _evolve(self, start: WorldState, target: np.ndarray, now: np.ndarray):
+    def _evolve(self, start: WorldState, target: np.ndarray,
+                now: np.ndarray) -> tuple[OptimizationResult, np.ndarray, int]:
         """(the best evolution's result, its predicted features, evaluations) for ``target`` from
         ``start``. An evolution whose best waypoint would move the features by no more than
         ``goal_tolerance`` is run again from a fresh population, up to ``retries_without_change``
@@ -205,7 +206,8 @@ class OetPlanner:
                 return penalty
             return float(np.linalg.norm(executor.features(after) - target))
 
-        evaluations, best = 0, None
+        evaluations = 0
+        best: tuple[OptimizationResult, np.ndarray] | None = None
         for attempt in range(1 + self.config.retries_without_change):
             # A retry starts afresh: seeded with where the arm is, the first evolution stayed there.
             seeds = start.joints[None, :] if self.config.seed_current and attempt == 0 else None
@@ -218,6 +220,7 @@ class OetPlanner:
                 best = (result, predicted)
                 if np.linalg.norm(predicted - now) > self.config.goal_tolerance:  # it would get somewhere
                     break
+        assert best is not None  # the loop runs at least once: retries_without_change >= 0 (validated)
         return best[0], best[1], evaluations
 
     def record_motion(self, seconds: float) -> None:

@@ -56,7 +56,10 @@ def plan_iet(executor: MentalExecutor, action: GeneralizedAction, optimizer: Opt
     box = _box(executor)
     rows = DtwRows(action.goals)
     state = start
-    waypoints, features, fitness_per_goal, evaluations_per_goal = [], [], [], []
+    waypoints: list[np.ndarray] = []
+    features: list[np.ndarray] = []
+    fitness_per_goal: list[float] = []
+    evaluations_per_goal: list[int] = []
     evaluations = 0
     penalty = executor.penalty
     last_population = None
@@ -97,7 +100,9 @@ def plan_ie(executor: MentalExecutor, action: GeneralizedAction, optimizer: Opti
             rng: np.random.Generator, start: WorldState) -> Plan:
     began = time.perf_counter()
     box = _box(executor)
-    waypoints, fitness_per_goal, evaluations_per_goal = [], [], []
+    waypoints: list[np.ndarray] = []
+    fitness_per_goal: list[float] = []
+    evaluations_per_goal: list[int] = []
     evaluations = 0
     penalty = executor.penalty
     for j in range(action.n):
@@ -114,10 +119,10 @@ def plan_ie(executor: MentalExecutor, action: GeneralizedAction, optimizer: Opti
         evaluations_per_goal.append(result.evaluations)
         waypoints.append(result.x)
         fitness_per_goal.append(result.fitness)
-    waypoints = np.array(waypoints)
-    states, _ = executor.execute_all(start, waypoints)
+    joint_waypoints = np.array(waypoints)
+    states, _ = executor.execute_all(start, joint_waypoints)
     features = np.array([executor.features(s) for s in states]) if states else np.zeros((0, action.goals.shape[1]))
-    return Plan("ie", waypoints, features, evaluations, time.perf_counter() - began, fitness_per_goal,
+    return Plan("ie", joint_waypoints, features, evaluations, time.perf_counter() - began, fitness_per_goal,
                 evaluations_per_goal)
 
 
