@@ -1,5 +1,10 @@
 # npst daemon configuration. Every key is optional; unknown keys, wrong types and out-of-range
 # values stop the daemon at start with a message naming the key. Units: metres, seconds, radians.
+# Any key can be set on the command line too, validated the same way:
+#   npst daemon --set control.watchdog_timeout_s=0.2     npst config show [--config FILE] [--set ...]
+# Mode-scoped: robot.home/joints/cartesian/workspace/ik/actuators/use_menagerie and policy are read by the
+# Panda's teleop mode only, paint by TEO's paint mode, iron by its iron mode, cgda and teo by both TEO
+# modes; in another mode they are ignored (with a warning), not validated.
 
 zenoh:
   mode: peer                        # embedded peer: no router needed on one machine
@@ -13,6 +18,7 @@ zenoh:
   max_message_bytes: 1048576        # Zenoh refuses larger messages on receipt (transport/link/rx/max_message_size)
   style_queue: 16                   # style queries waiting; more are dropped unanswered (the querier times out)
   duplicate_check_s: 1.0            # look this long for a daemon already serving the robot name; 0: don't
+  close_timeout_s: 2.0              # longest wait at shutdown for the thread answering queries
 
 robot:
   name: panda
@@ -25,10 +31,14 @@ robot:
     max_acceleration: [15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0]
     max_jerk: [7500.0, 3750.0, 5000.0, 6250.0, 7500.0, 10000.0, 10000.0]  # the joint brake after a fault
     margin: 0.05                    # rad kept clear of each position limit
+    at_rest_speed: 0.05             # rad/s: after a fault the arm counts as at rest below this on every joint
   cartesian:                        # Panda Cartesian limits; Ruckig never exceeds them
     max_velocity: 1.7
     max_acceleration: 13.0
     max_jerk: 6500.0
+    hint_velocity_share: 0.95       # share of max_velocity an operator velocity hint may reach
+    wall_deceleration_share: 0.5    # share of max_acceleration assumed for braking before a workspace wall
+    target_deceleration_share: 0.5  # share of max_acceleration assumed for braking before the target
   workspace:                        # the end effector never leaves this box (base frame)
     min: [0.25, -0.45, 0.15]
     max: [0.75, 0.45, 0.75]
@@ -61,6 +71,8 @@ control:
                                     # | takeover (any live operator's command takes control); else not_operator
   fault_exit_after_s: 2.0           # after a fault: brake to rest, withdraw alive, exit non-zero this much later
   tick_stats_window: 5000
+  thread_stop_timeout_s: 5.0        # longest wait at shutdown for each thread (control, I/O)
+  planner_stop_timeout_s: 10.0      # longest wait at shutdown for OET's planner thread (paint, iron)
 
 policy:
   style: none                       # style at start: none, angry, happy, calm, sad
@@ -71,6 +83,8 @@ policy:
   styles: [angry, happy, calm, sad]
   max_offset_m: 0.1                 # a policy target farther from the operator's (or NaN) falls back to it
   step_timeout_s: 1.0               # longest wait for one policy step; a later answer is dropped by its id
+  worker_start_timeout_s: 120.0     # longest wait for the policy worker process to load; styles off after
+  worker_stop_timeout_s: 5.0        # longest wait at shutdown for the policy thread, then the worker process
 
 recording:
   enabled: true

@@ -2,7 +2,8 @@
 # built-in descend-press-ascend action otherwise) executed online by OET, with real MuJoCo contact.
 # npst daemon --config config/teo-iron.yaml   (keys under npst/teo/: iron, state, events, alive)
 # npst iron --board 0.03,0,0 | --push 0,0,40 --duration 0.5 | --restart
-# Every section of config/default.yaml applies too; the Panda's robot.* limits are unused here.
+# A key not given here keeps config/default.yaml's value; the Panda-only sections (robot.joints, policy,
+# ...) are ignored in this mode. npst config show --config config/teo-iron.yaml prints what applies.
 
 zenoh:
   listen: ["tcp/127.0.0.1:7447"]

@@ -1,6 +1,7 @@
 # TEO paints a 4 x 4 wall together with a person: CGDA's paint action executed online by OET.
 # npst daemon --config config/teo-paint.yaml   (keys under npst/teo/: paint, state, events, alive)
-# Every section of config/default.yaml applies too; the Panda's robot.* limits are unused here.
+# A key not given here keeps config/default.yaml's value; the Panda-only sections (robot.joints, policy,
+# ...) are ignored in this mode. npst config show --config config/teo-paint.yaml prints what applies.
 
 zenoh:
   listen: ["tcp/127.0.0.1:7447"]

@@ -149,7 +149,7 @@ class Bus:
         close_session(self._session, [*self._declared, *self._tokens.values(), *self._publishers.values()])
         self._tokens.clear()
         if self._query_thread is not None:
-            self._query_thread.join(timeout=2.0)
+            self._query_thread.join(timeout=self._config.close_timeout_s)
         self._declared.clear()
         self._publishers.clear()
         self._session = None

@@ -2,13 +2,25 @@
 
 Defaults are the values a user gets with an empty file; ``config/default.yaml`` spells them out.
 The Panda's limits are Franka's published ones (joint space and Cartesian).
+
+One path builds every config: the YAML file's data, with ``--set KEY=VALUE`` overrides (and the
+daemon's own flags, turned into overrides) merged in, goes through ``config_schema.build``, so types,
+bounds and unknown keys are checked the same way whichever way a value came in.
+
+The daemon runs one mode, chosen by ``robot.model`` and ``teo.scene``. A section that only one mode
+reads (``MODE_SECTIONS``) is validated when that mode runs and ignored (left at its defaults, with a
+warning) otherwise: a TEO config never fails on the Panda's joint limits.
 """
 
 from __future__ import annotations
 
+import copy
+import dataclasses
+import logging
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
 import yaml
 
@@ -17,6 +29,9 @@ from service.config_schema import ConfigError, bounded, build
 from service.robots.teo import TeoConfig
 
 Vector3 = list[float]
+Mode = Literal["teleop", "paint", "iron"]
+
+log = logging.getLogger(__name__)
 
 
 @dataclass
@@ -37,6 +52,8 @@ class ZenohConfig:
     """Style queries waiting for an answer; more are dropped (the querier times out)."""
     duplicate_check_s: float = bounded(1.0, min=0.0, max=30.0)
     """How long to look for a daemon already serving this robot name before starting (0: don't)."""
+    close_timeout_s: float = bounded(2.0, min=0.1, max=60.0)
+    """Longest wait at shutdown for the thread answering queries to finish."""
 
 
 @dataclass
@@ -44,6 +61,14 @@ class CartesianLimits:
     max_velocity: float = bounded(1.7, min=1e-3, max=1.7)
     max_acceleration: float = bounded(13.0, min=1e-3, max=13.0)
     max_jerk: float = bounded(6500.0, min=1e-3, max=6500.0)
+    hint_velocity_share: float = bounded(0.95, min=0.05, max=1.0)
+    """Share of ``max_velocity`` an operator's velocity hint may reach once handed to Ruckig."""
+    wall_deceleration_share: float = bounded(0.5, min=0.05, max=1.0)
+    """Share of ``max_acceleration`` the arm is assumed to brake with before a workspace wall: a hint
+    towards a wall is limited so that this braking still stops the arm inside the box."""
+    target_deceleration_share: float = bounded(0.5, min=0.05, max=1.0)
+    """Share of ``max_acceleration`` the arm is assumed to brake with before the target: a hint is
+    limited so that it cannot carry the arm past the target by more than the distance still to go."""
 
 
 @dataclass
@@ -64,6 +89,9 @@ class JointLimits:
     """Used by the joint-space brake after a fault (the IK limits velocity and acceleration only)."""
     margin: float = bounded(0.05, min=0.0, max=0.5)
     """Radians kept clear of each position limit by the IK."""
+    at_rest_speed: float = bounded(0.05, min=1e-4, max=1.0)
+    """rad/s: after a fault the arm counts as braked to rest once every joint is slower than this (the IK
+    may still settle its posture slowly in the null space)."""
 
 
 @dataclass
@@ -124,6 +152,10 @@ class ControlConfig:
     fault_exit_after_s: float = bounded(2.0, min=0.1, max=600.0)
     """After a fault the arm is braked to rest, ``alive`` withdrawn, and the daemon exits non-zero this much later."""
     tick_stats_window: int = bounded(5000, min=10, max=1_000_000)
+    thread_stop_timeout_s: float = bounded(5.0, min=0.1, max=120.0)
+    """Longest wait at shutdown for each of the daemon's threads (control, I/O) to end."""
+    planner_stop_timeout_s: float = bounded(10.0, min=0.1, max=600.0)
+    """Longest wait at shutdown for OET's planner thread (paint, iron) to finish the plan under way."""
 
 
 @dataclass
@@ -138,6 +170,10 @@ class PolicyConfig:
     """A policy target farther than this from the operator's (or not finite) is dropped for the operator's."""
     step_timeout_s: float = bounded(1.0, min=0.01, max=60.0)
     """Longest wait for the worker's answer to one step; a later answer is recognised by its id and dropped."""
+    worker_start_timeout_s: float = bounded(120.0, min=1.0, max=3600.0)
+    """Longest wait for the worker process to load the style policies; styles are off if it takes longer."""
+    worker_stop_timeout_s: float = bounded(5.0, min=0.1, max=120.0)
+    """Longest wait at shutdown for the policy thread, then for the worker process before it is terminated."""
 
 
 @dataclass
@@ -187,32 +223,182 @@ class DaemonConfig:
     teo: TeoConfig = field(default_factory=TeoConfig)
     iron: IronModeConfig = field(default_factory=IronModeConfig)  # TEO's iron mode (teo.scene: iron)
 
+    @property
+    def mode(self) -> Mode:
+        """The mode the daemon runs: the Panda's teleoperation, or TEO's paint or iron."""
+        return mode_of(self.robot.model, self.teo.scene)
+
     def __post_init__(self) -> None:
-        box = self.robot.workspace
-        if any(lo >= hi for lo, hi in zip(box.min, box.max)):
-            raise ConfigError("config key 'robot.workspace' needs min < max on every axis")
-        joints = self.robot.joints
-        for key in ("lower", "upper", "max_velocity", "max_acceleration", "max_jerk"):
-            if len(getattr(joints, key)) != len(self.robot.home):
-                raise ConfigError(f"config key 'robot.joints.{key}' must have {len(self.robot.home)} elements")
-        if any(v <= 0 for v in joints.max_velocity + joints.max_acceleration + joints.max_jerk):
-            raise ConfigError("config key 'robot.joints' velocity and acceleration limits must be positive")
-        if any(lo >= hi for lo, hi in zip(joints.lower, joints.upper)):
-            raise ConfigError("config key 'robot.joints' needs lower < upper for every joint")
-        for i, (q, lo, hi) in enumerate(zip(self.robot.home, joints.lower, joints.upper)):
-            if not lo <= q <= hi:
-                raise ConfigError(f"config key 'robot.home[{i}]' = {q} is outside the joint limits [{lo}, {hi}]")
+        if self.mode == "teleop":
+            _check_panda(self)
 
 
-def load_config(path: str | Path | None) -> DaemonConfig:
-    """Read and validate a YAML config file; ``None`` gives the defaults."""
-    if path is None:
-        return DaemonConfig()
+def _check_panda(config: DaemonConfig) -> None:
+    """What no single field can check: the Panda's workspace box, joint limits and home pose agree."""
+    box = config.robot.workspace
+    if any(lo >= hi for lo, hi in zip(box.min, box.max)):
+        raise ConfigError("config key 'robot.workspace' needs min < max on every axis")
+    joints, home = config.robot.joints, config.robot.home
+    for key in ("lower", "upper", "max_velocity", "max_acceleration", "max_jerk"):
+        if len(getattr(joints, key)) != len(home):
+            raise ConfigError(f"config key 'robot.joints.{key}' must have {len(home)} elements")
+    if any(v <= 0 for v in joints.max_velocity + joints.max_acceleration + joints.max_jerk):
+        raise ConfigError("config key 'robot.joints' velocity and acceleration limits must be positive")
+    if any(lo >= hi for lo, hi in zip(joints.lower, joints.upper)):
+        raise ConfigError("config key 'robot.joints' needs lower < upper for every joint")
+    for i, (q, lo, hi) in enumerate(zip(home, joints.lower, joints.upper)):
+        if not lo <= q <= hi:
+            raise ConfigError(f"config key 'robot.home[{i}]' = {q} is outside the joint limits [{lo}, {hi}]")
+
+
+# The sections (and keys) only some modes read; every other section applies to all of them.
+MODE_SECTIONS: dict[str, tuple[Mode, ...]] = {
+    "robot.home": ("teleop",),
+    "robot.joints": ("teleop",),
+    "robot.cartesian": ("teleop",),
+    "robot.workspace": ("teleop",),
+    "robot.ik": ("teleop",),
+    "robot.actuators": ("teleop",),
+    "robot.use_menagerie": ("teleop",),
+    "policy": ("teleop",),
+    "paint": ("paint",),
+    "iron": ("iron",),
+    "cgda": ("paint", "iron"),
+    "teo": ("paint", "iron"),
+}
+
+
+def mode_of(model: str, scene: str) -> Mode:
+    if model == "panda":
+        return "teleop"
+    return "iron" if scene == "iron" else "paint"
+
+
+def parse_override(text: str) -> tuple[str, Any]:
+    """``"control.watchdog_timeout_s=0.2"`` -> ``("control.watchdog_timeout_s", 0.2)``; the value is read
+    as YAML, so ``true``, ``null``, ``[1, 2]`` and numbers get their types (validated later, as a file's)."""
+    key, equals, value = text.partition("=")
+    key = key.strip()
+    if not equals or not key or any(not part for part in key.split(".")):
+        raise ConfigError(f"--set wants KEY=VALUE with a dotted key, e.g. control.watchdog_timeout_s=0.2; got {text!r}")
+    try:
+        return key, yaml.safe_load(value)
+    except yaml.YAMLError as error:
+        raise ConfigError(f"config key '{key}': value {value!r} is not valid YAML: {error}") from None
+
+
+def apply_overrides(data: Any, overrides: Sequence[tuple[str, Any]]) -> Any:
+    """A copy of the YAML ``data`` with each dotted key set; ``build`` then validates the result."""
+    merged = copy.deepcopy(data) if data is not None else {}
+    for key, value in overrides:
+        node = merged
+        parts = key.split(".")
+        for depth, part in enumerate(parts[:-1]):
+            if not isinstance(node, dict):
+                break  # build names the section that is not a mapping
+            child = node.setdefault(part, {})
+            if child is None:
+                child = node[part] = {}
+            if not isinstance(child, dict):
+                raise ConfigError(f"config key '{'.'.join(parts[:depth + 1])}' is a value, not a section: "
+                                  f"cannot set '{key}'")
+            node = child
+        if isinstance(node, dict):
+            node[parts[-1]] = value
+    return merged
+
+
+def _mode_of_data(data: dict) -> Mode:
+    """The mode a config's raw data asks for (its ``robot.model`` and ``teo.scene`` validated first)."""
+    def picked(section: str, key: str) -> dict:
+        value = data.get(section)
+        return {key: value[key]} if isinstance(value, dict) and key in value else {}
+
+    model = build(RobotConfig, picked("robot", "model"), "robot").model
+    scene = build(TeoConfig, picked("teo", "scene"), "teo").scene if model != "panda" else "paint"
+    return mode_of(model, scene)
+
+
+def _without_other_modes(data: dict, mode: Mode) -> dict:
+    """``data`` less the sections another mode reads, each one dropped with a warning."""
+    kept = dict(data)
+    for dotted, modes in MODE_SECTIONS.items():
+        if mode in modes:
+            continue
+        section, _, key = dotted.partition(".")
+        holder = kept
+        if key:
+            if not isinstance(kept.get(section), dict) or key not in kept[section]:
+                continue
+            holder = kept[section] = dict(kept[section])
+        elif section not in kept:
+            continue
+        holder.pop(key or section)
+        log.warning("config key '%s' is ignored: only the %s mode reads it, and this config runs %s",
+                    dotted, " and ".join(modes), mode)
+    return kept
+
+
+def build_config(data: Any, overrides: Sequence[str] = ()) -> DaemonConfig:
+    """Validate YAML ``data`` with ``--set`` style ``overrides`` (``KEY=VALUE``) applied on top."""
+    merged = apply_overrides(data, [parse_override(text) for text in overrides])
+    if not isinstance(merged, dict):
+        raise ConfigError(f"config key '<root>' must be a mapping, got {type(merged).__name__}")
+    return build(DaemonConfig, _without_other_modes(merged, _mode_of_data(merged)))
+
+
+def read_yaml(path: str | Path) -> Any:
     path = Path(path)
     try:
-        data = yaml.safe_load(path.read_text())
+        return yaml.safe_load(path.read_text())
     except FileNotFoundError:
         raise ConfigError(f"config file {path} does not exist") from None
+    except OSError as error:
+        raise ConfigError(f"config file {path} cannot be read: {error}") from None
     except yaml.YAMLError as error:
         raise ConfigError(f"config file {path} is not valid YAML: {error}") from None
-    return build(DaemonConfig, data)
+
+
+def load_config(path: str | Path | None, overrides: Sequence[str] = ()) -> DaemonConfig:
+    """Read and validate a YAML config file (``None``: the defaults), then the ``KEY=VALUE`` overrides."""
+    return build_config(None if path is None else read_yaml(path), overrides)
+
+
+def effective_data(config: DaemonConfig) -> dict:
+    """The config as plain data, less the sections its mode does not read."""
+    return _without_other_modes_quiet(_plain(dataclasses.asdict(config)), config.mode)
+
+
+def _without_other_modes_quiet(data: dict, mode: Mode) -> dict:
+    for dotted, modes in MODE_SECTIONS.items():
+        if mode not in modes:
+            section, _, key = dotted.partition(".")
+            (data[section] if key else data).pop(key or section, None)
+    return data
+
+
+def _plain(value: Any) -> Any:
+    """Tuples as lists, so that ``yaml.safe_dump`` writes them and they read back the same."""
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return value
+
+
+class _ConfigDumper(yaml.SafeDumper):
+    """Sections in block style, lists of plain values on one line, as in ``config/default.yaml``."""
+
+
+def _represent_list(dumper: yaml.SafeDumper, data: list) -> yaml.Node:
+    flow = all(not isinstance(v, (dict, list)) for v in data)
+    return dumper.represent_sequence("tag:yaml.org,2002:seq", data, flow_style=flow)
+
+
+_ConfigDumper.add_representer(list, _represent_list)
+
+
+def dump_config(config: DaemonConfig) -> str:
+    """The effective config as YAML, which ``load_config`` reads back to the same config."""
+    header = f"# npst effective config, mode {config.mode}; the sections other modes read are left out\n"
+    return header + yaml.dump(effective_data(config), Dumper=_ConfigDumper, sort_keys=False, default_flow_style=False)

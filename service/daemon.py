@@ -136,7 +136,7 @@ class Daemon:
             return
         self._stop.set()
         for thread in self._threads:
-            thread.join(timeout=5.0)
+            thread.join(timeout=self.config.control.thread_stop_timeout_s)
         self.mode.stop()
         self.events.put("status", "daemon stopped", status="stopped")
         try:

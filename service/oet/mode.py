@@ -91,7 +91,7 @@ class OetMode(DaemonMode):
     def stop(self) -> None:
         self._stop_planner.set()
         self._need_plan.set()
-        self._planner_thread.join(timeout=10.0)
+        self._planner_thread.join(timeout=self.config.control.planner_stop_timeout_s)
 
     @property
     def sim_time(self) -> float:

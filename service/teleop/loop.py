@@ -189,8 +189,8 @@ class ControlLoop:
 
     @property
     def at_rest(self) -> bool:
-        # rad/s: the IK may still settle its posture (null space) slowly once the set-point is at rest
-        return float(np.abs(self.robot.joint_velocities()).max()) < 0.05
+        # the IK may still settle its posture (null space) slowly once the set-point is at rest
+        return float(np.abs(self.robot.joint_velocities()).max()) < self.config.robot.joints.at_rest_speed
 
     def _hold_after_fault(self) -> None:
         """Brake to rest and stay there until the daemon restarts: with Ruckig while the Cartesian

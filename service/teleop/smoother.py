@@ -42,6 +42,7 @@ class CartesianSmoother:
         self._input.max_jerk = [limits.max_jerk] * 3
         self._max_velocity = limits.max_velocity
         self._max_acceleration = limits.max_acceleration
+        self._limits = limits
         self._low = np.asarray(workspace.min, dtype=float)
         self._high = np.asarray(workspace.max, dtype=float)
         self.position = np.zeros(3)
@@ -104,18 +105,20 @@ class CartesianSmoother:
 
     def _safe_target_velocity(self, target: np.ndarray, velocity: np.ndarray) -> np.ndarray:
         """Limit each component so that the arm can still brake before the wall it moves towards."""
-        v = np.clip(np.nan_to_num(velocity), -0.95 * self._max_velocity, 0.95 * self._max_velocity)
-        room_up = np.sqrt(2.0 * self._max_acceleration * 0.5 * np.maximum(self._high - target, 0.0))
-        room_down = np.sqrt(2.0 * self._max_acceleration * 0.5 * np.maximum(target - self._low, 0.0))
+        fastest = self._limits.hint_velocity_share * self._max_velocity
+        v = np.clip(np.nan_to_num(velocity), -fastest, fastest)
+        deceleration = self._limits.wall_deceleration_share * self._max_acceleration
+        room_up = np.sqrt(2.0 * deceleration * np.maximum(self._high - target, 0.0))
+        room_down = np.sqrt(2.0 * deceleration * np.maximum(target - self._low, 0.0))
         return np.clip(v, -room_down, room_up)
 
     def _bounded_by_distance(self, target: np.ndarray, velocity: np.ndarray) -> np.ndarray:
-        """Keep a hint only towards the target, and no faster than braking at half the acceleration
-        limit stops within the distance still to go, so it can never carry the arm past the target
-        by more than that distance."""
+        """Keep a hint only towards the target, and no faster than braking at a share of the acceleration
+        limit (``target_deceleration_share``) stops within the distance still to go, so it can never carry
+        the arm past the target by more than that distance."""
         to_go = target - self.position
         towards = np.sign(velocity) == np.sign(to_go)
-        brake = np.sqrt(self._max_acceleration * np.abs(to_go))
+        brake = np.sqrt(2.0 * self._limits.target_deceleration_share * self._max_acceleration * np.abs(to_go))
         return np.where(towards, np.clip(velocity, -brake, brake), 0.0)
 
     def _recover(self) -> np.ndarray:

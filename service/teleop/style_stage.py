@@ -134,7 +134,7 @@ class PolicyStage:
         if not wanted:
             return
         worker = _PolicyWorker(self._config, weights_dir)
-        loaded, problems = worker.start(wanted)
+        loaded, problems = worker.start(wanted, self._config.worker_start_timeout_s)
         for problem in problems:
             self._events.put("error", problem)
         if not loaded:
@@ -156,7 +156,7 @@ class PolicyStage:
         if self._worker is None:
             return
         self._stop.set()
-        self._thread.join(timeout=5.0)
+        self._thread.join(timeout=self._config.worker_stop_timeout_s)
         self._worker.stop()
         self._worker = None
 
@@ -283,6 +283,6 @@ class _PolicyWorker:
                 pass
             self._conn.close()
         if self._process is not None:
-            self._process.join(timeout=5.0)
+            self._process.join(timeout=self._config.worker_stop_timeout_s)
             if self._process.is_alive():
                 self._process.terminate()

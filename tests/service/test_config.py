@@ -1,8 +1,9 @@
 from pathlib import Path
 
 import pytest
+import yaml
 
-from service.config import DaemonConfig, load_config
+from service.config import DaemonConfig, dump_config, load_config
 from service.config_schema import ConfigError
 from tests.helpers import REPO
 
@@ -58,3 +59,46 @@ def test_values_are_applied(tmp_path):
     config = load_config(write(tmp_path, "control:\n  physics_rate_hz: 500\n  watchdog_timeout_s: 0.25\n"))
     assert config.control.physics_rate_hz == 500
     assert config.control.watchdog_timeout_s == 0.25
+
+
+def test_overrides_go_through_the_same_validation(tmp_path):
+    config = load_config(write(tmp_path, "control:\n  physics_rate_hz: 500\n"),
+                         ["control.watchdog_timeout_s=0.25", "policy.styles=[calm]", "command.max_age_s=null"])
+    assert config.control.physics_rate_hz == 500 and config.control.watchdog_timeout_s == 0.25
+    assert config.policy.styles == ["calm"] and config.command.max_age_s is None
+    for override, key in (("control.watchdog_timeout_s=99", "control.watchdog_timeout_s"),
+                          ("control.colour=blue", "control.colour"),
+                          ("robot.cartesian.wall_deceleration_share=0", "robot.cartesian.wall_deceleration_share"),
+                          ("control.physics_rate_hz.x=1", "control.physics_rate_hz")):
+        with pytest.raises(ConfigError, match=f"'{key}'"):
+            load_config(None, [override])
+    with pytest.raises(ConfigError, match="KEY=VALUE"):
+        load_config(None, ["control.watchdog_timeout_s"])
+
+
+def test_a_panda_only_section_is_ignored_for_teo_and_validated_for_the_panda(tmp_path, caplog):
+    bad_joints = "robot:\n  model: {model}\n  joints:\n    max_jerk: [1, 2]\n"
+    with pytest.raises(ConfigError, match="'robot.joints.max_jerk'"):
+        load_config(write(tmp_path, bad_joints.format(model="panda")))
+    teo = load_config(write(tmp_path, bad_joints.format(model="teo") + "paint:\n  seed: 7\npolicy:\n  strength: 9\n"))
+    assert teo.mode == "paint" and teo.paint.seed == 7
+    assert teo.robot.joints == DaemonConfig().robot.joints and teo.policy == DaemonConfig().policy
+    assert "'robot.joints' is ignored" in caplog.text and "'policy' is ignored" in caplog.text
+    # and the other way round: a TEO section in a Panda config is not validated
+    panda = load_config(write(tmp_path, "paint:\n  seed: -1\niron:\n  max_push_s: 0\n"))
+    assert panda.mode == "teleop" and panda.paint == DaemonConfig().paint
+    with pytest.raises(ConfigError, match="'paint.seed'"):
+        load_config(write(tmp_path, "robot:\n  model: teo\npaint:\n  seed: -1\n"))
+    assert load_config(None, ["robot.model=teo", "teo.scene=iron"]).mode == "iron"
+    with pytest.raises(ConfigError, match="'teo.scene'"):
+        load_config(None, ["robot.model=teo", "teo.scene=cook"])
+
+
+@pytest.mark.parametrize("name", ["default.yaml", "teo-paint.yaml", "teo-iron.yaml"])
+def test_the_dumped_effective_config_reads_back_the_same(tmp_path, name):
+    config = load_config(ROOT / "config" / name, ["recording.rate_hz=42"])
+    text = dump_config(config)
+    assert load_config(write(tmp_path, text)) == config
+    data = yaml.safe_load(text)
+    assert ("joints" in data["robot"]) == ("policy" in data) == (config.mode == "teleop")
+    assert ("paint" in data) == (config.mode == "paint") and ("iron" in data) == (config.mode == "iron")
