@@ -85,7 +85,7 @@ def play(preset: Preset, policy: nn.Module, content: nn.Module, seed: int, label
          keep_frames: bool = False) -> Episode:
     """A greedy episode of ``policy`` from the evaluation start of ``seed``; L_content against ``content``."""
     game = make_game(preset)
-    obs = game.reset(game.evaluation_start(seed))
+    obs = game.reset_for_evaluation(seed)
     episode = Episode(label, seed, positions=[_position(game)])
     while not game.done:
         q, qc = _q(policy, obs), _q(content, obs)
@@ -131,7 +131,7 @@ def state_bank(preset: Preset, content: nn.Module, seed: int) -> list[np.ndarray
     game = make_game(preset)
     bank = []
     for _ in range(preset.npst_bank_episodes):
-        obs = game.reset(game.random_start(rng))
+        obs = game.reset_random(rng)
         while not game.done:
             bank.append(obs)
             action = int(rng.integers(game.n_actions)) if rng.random() < preset.npst_bank_epsilon \
@@ -154,7 +154,7 @@ def npst_run(preset: Preset, content: nn.Module, style: nn.Module, seed: int, la
     bank = state_bank(preset, content, seed)
     episode = Episode(label, seed)
     for _ in range(preset.npst_episodes):
-        obs = game.reset(game.evaluation_start(seed))
+        obs = game.reset_for_evaluation(seed)
         episode.positions.append(_position(game))
         while not game.done:
             q, qc = _q(generated, obs), _q(content, obs)
@@ -172,7 +172,7 @@ def npst_run(preset: Preset, content: nn.Module, style: nn.Module, seed: int, la
             # content step: one back-propagation step towards q_C on a batch of visited states
             rest = preset.npst_batch - 1
             from_run = rng.integers(len(visited), size=rest - rest // 2 if bank else rest)
-            from_bank = rng.integers(len(bank), size=rest // 2) if bank else []
+            from_bank: np.ndarray | list[int] = rng.integers(len(bank), size=rest // 2) if bank else []
             batch = torch.from_numpy(np.stack([visited[-1], *(visited[i] for i in from_run),
                                                *(bank[i] for i in from_bank)]))
             with torch.no_grad():

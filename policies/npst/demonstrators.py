@@ -67,15 +67,17 @@ def _grid_action(game: GridWorld, policy: str, step: int, phase: int, rng: np.ra
 def demonstrate(preset: Preset, policy: str, mdp: LatentMDP, seed: int) -> list[Demonstration]:
     """``preset.demonstrations`` seeded demonstrations of ``policy`` on the real game."""
     rng = np.random.default_rng([seed, 7, ("content", "nervous", "fall").index(policy)])
-    choose = _catch_action if preset.task == "catch" else _grid_action
     demos = []
     for _ in range(preset.demonstrations):
         game = make_game(preset)
-        game.reset(game.random_start(rng))
+        game.reset_random(rng)
         phase = int(rng.choice((-1, 1)))
         states, actions = [mdp.index(game)], []
         while not game.done:
-            action = choose(game, policy, game.steps, phase, rng)
+            if isinstance(game, CatchGame):
+                action = _catch_action(game, policy, game.steps, phase, rng)
+            else:
+                action = _grid_action(game, policy, game.steps, phase, rng)
             game.step(action)
             actions.append(action)
             states.append(mdp.index(game))

@@ -150,6 +150,7 @@ def train_policy(preset: Preset, policy: str, seed: int = 0, directory: Path = D
     rng = np.random.default_rng([seed, 3])
     obs_shape = preset.observation_shape
     replay = Replay(preset.replay, obs_shape)
+    log: dict[str, list[float]]
     epoch, updates, seconds, log = 0, 0, 0.0, {"return": [], "won": [], "loss": []}
     ckpt = checkpoint_path(directory, preset, policy, seed)
     if resume and ckpt.is_file():
@@ -169,7 +170,7 @@ def train_policy(preset: Preset, policy: str, seed: int = 0, directory: Path = D
                disable=not progress, leave=False)
     while epoch < stop:
         eps = epsilon(preset, epoch)
-        obs = game.reset(game.random_start(rng))
+        obs = game.reset_random(rng)
         episode_return, losses = 0.0, []
         while not game.done:
             if rng.random() < eps:

@@ -17,6 +17,7 @@ states use (the start position repeated at the reset).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Generic, TypeVar
 
 import numpy as np
 
@@ -38,7 +39,10 @@ class GridStart:
     column: int
 
 
-class _Game:
+StartT = TypeVar("StartT", CatchStart, GridStart)
+
+
+class _Game(Generic[StartT]):
     n_actions: int
 
     def __init__(self, preset: Preset) -> None:
@@ -51,6 +55,24 @@ class _Game:
 
     def _board(self) -> np.ndarray:
         raise NotImplementedError
+
+    def random_start(self, rng: np.random.Generator) -> StartT:
+        raise NotImplementedError
+
+    def evaluation_start(self, seed: int) -> StartT:
+        raise NotImplementedError
+
+    def reset(self, start: StartT) -> np.ndarray:
+        raise NotImplementedError
+
+    # A start only fits its own game: these two pair them, for callers that hold either game.
+    def reset_random(self, rng: np.random.Generator) -> np.ndarray:
+        """``reset`` from a random start (as :meth:`random_start` draws it)."""
+        return self.reset(self.random_start(rng))
+
+    def reset_for_evaluation(self, seed: int) -> np.ndarray:
+        """``reset`` from the evaluation start of ``seed``."""
+        return self.reset(self.evaluation_start(seed))
 
     def frame(self) -> np.ndarray:
         """The current frame: each cell ``cell_px`` (rows, columns) pixels (float32, 0 or 1)."""
@@ -70,7 +92,7 @@ class _Game:
         return self.observation()
 
 
-class CatchGame(_Game):
+class CatchGame(_Game[CatchStart]):
     n_actions = 3
 
     def __init__(self, preset: Preset) -> None:
@@ -114,7 +136,7 @@ class CatchGame(_Game):
         return board
 
 
-class GridWorld(_Game):
+class GridWorld(_Game[GridStart]):
     n_actions = 4
     MOVES = ((-1, 0), (1, 0), (0, -1), (0, 1))
 

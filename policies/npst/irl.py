@@ -62,7 +62,7 @@ def soft_policy(mdp: LatentMDP, reward: np.ndarray, gamma: float, sweeps: int) -
 
 def expected_visits(mdp: LatentMDP, policy: np.ndarray, starts: np.ndarray, horizon: int) -> np.ndarray:
     """Expected visitation counts over ``horizon`` states (the start included), per demonstration."""
-    density = np.bincount(starts, minlength=mdp.n_states).astype(float) / len(starts)
+    density: np.ndarray = np.bincount(starts, minlength=mdp.n_states).astype(float) / len(starts)
     total = density.copy()
     targets = mdp.next_state.ravel()
     for _ in range(horizon - 1):
@@ -112,7 +112,7 @@ def maxent_irl(mdp: LatentMDP, demos: list[Demonstration], preset: Preset, itera
         reward = net(phi).numpy().astype(float)
     span = reward.max() - reward.min()
     normalised = (reward - reward.min()) / span if span > 1e-12 else np.zeros_like(reward)
-    by_feature = {}
+    by_feature: dict[tuple[float, ...], float] = {}
     for row, value in zip(map(tuple, mdp.features.tolist()), normalised):
         by_feature.setdefault(row, float(value))
     return IrlResult(reward, normalised, history, by_feature)

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -36,7 +37,7 @@ class LatentMDP:
     next_state: np.ndarray  # (n, actions) int
     features: np.ndarray  # (n, k) float in [0, 1]
     feature_names: tuple[str, ...]
-    index: Callable[[CatchGame | GridWorld], int]
+    index: Callable[[Any], int]  # takes the live game of the MDP's task: a CatchGame or a GridWorld
 
     @property
     def n_states(self) -> int:
@@ -51,8 +52,8 @@ def _history_mdp(name: str, positions: int, deltas: tuple[int, ...], lo: int, hi
                  features: Callable[[np.ndarray, np.ndarray, np.ndarray], list[np.ndarray]],
                  feature_names: tuple[str, ...]) -> LatentMDP:
     """States (p2, p1, p0): the position two steps ago, one step ago and now; index p2 * P^2 + p1 * P + p0."""
-    p2, p1, p0 = np.meshgrid(np.arange(positions), np.arange(positions), np.arange(positions), indexing="ij")
-    p2, p1, p0 = p2.ravel(), p1.ravel(), p0.ravel()
+    p2, p1, p0 = (grid.ravel() for grid in np.meshgrid(np.arange(positions), np.arange(positions),
+                                                        np.arange(positions), indexing="ij"))
     nxt = np.stack([p1 * positions ** 2 + p0 * positions + np.clip(p0 + d, lo, hi) for d in deltas], axis=1)
     phi = np.stack(features(p2, p1, p0), axis=1).astype(np.float32)
 
@@ -69,8 +70,7 @@ def _same_start_and_end(p2, p1, p0):
 
 def catch_content(preset: Preset) -> LatentMDP:
     w, h, half = preset.width, preset.height, preset.paddle_width // 2
-    bx, by, px = np.meshgrid(np.arange(w), np.arange(h), np.arange(w), indexing="ij")
-    bx, by, px = bx.ravel(), by.ravel(), px.ravel()
+    bx, by, px = (grid.ravel() for grid in np.meshgrid(np.arange(w), np.arange(h), np.arange(w), indexing="ij"))
 
     def flat(bx_, by_, px_):
         return (bx_ * h + by_) * w + px_

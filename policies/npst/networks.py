@@ -54,5 +54,6 @@ def blind_rows(net: QNetwork, preset: Preset) -> list[int]:
     shape = (1, *preset.observation_shape)
     x = torch.rand(shape, requires_grad=True, generator=torch.Generator().manual_seed(0))
     net(x).abs().sum().backward()
+    assert x.grad is not None  # x requires grad and the Q-values depend on it
     reached = x.grad.abs().sum(dim=(0, 1, 3))
     return [int(i) for i in torch.nonzero(reached == 0).flatten()]

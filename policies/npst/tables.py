@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -23,7 +24,8 @@ from policies.npst.networks import weight_distance
 from policies.npst.presets import STYLES, Preset
 
 # Tables 13 and 14 as the issue quotes them (means over 10 NPST runs); None where the thesis has "-".
-THESIS = {
+# A value is a number, None, or (for Content's L_style) one distance per style.
+THESIS: dict[str, dict[str, dict[str, Any]]] = {
     "catch": {
         "Content": {"l_style": (16796, 16809), "l_content": None, "wins": 100},
         "Nervous style": {"l_style": None, "l_content": 1.33, "wins": 0},
@@ -99,9 +101,13 @@ def measure(task: str, policies: dict[str, TrainedPolicy], runs: int, first_seed
 def targets(result: TaskResult) -> list[tuple[str, bool]]:
     """The issue's targets, each with whether it is met: orderings, and wins at least the thesis'."""
     rows, out = result.rows, []
-    content_style = dict(zip(STYLES, rows["Content"].l_style))
+    content_l_style = rows["Content"].l_style
+    assert content_l_style is not None  # measure() gives the Content row one L_style per style
+    content_style = dict(zip(STYLES, content_l_style))
     for style in STYLES:
         npst, alone = rows[f"{style.capitalize()} NPST"], rows[f"{style.capitalize()} style"]
+        # measure() gives the NPST rows both losses and the style rows L_content
+        assert npst.l_content is not None and npst.l_style is not None and alone.l_content is not None
         out.append((f"{style} NPST: L_content {np.mean(npst.l_content):.3g} < the style's {np.mean(alone.l_content):.3g}",
                     np.mean(npst.l_content) < np.mean(alone.l_content)))
         out.append((f"{style} NPST: L_style {np.mean(npst.l_style):.3g} far below Content's {content_style[style]:.3g} "
