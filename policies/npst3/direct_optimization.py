@@ -179,6 +179,7 @@ def optimize_generated(loss_network: Autoencoder, content_mm: np.ndarray, style_
         return torch.cat([start[:1], rest * rt])
 
     evaluations = 0
+    optimizer: torch.optim.Optimizer  # bound below, before the first closure() call
 
     def closure() -> torch.Tensor:
         nonlocal evaluations

@@ -63,6 +63,7 @@ def autoencoder_from_keras(path: str | Path, robot_threshold_mm: float = 300.0) 
     arrays = read_keras_arrays(path)
     width, _, channels = arrays[ENCODER_KERNEL].shape
     model = Autoencoder(channels=channels, kernel=width, robot_threshold_mm=robot_threshold_mm)
+    assert model.encoder_conv.bias is not None and model.decoder_conv.bias is not None  # Autoencoder's have biases
     with torch.no_grad():
         model.encoder_conv.weight.copy_(_torch_conv_weight(arrays[ENCODER_KERNEL]))
         model.encoder_conv.bias.copy_(torch.as_tensor(arrays[ENCODER_BIAS]))

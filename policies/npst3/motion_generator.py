@@ -75,7 +75,7 @@ def human_motion(rng: np.random.Generator, samples: int, nervous: bool = False) 
 def human_motion_corpus(count: int, seed: int, length: int = 50, robot_threshold_mm: float = 300.0) -> np.ndarray:
     """``count`` relative windows (count, length, 3) of human-like motion, each scaled within RT."""
     rng = np.random.default_rng(seed)
-    windows = []
+    windows: list[np.ndarray] = []
     while sum(len(w) for w in windows) < count:
         trajectory = human_motion(rng, length * 8, nervous=bool(rng.random() < 0.3))
         windows.append(cut_windows(trajectory, length, stride=int(rng.integers(length // 5, length))))

@@ -257,12 +257,13 @@ def load_c3d(path: str | Path, marker: str | int | None = None) -> Motion:
     point_count, analog_per_frame, first_frame, last_frame = struct.unpack_from("<HHHH", data, 2)
     scale, data_start, _, frame_rate = struct.unpack_from("<fHHf", data, 12)
     params = _c3d_parameters(data, param_block, path)
-    scale = float(params.get(("POINT", "SCALE"), scale))
-    frame_rate = float(params.get(("POINT", "RATE"), frame_rate))
-    data_start = int(params.get(("POINT", "DATA_START"), data_start))
+    # A parameter of another kind than these expect (a crafted file) raises TypeError in the conversions.
+    scale = float(params.get(("POINT", "SCALE"), scale))  # type: ignore[arg-type]
+    frame_rate = float(params.get(("POINT", "RATE"), frame_rate))  # type: ignore[arg-type]
+    data_start = int(params.get(("POINT", "DATA_START"), data_start))  # type: ignore[call-overload]
     units = str(params.get(("POINT", "UNITS"), "mm")).strip() or "mm"
     labels = params.get(("POINT", "LABELS"), [])
-    labels = [labels] if isinstance(labels, str) else list(labels)
+    labels = [labels] if isinstance(labels, str) else list(labels)  # type: ignore[call-overload]
     frames = last_frame - first_frame + 1
     if point_count == 0 or frames < 2:
         raise MotionFormatError(f"{path}: no point data")

@@ -93,6 +93,7 @@ def keras_init_(network: nn.Module, keep: nn.Module) -> None:
     for module in network.modules():
         if isinstance(module, (nn.Linear, nn.Conv1d)) and module is not keep:
             nn.init.xavier_uniform_(module.weight)
+            assert module.bias is not None  # every dense and convolution layer of these networks has a bias
             nn.init.zeros_(module.bias)
 
 
@@ -151,7 +152,7 @@ class Critic(_WindowNetwork):
             self.action_dense = _dense(3, first, eps)
             widths = (2 * first, preset.critic_extra_hidden, *rest[1:])
             self.hidden = nn.Sequential(*[_dense(a, b, eps) for a, b in zip(widths[:-1], widths[1:])])
-            self.extra = nn.Identity()
+            self.extra: nn.Module = nn.Identity()
             last = widths[-1]
         else:
             widths = (first + 3, *rest)

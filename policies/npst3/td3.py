@@ -33,8 +33,8 @@ def soft_update(target: torch.nn.Module, source: torch.nn.Module, tau: float) ->
     """Polyak-average the parameters; copy the buffers (batch-norm running statistics)."""
     for t, s in zip(target.parameters(), source.parameters()):
         t.mul_(1.0 - tau).add_(s, alpha=tau)
-    for t, s in zip(target.buffers(), source.buffers()):
-        t.copy_(s)
+    for target_buffer, source_buffer in zip(target.buffers(), source.buffers()):
+        target_buffer.copy_(source_buffer)
 
 
 def frozen_copy(network: torch.nn.Module) -> torch.nn.Module:

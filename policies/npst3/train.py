@@ -64,6 +64,7 @@ class TrainConfig:
         return Path(self.checkpoint_dir) / f"{self.run_name}.pt"
 
     def snapshot_path(self, episode: int) -> Path:
+        assert self.snapshot_dir is not None  # asked for only when snapshots are on
         return Path(self.snapshot_dir) / self.run_name / f"{self.style}-episode{episode:05d}.pt"
 
 
@@ -139,6 +140,7 @@ def train_style(config: TrainConfig, style_data: StyleData, loss_network: Autoen
     env = StyleEpisode(preset, loss_network, training_windows(style_data, preset), seed=config.seed)
     agent = TD3(preset, config.device)
     buffer = ReplayBuffer(preset.buffer_size, preset.window_steps)
+    rewards: list[float]
     episode, step, rewards, seconds = 0, 0, [], 0.0
     if config.resume and config.checkpoint_path.is_file():
         episode, step, rewards, seconds = _load_checkpoint(config.checkpoint_path, agent, buffer, env, rng)

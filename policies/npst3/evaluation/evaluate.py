@@ -203,7 +203,10 @@ def control_confusions(policies: dict[str, Actor], judges: FittedJudges, shapes:
         for style, policy in policies.items():
             box = offset_box_mm(policy)
             if box not in cache:
-                cache[box] = run_shapes(lambda i, box=box, control=control: make_control(control, box, seed=i), shapes, path).windows
+                def control_stepper(i: int, box: float = box, control: str = control) -> Stepper:
+                    return make_control(control, box, seed=i)
+
+                cache[box] = run_shapes(control_stepper, shapes, path).windows
             windows[style] = cache[box]
         out[control] = judges.confusions(windows)
     return out

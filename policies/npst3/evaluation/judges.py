@@ -29,7 +29,9 @@ JUDGE_NAMES = ("dtw", "laban", "forced-choice")
 
 class Judge(Protocol):
     name: str
-    styles: tuple[str, ...]
+
+    @property
+    def styles(self) -> tuple[str, ...]: ...
 
     def costs(self, windows: np.ndarray) -> np.ndarray:
         """(N, len(styles)), lower: more like that style."""

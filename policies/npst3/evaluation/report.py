@@ -109,6 +109,7 @@ def format_diagnostics(evaluation: StyleEvaluation) -> str:
                      f"{f.style_loss:11.4f} {b['style_loss']:11.4f} {f.velocity_distance_mm:10.2f} "
                      f"{b['velocity_distance_mm']:11.2f} {recognised:>11} {f.step_p99_ms:7.2f}ms")
     if evaluation.confusion is not None:
+        assert evaluation.baseline_confusion is not None  # the evaluation computes both or neither
         lines.append(f"kinematic classifier (a diagnostic: it reads the statistics the cpu reward reads), held out "
                      f"on the takes: {100 * evaluation.classifier_held_out_accuracy:.0f}%")
         lines.append(format_confusion(evaluation.confusion, evaluation.styles, "Kinematic classifier on the policies"))

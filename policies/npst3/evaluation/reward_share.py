@@ -23,6 +23,7 @@ from policies.npst3.evaluation.rollout import roll_out
 from policies.npst3.losses import kinematic_target
 from policies.npst3.networks import Actor
 from policies.npst3.online import OnlineStyleTransfer
+from policies.npst3.presets import Preset
 from policies.npst3.style_data import StyleData
 
 CONTENTS = ("line", "sine", "square")  # the thesis' three test shapes, among the evaluation shapes
@@ -52,7 +53,7 @@ def _bound_functions(module_name: str):
     return module.reward_upper_bound, module.EpisodeLosses, module.episode_return
 
 
-def episode_samples(preset: object) -> int:
+def episode_samples(preset: Preset) -> int:
     """Samples of one training episode's content: a window, or a sliding episode's steps plus one."""
     if getattr(preset, "window_mode", "restart") == "sliding":
         return int(preset.episode_steps) + 1
