@@ -53,8 +53,8 @@ class SstConfig:
     mutation_probability: float = bounded(0.6, min=0.0, max=1.0)
     crossover_alpha: float = bounded(1.0, min=0.0, max=5.0)
     """(ours) BLX-alpha crossover: each child gene uniform in the parents' interval widened by alpha times
-    its length on both sides, then clipped to the box. 1.0 measured best on paint (the wall's hardest
-    cells are reached on the box's faces, which the clipping makes likely)."""
+    its length on both sides, then clipped to the box. 1.0: the wall's hardest cells are reached on the
+    box's faces, which a wide interval and the clipping make likely (docs/experiments.md)."""
     mutation: Literal["uniform_gene", "gaussian"] = "uniform_gene"
     """(ours) Redraw one gene uniformly in its range (ECF's simple mutation), or add Gaussian noise to it."""
     mutation_sigma: float = bounded(0.1, min=1e-6, max=10.0)
@@ -70,9 +70,8 @@ class PsoConfig:
     c1: float = bounded(2.0, min=0.0, max=10.0)
     c2: float = bounded(2.0, min=0.0, max=10.0)
     velocity_clamp: float = bounded(1.0, min=1e-6, max=10.0)
-    """(ours) Largest velocity per dimension, as a fraction of that dimension's range. 1.0 measured best on
-    paint (SST-IET's setting, 10 seeds): FI-PSO 93.8 % and PSO 96.3 % painted, against 86 % and 86 % with
-    0.2; the wall's hardest cells are on the box's faces, which fast particles reach."""
+    """(ours) Largest velocity per dimension, as a fraction of that dimension's range. 1.0: the wall's
+    hardest cells are on the box's faces, which fast particles reach (docs/experiments.md)."""
 
 
 @dataclass

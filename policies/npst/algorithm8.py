@@ -22,7 +22,7 @@ The batch (the thesis says only "batch 100"): the current state, then half drawn
 the run has visited and half from a bank of game states that Content's own episodes reach
 (``npst_bank_episodes`` from random starts, epsilon-greedy; :func:`state_bank`). With visited
 states alone, G learns C's Q-values only where the style has taken it (for the nervous style, two
-cells) and has nothing to go on one cell further: 0 grid-world wins even with no style step at all.
+cells) and has nothing to go on one cell further (docs/experiments.md).
 
 L_content is reported as ||q_G - q_C||_2 per state (the loss minimised is its mean square), averaged
 over the states the run acted in; L_style as ||w_G - w_S||_2 when G acts, averaged over the run

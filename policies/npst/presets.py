@@ -92,16 +92,16 @@ THESIS_GRID = Preset(
 
 # fast: a Q-network sized for the board at one pixel per cell, Adam at 1e-3 with a target network, and
 # fewer epochs. On the grid also gamma 0.9 and double DQN: with gamma 0.99 and the one reward at the
-# target, the Q-values of neighbouring moves differ by 1 % and 300-800 episodes did not learn to reach it.
+# target, the Q-values of neighbouring moves differ by 1 %, too little to learn in this budget
+# (docs/experiments.md).
 FAST_CHANGES = {
     "cell_px": (1, 1), "frames": 2, "conv": ((16, 3, 1), (32, 3, 2)), "pool": 1, "conv_padding": 1, "hidden": 128,
     "lr": 1e-3, "target_sync": 200, "epsilon_start": 0.5,
 }
 # Algorithm 8's style step: scipy's unit first step pulls G back faster than one Adam step at lr 0.01
-# takes it away (about 3 in weight space on these networks), so G acts as S throughout (0 % wins).
-# Catch-ball wins (nervous / fall) with the quick policies on the bench's seeds 0-9: 1.0 -> 0 % (nervous),
-# 0.3 -> 60 / 20 %, 0.2 -> 80 / 50 %, 0.1 -> 90 / 70 %, at about the same L_style. The grid's ten
-# iterations per step take 0.03 each (0.1 each: G is back on S after every step).
+# takes it away (about 3 in weight space on these networks), so G would act as S throughout. A shorter
+# first step lets the content steps through at about the same L_style; the grid takes ten iterations
+# per step, so each is shorter again (docs/experiments.md has the measured wins per step length).
 FAST_CATCH = THESIS_CATCH.replace(name="fast", training_epochs=1_000, lbfgs_step=0.1, **FAST_CHANGES)
 FAST_GRID = THESIS_GRID.replace(name="fast", training_epochs=800, exploration_epochs=50, **{
     **FAST_CHANGES, "epsilon_start": 0.9, "conv": ((16, 3, 2),), "hidden": 64, "lr": 3e-3, "gamma": 0.9,

@@ -196,8 +196,8 @@ CPU = Preset(
     critic_extra_hidden=128,
     input_features="kinematic",
     input_alignment="right",  # the current sample at a fixed index: far fewer updates to learn tracking
-    # with ~20k updates, velocity actions drift off (far states cost ~1000x more); absolute offsets from the
-    # content saturate at the bounds. Velocities relative to the content's, within a bounded offset, learn.
+    # velocities relative to the content's, within a bounded offset: in this budget plain velocities drift off
+    # into states that cost far more, and absolute offsets saturate at the bounds (docs/experiments.md)
     action_mode="content_velocity",
     action_scale=0.06,  # +-18 mm per step per axis on top of the content's own step: angry needs ~20 mm/step
     offset_limit_mm=17.0,  # the robot target stays within 17 mm per axis (29 mm) of the operator's

@@ -6,8 +6,8 @@ style; the judges of :mod:`policies.npst3.evaluation.judges` decide instead.
 
 Each (50, 3) window is summarised by kinematic features: how the hand moves (speed, acceleration and
 jerk statistics, pauses), not where it goes. Path-shape features (extent, straightness, aspect) were
-dropped: they describe what the volunteer happened to draw, which the operator decides here, and
-they made the classifier worse on held-out demonstration windows (cross-validated 72% -> 79%).
+left out: they describe what the volunteer happened to draw, which the operator decides here, and
+they make the classifier worse on held-out demonstration windows (docs/experiments.md).
 
 The classifier is cross-fitted: each take is cut into ``folds`` consecutive blocks in time; one
 small MLP per (block, seed) trains on the other blocks, minus ``gap`` windows on either side of the

@@ -32,7 +32,7 @@ from policies.npst3.online import OnlineStyleTransfer
 from policies.npst3.style_data import StyleData
 from policies.npst3.trajectories import cut_windows
 
-CLASSIFIER_SEEDS = 10  # per time fold: with 3, ensembles of other seeds moved happy by up to 19 points (75-94 %)
+CLASSIFIER_SEEDS = 10  # per time fold: fewer leave the ensemble's labels at the mercy of its seeds
 WINDOW = 50  # samples per judged window (5 s)
 
 

@@ -17,7 +17,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-EVAL_STEPS = 300  # 30 s: six 5 s windows per shape, 36 per style (with 18, one window moved a figure by 5.6 points)
+EVAL_STEPS = 300  # 30 s: six 5 s windows per shape, 36 per style, so that one window moves a figure little
 FOLD_HALF_WIDTH_MM = 180.0  # the box the shapes are folded into, around the robot's start (within the workspace)
 
 
