@@ -32,6 +32,7 @@ robot:
     max_jerk: [7500.0, 3750.0, 5000.0, 6250.0, 7500.0, 10000.0, 10000.0]  # the joint brake after a fault
     margin: 0.05                    # rad kept clear of each position limit
     at_rest_speed: 0.05             # rad/s: after a fault the arm counts as at rest below this on every joint
+    brake_share: 0.9                # share of max_acceleration and max_jerk the joint brake uses after a fault
   cartesian:                        # Panda Cartesian limits; Ruckig never exceeds them
     max_velocity: 1.7
     max_acceleration: 13.0
@@ -70,7 +71,13 @@ control:
   operator_policy: any              # any | exclusive (first live operator keeps control until its token goes)
                                     # | takeover (any live operator's command takes control); else not_operator
   fault_exit_after_s: 2.0           # after a fault: brake to rest, withdraw alive, exit non-zero this much later
-  tick_stats_window: 5000
+  tick_stats_window: 5000           # ticks in the tick_us percentiles of the state message
+  isolation: process                # process: the 1 kHz loop, robot and style stage in a control process of their
+                                    # own (Zenoh, publishing, recording cannot delay it) | thread: all in one process
+  process_start_timeout_s: 180.0    # longest wait for the control process to load the robot and the style policies
+  process_stop_timeout_s: 5.0       # longest wait for it to stop cleanly before it is terminated
+  process_reply_timeout_s: 2.0      # longest wait for its answer to a style request (the querier gets an error)
+  process_link_period_s: 0.005      # how often it hands events, style changes and policy steps to the daemon
   thread_stop_timeout_s: 5.0        # longest wait at shutdown for each thread (control, I/O)
   planner_stop_timeout_s: 10.0      # longest wait at shutdown for OET's planner thread (paint, iron)
 

@@ -92,6 +92,8 @@ class JointLimits:
     at_rest_speed: float = bounded(0.05, min=1e-4, max=1.0)
     """rad/s: after a fault the arm counts as braked to rest once every joint is slower than this (the IK
     may still settle its posture slowly in the null space)."""
+    brake_share: float = bounded(0.9, min=0.05, max=1.0)
+    """Share of each joint's ``max_acceleration`` and ``max_jerk`` the joint-space brake uses after a fault."""
 
 
 @dataclass
@@ -152,6 +154,17 @@ class ControlConfig:
     fault_exit_after_s: float = bounded(2.0, min=0.1, max=600.0)
     """After a fault the arm is braked to rest, ``alive`` withdrawn, and the daemon exits non-zero this much later."""
     tick_stats_window: int = bounded(5000, min=10, max=1_000_000)
+    isolation: Literal["process", "thread"] = "process"
+    """``process``: the 1 kHz loop, the robot and the style stage run in a control process of their own, which
+    Zenoh callbacks, publishing and recording (in the daemon's process) cannot delay; ``thread``: all in one process."""
+    process_start_timeout_s: float = bounded(180.0, min=1.0, max=3600.0)
+    """Longest wait for the control process to load the robot and the style policies (torch) at start."""
+    process_stop_timeout_s: float = bounded(5.0, min=0.1, max=600.0)
+    """Longest wait for the control process to stop cleanly before it is terminated."""
+    process_reply_timeout_s: float = bounded(2.0, min=0.01, max=60.0)
+    """Longest wait for the control process to answer a style request (the querier gets an error instead)."""
+    process_link_period_s: float = bounded(0.005, min=0.0005, max=0.1)
+    """How often the control process hands its events, style changes and policy steps to the daemon."""
     thread_stop_timeout_s: float = bounded(5.0, min=0.1, max=120.0)
     """Longest wait at shutdown for each of the daemon's threads (control, I/O) to end."""
     planner_stop_timeout_s: float = bounded(10.0, min=0.1, max=600.0)

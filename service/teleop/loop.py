@@ -13,6 +13,8 @@ from __future__ import annotations
 import threading
 import time
 from collections import deque
+from collections.abc import Callable
+from typing import NamedTuple, Protocol
 
 import numpy as np
 from ruckig import ControlInterface, InputParameter, OutputParameter, Ruckig
@@ -23,10 +25,37 @@ from service.pacing import RealTimeClock
 from service.robots.base import LinkFrame, RobotBackend
 from service.robots.ik import DifferentialIK
 from service.robots.panda import MujocoPanda
+from service.teleop.command import Command
 from service.teleop.inbox import CommandInbox
 from service.teleop.smoother import CartesianSmoother, ruckig_step
 from service.teleop.state import Snapshot, Status
 from service.teleop.style_stage import PolicyStage
+
+
+class CommandSource(Protocol):
+    """Where the loop reads commands: the inbox itself, or its mirror in a control process."""
+
+    @property
+    def latest(self) -> Command | None: ...
+
+    @property
+    def operator_count(self) -> int: ...
+
+    accepted: int
+    rejected: int
+
+
+class TickRecorder(Protocol):
+    def add(self, seconds: float) -> None: ...
+
+
+def tick_summary_us(seconds: np.ndarray, count: int) -> dict[str, float]:
+    """p50, p99 and max of tick compute times given in seconds, in microseconds; ``count``: ticks ever."""
+    times = np.asarray(seconds) * 1e6
+    if len(times) == 0:
+        return {"p50": 0.0, "p99": 0.0, "max": 0.0, "count": 0}
+    p50, p99 = np.percentile(times, [50, 99])
+    return {"p50": float(p50), "p99": float(p99), "max": float(times.max()), "count": count}
 
 
 class TickStatistics:
@@ -41,11 +70,7 @@ class TickStatistics:
         self._count += 1
 
     def summary_us(self) -> dict[str, float]:
-        times = self._times[: min(self._count, len(self._times))] * 1e6
-        if len(times) == 0:
-            return {"p50": 0.0, "p99": 0.0, "max": 0.0, "count": 0}
-        p50, p99 = np.percentile(times, [50, 99])
-        return {"p50": float(p50), "p99": float(p99), "max": float(times.max()), "count": self._count}
+        return tick_summary_us(self._times[: min(self._count, len(self._times))], self._count)
 
 
 class LatencyLog:
@@ -75,6 +100,30 @@ class LatencyLog:
 
     def __getitem__(self, index: int) -> float:
         return self._recent[index]
+
+
+class RawSnapshot(NamedTuple):
+    """References to what a snapshot shows, taken on the control thread (nothing referenced is mutated later)."""
+
+    sim_time: float
+    wall_time: float
+    now: float
+    joint_positions: np.ndarray
+    joint_velocities: np.ndarray
+    ee_position: np.ndarray
+    operator_target: np.ndarray
+    policy_target: np.ndarray
+    setpoint: np.ndarray
+    status: Status
+    command_received: float | None  # monotonic receipt of the last accepted command
+    last_seq: int | None
+    last_latency: float | None
+    tick_compute: float
+    real_time_factor: float
+    overruns: int
+    accepted: int
+    rejected: int
+    link_poses: tuple[list[str], np.ndarray, np.ndarray]
 
 
 class JointBrake:
@@ -108,8 +157,9 @@ class JointBrake:
 
 
 class ControlLoop:
-    def __init__(self, config: DaemonConfig, robot: RobotBackend, ik: DifferentialIK, inbox: CommandInbox,
-                 stage: PolicyStage, events: EventQueue, mode: str = "teleop") -> None:
+    def __init__(self, config: DaemonConfig, robot: RobotBackend, ik: DifferentialIK, inbox: CommandSource,
+                 stage: PolicyStage, events: EventQueue, mode: str = "teleop",
+                 on_snapshot: Callable[[RawSnapshot], None] | None = None) -> None:
         self.config = config
         self.robot = robot
         self.ik = ik
@@ -119,14 +169,15 @@ class ControlLoop:
         self.mode = mode
         self.dt = robot.timestep
         self.smoother = CartesianSmoother(config.robot.cartesian, config.robot.workspace, self.dt)
-        self.statistics = TickStatistics(config.control.tick_stats_window)
-        self.latencies = LatencyLog()
+        self.statistics: TickRecorder = TickStatistics(config.control.tick_stats_window)
+        self.latencies: TickRecorder = LatencyLog()
+        self._on_snapshot = on_snapshot  # called on the control thread with each snapshot (a control process copies it out)
         self.status = Status.IDLE
         self.sim_time = 0.0
         self.ticks = 0
         self.overruns = 0
         self.real_time_factor = 0.0
-        self._raw_snapshot: tuple = ()
+        self._raw_snapshot: RawSnapshot | None = None
         self._built_snapshot: tuple | None = None
         self._snapshot_every = max(1, round(1.0 / (config.control.state_rate_hz * self.dt)))
         self._command = None
@@ -220,7 +271,7 @@ class ControlLoop:
         if not (q.shape == dq.shape == self.robot.joint_positions().shape and np.all(np.isfinite(q))
                 and np.all(np.isfinite(dq))):
             q, dq = self.robot.joint_positions().copy(), self.robot.joint_velocities().copy()
-        return JointBrake(self.config.robot.joints, self.config.robot.ik.velocity_scale, self.dt, q, dq)
+        return JointBrake(self.config.robot.joints, self.config.robot.joints.brake_share, self.dt, q, dq)
 
     def _accept(self, command, now: float) -> None:
         previous = self._command
@@ -266,13 +317,17 @@ class ControlLoop:
 
     def _take_snapshot(self) -> None:
         """Keep references to what a snapshot shows (cheap, on the control thread); the Snapshot is
-        built by whichever thread reads ``latest_snapshot``. Nothing referenced here is mutated later."""
-        self._raw_snapshot = (
+        built by whichever thread reads ``latest_snapshot``."""
+        command = self._command
+        self._raw_snapshot = raw = RawSnapshot(
             self.sim_time, time.time(), self._now, self.robot.joint_positions(), self.robot.joint_velocities(),
             self.robot.tool_position(), self.operator_target, self.policy_target, self.smoother.position,
-            self.status, self._command, self._last_latency, self._last_compute, self.real_time_factor,
+            self.status, None if command is None else command.received, None if command is None else command.seq,
+            self._last_latency, self._last_compute, self.real_time_factor,
             self.overruns, self.inbox.accepted, self.inbox.rejected, self.robot.link_poses(),
         )
+        if self._on_snapshot is not None:
+            self._on_snapshot(raw)
 
     @property
     def latest_snapshot(self) -> Snapshot:
@@ -280,32 +335,8 @@ class ControlLoop:
         cached = self._built_snapshot
         if cached is not None and cached[0] is raw:
             return cached[1]
-        (sim_time, wall_time, now, q, dq, ee, operator, policy, setpoint, status, command, latency, compute, rtf,
-         overruns, accepted, rejected, (names, positions, rotations)) = raw
         style = self.stage.state
-        snapshot = Snapshot(
-            sim_time=sim_time,
-            wall_time=wall_time,
-            joint_positions=q.tolist(),
-            joint_velocities=dq.tolist(),
-            ee_position=ee.tolist(),
-            operator_target=operator.tolist(),
-            policy_target=np.asarray(policy).tolist(),
-            setpoint=setpoint.tolist(),
-            style=style.style,
-            strength=style.strength,
-            mode=self.mode,
-            status=status,
-            command_age=(now - command.received) if command is not None else float("inf"),
-            accepted=accepted,
-            rejected=rejected,
-            last_seq=command.seq if command is not None else None,
-            last_latency=latency,
-            tick_compute_us=compute * 1e6,
-            real_time_factor=rtf,
-            overruns=overruns,
-            link_frames=[LinkFrame(n, p, r) for n, p, r in zip(names, positions, rotations)],
-        )
+        snapshot = build_snapshot(raw, style.style, style.strength, self.mode)
         self._built_snapshot = (raw, snapshot)
         return snapshot
 
@@ -328,10 +359,40 @@ class ControlLoop:
         self._take_snapshot()
 
 
-def build_panda_loop(config: DaemonConfig, events: EventQueue) -> ControlLoop:
-    """The Panda pipeline: MuJoCo backend, its IK, an inbox and a policy stage, wired into a loop."""
+def build_snapshot(raw: RawSnapshot, style: str, strength: float, mode: str) -> Snapshot:
+    """The Snapshot (lists, link frames) that the state message and the recording use."""
+    names, positions, rotations = raw.link_poses
+    return Snapshot(
+        sim_time=raw.sim_time,
+        wall_time=raw.wall_time,
+        joint_positions=raw.joint_positions.tolist(),
+        joint_velocities=raw.joint_velocities.tolist(),
+        ee_position=raw.ee_position.tolist(),
+        operator_target=raw.operator_target.tolist(),
+        policy_target=np.asarray(raw.policy_target).tolist(),
+        setpoint=raw.setpoint.tolist(),
+        style=style,
+        strength=strength,
+        mode=mode,
+        status=raw.status,
+        command_age=(raw.now - raw.command_received) if raw.command_received is not None else float("inf"),
+        accepted=raw.accepted,
+        rejected=raw.rejected,
+        last_seq=raw.last_seq,
+        last_latency=raw.last_latency,
+        tick_compute_us=raw.tick_compute * 1e6,
+        real_time_factor=raw.real_time_factor,
+        overruns=raw.overruns,
+        link_frames=[LinkFrame(n, p, r) for n, p, r in zip(names, positions, rotations)],
+    )
+
+
+def build_panda_loop(config: DaemonConfig, events: EventQueue, inbox: CommandSource | None = None,
+                     on_snapshot: Callable[[RawSnapshot], None] | None = None) -> ControlLoop:
+    """The Panda pipeline: MuJoCo backend, its IK, an inbox (a new one unless given) and a policy stage."""
     dt = 1.0 / config.control.physics_rate_hz
     robot = MujocoPanda(config.robot, dt)
     ik = DifferentialIK(robot.model, robot.tcp_site_id, config.robot.joints, config.robot.ik, dt, config.robot.home)
-    inbox = CommandInbox(config.robot.workspace, config.command, events, config.control.operator_policy)
-    return ControlLoop(config, robot, ik, inbox, PolicyStage(config.policy, events), events)
+    if inbox is None:
+        inbox = CommandInbox(config.robot.workspace, config.command, events, config.control.operator_policy)
+    return ControlLoop(config, robot, ik, inbox, PolicyStage(config.policy, events), events, on_snapshot=on_snapshot)

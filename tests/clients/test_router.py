@@ -38,7 +38,7 @@ def drive(client, target, seconds, until=None):
 
 
 def reached(daemon, target):
-    return lambda: np.linalg.norm(daemon.mode.robot.tool_position() - target) < 0.01
+    return lambda: np.linalg.norm(np.subtract(daemon.mode.snapshot.ee_position, target)) < 0.01
 
 
 @pytest.fixture()
@@ -88,11 +88,11 @@ def test_router_restart_stops_the_arm_and_everyone_reconnects(tmp_path):
         with NpstClient(connect=[endpoint], mode="client") as client:
             client.wait_for_daemon(10.0)
             drive(client, [0.5, 0.1, 0.45], 0.5)
-            assert daemon.mode.loop.status == Status.TRACKING
+            assert daemon.mode.status == Status.TRACKING
             router.kill()
             router.wait()
             drive(client, [0.5, 0.1, 0.45], 0.5)  # into the void
-            assert daemon.mode.loop.status == Status.STALE
+            assert daemon.mode.status == Status.STALE
             router = start_router(via_cli=False)
             accepted = daemon.mode.inbox.accepted
             deadline = time.monotonic() + 20.0
@@ -100,7 +100,7 @@ def test_router_restart_stops_the_arm_and_everyone_reconnects(tmp_path):
                 drive(client, [0.5, 0.1, 0.45], 0.1)
             assert daemon.mode.inbox.accepted > accepted, "no reconnection within 20 s"
             drive(client, [0.5, 0.1, 0.45], 0.2)
-            assert daemon.mode.loop.status == Status.TRACKING
+            assert daemon.mode.status == Status.TRACKING
     finally:
         daemon.stop()
         router.kill()

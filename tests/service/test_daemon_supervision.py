@@ -46,7 +46,7 @@ def test_a_failing_io_thread_faults_the_arm_withdraws_alive_and_exits_non_zero(r
         with NpstClient(connect=daemon.config.zenoh.listen) as client:
             client.wait_for_daemon(5.0)
             drive(client, 0.3)
-            assert daemon.mode.loop.status == Status.TRACKING
+            assert daemon.mode.status == Status.TRACKING
 
             def broken():
                 raise OSError("simulated publish bug")
@@ -56,11 +56,11 @@ def test_a_failing_io_thread_faults_the_arm_withdraws_alive_and_exits_non_zero(r
             daemon.wait(duration=10.0)  # returns by itself once the arm is at rest
             assert time.monotonic() - started < 5.0
             assert daemon.exit_code == 1 and "thread 'io' failed" in daemon.failure
-            assert daemon.mode.loop.status == Status.FAULT and daemon.mode.at_rest
+            assert daemon.mode.status == Status.FAULT and daemon.mode.at_rest
             assert not client.daemon_alive(timeout=0.5)
             client.watch()
             drive(client, 0.1)
-            assert daemon.mode.loop.status == Status.FAULT  # commands are no longer obeyed
+            assert daemon.mode.status == Status.FAULT  # commands are no longer obeyed
             daemon.stop()
             assert wait_for(lambda: any("daemon failed" in e["message"] for e in client.events()))
     finally:

@@ -69,7 +69,7 @@ def test_bad_commands_are_rejected_counted_and_reported(daemon, client, payload,
     client.put_raw("cmd", payload)
     assert wait_for(lambda: daemon.mode.inbox.rejected == before + 1)
     assert wait_for(lambda: any(e["kind"] == "rejected" and e["data"]["reason"] == reason for e in client.events()))
-    assert daemon.mode.loop.status.name != "FAULT"
+    assert daemon.mode.status.name != "FAULT"
 
 
 def test_state_is_published_at_least_50_hz(client):
