@@ -5,11 +5,16 @@
         client.become_operator()
         client.send([0.5, 0.0, 0.4])
         print(client.style("happy", strength=0.8))
+
+    with NpstClient(robot="teo") as client:   # TEO's paint mode
+        client.paint(cells=[3, 7])             # the collaborator painted these
+        client.paint(reset=True)               # a fresh wall
 """
 
 from __future__ import annotations
 
 import json
+import math
 import threading
 import time
 import uuid
@@ -18,10 +23,11 @@ from collections.abc import Sequence
 import msgpack
 import zenoh
 
+from clients.defaults import DAEMON_WAIT_S, DEFAULT_ENDPOINT, DEFAULT_ROBOT, QUERY_TIMEOUT_S
 from service.bus import close_session, zenoh_config
 from service.config import ZenohConfig
 
-DEFAULT_ENDPOINT = "tcp/127.0.0.1:7447"
+__all__ = ["DEFAULT_ENDPOINT", "NoReply", "NpstClient", "client_config", "free_local_endpoint"]
 MSGPACK = zenoh.Encoding("application/msgpack")
 
 
@@ -46,7 +52,7 @@ def decode(payload: bytes) -> object:
 
 
 class NpstClient:
-    def __init__(self, robot: str = "panda", connect: Sequence[str] | None = None,
+    def __init__(self, robot: str = DEFAULT_ROBOT, connect: Sequence[str] | None = None,
                  listen: Sequence[str] = (), key_prefix: str = "npst", encoding: str = "msgpack",
                  zenoh_config: str | None = None, mode: str = "peer") -> None:
         """``connect`` defaults to the file's endpoints with ``zenoh_config`` (Zenoh's own JSON5 config:
@@ -117,7 +123,7 @@ class NpstClient:
         return self._seq
 
     # --- queries --------------------------------------------------------------------------
-    def query(self, suffix: str, message: dict | None = None, timeout: float = 2.0) -> dict:
+    def query(self, suffix: str, message: dict | None = None, timeout: float = QUERY_TIMEOUT_S) -> dict:
         key = f"{self.prefix}/{suffix}"
         if message is None:
             replies = self._session.get(key, timeout=timeout)
@@ -129,10 +135,29 @@ class NpstClient:
                 return decode(reply.ok.payload.to_bytes())
         raise NoReply(f"no reply on {key} within {timeout} s")
 
-    def style(self, style: str | None = None, strength: float | None = None, timeout: float = 2.0) -> dict:
+    def style(self, style: str | None = None, strength: float | None = None,
+              timeout: float = QUERY_TIMEOUT_S) -> dict:
         """Query (no arguments) or switch the style; the reply has ``ok``, ``style``, ``strength``, ``available``."""
         request = {k: v for k, v in (("style", style), ("strength", strength)) if v is not None}
         return self.query("style", request or None, timeout)
+
+    # --- TEO's paint and iron modes ----------------------------------------------------------
+    def paint(self, cells: Sequence[int] | None = None, reset: bool = False) -> dict:
+        """Tell the paint mode that the collaborator painted ``cells`` (row-major from the wall's top
+        left), or start a fresh wall with ``reset=True``; returns the message put on ``<prefix>/paint``.
+        The daemon checks the cells against its wall and reports a rejection as an event."""
+        message = paint_message(cells, reset)
+        self.put("paint", message)
+        return message
+
+    def iron(self, board: Sequence[float] | None = None, push: Sequence[float] | None = None,
+             duration: float | None = None, restart: bool = False) -> dict:
+        """Disturb the iron mode: move the board by ``board`` (m), push the forearm with ``push`` (N) for
+        ``duration`` seconds, or ``restart`` the action once it is over; returns the message put on
+        ``<prefix>/iron``. The daemon checks it against ``iron.max_*`` and reports a rejection as an event."""
+        message = iron_message(board, push, duration, restart)
+        self.put("iron", message)
+        return message
 
     # --- state and events -----------------------------------------------------------------
     def watch(self) -> None:
@@ -183,13 +208,46 @@ class NpstClient:
         replies = self._session.liveliness().get(f"{self.prefix}/alive", timeout=timeout)
         return any(reply.ok is not None for reply in replies)
 
-    def wait_for_daemon(self, timeout: float = 10.0) -> None:
+    def wait_for_daemon(self, timeout: float = DAEMON_WAIT_S) -> None:
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
             if self.daemon_alive(timeout=0.5):
                 return
             time.sleep(0.1)
         raise NoReply(f"daemon {self.prefix} not alive within {timeout} s")
+
+
+def paint_message(cells: Sequence[int] | None = None, reset: bool = False) -> dict:
+    """``{cells: [...]}`` (duplicates dropped, order kept) or ``{reset: true}``; ValueError if neither or both."""
+    if reset == (cells is not None):
+        raise ValueError("give either cells or reset=True")
+    if reset:
+        return {"reset": True}
+    values = list(cells or [])
+    if not values or any(isinstance(c, bool) or not isinstance(c, int) or c < 0 for c in values):
+        raise ValueError(f"cells must be non-negative integers, at least one; got {values}")
+    return {"cells": list(dict.fromkeys(values))}
+
+
+def iron_message(board: Sequence[float] | None = None, push: Sequence[float] | None = None,
+                 duration: float | None = None, restart: bool = False) -> dict:
+    """``{board: [dx, dy, dz]}``, ``{push: [fx, fy, fz], duration: s}`` or ``{restart: true}``."""
+    if sum((board is not None, push is not None, restart)) != 1:
+        raise ValueError("give exactly one of board, push or restart=True")
+    if restart:
+        return {"restart": True}
+    if board is not None:
+        return {"board": _vector3(board, "board")}
+    if duration is None or not math.isfinite(duration) or duration <= 0:
+        raise ValueError(f"a push needs a positive duration in seconds; got {duration}")
+    return {"push": _vector3(push, "push"), "duration": float(duration)}
+
+
+def _vector3(values: Sequence[float] | None, name: str) -> list[float]:
+    vector = [float(v) for v in values or []]
+    if len(vector) != 3 or not all(math.isfinite(v) for v in vector):
+        raise ValueError(f"{name} must be three finite numbers; got {values}")
+    return vector
 
 
 def free_local_endpoint() -> str:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-import sys
+import logging
 import time
 from datetime import UTC, datetime
 from pathlib import Path
@@ -10,6 +10,8 @@ from pathlib import Path
 from clients.daemon_process import DaemonProcess
 from clients.review import format_summary, summarise
 from clients.teleop import ShapeSpec, shape_trajectory, stream
+
+log = logging.getLogger(__name__)
 
 
 def style_schedule(available: list[str], duration: float) -> list[tuple[float, str, float]]:
@@ -30,16 +32,17 @@ def style_schedule(available: list[str], duration: float) -> list[tuple[float, s
 def run_demo(args) -> int:
     stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%SZ")
     record = Path("recordings") / f"{stamp}-demo-panda.rrd"
-    log = Path("recordings") / f"{stamp}-demo-daemon.log"
+    daemon_log = Path("recordings") / f"{stamp}-demo-daemon.log"
     record.parent.mkdir(parents=True, exist_ok=True)
-    print(f"npst demo: starting the daemon (log {log})", flush=True)
-    daemon = DaemonProcess(record=record, config=args.config, log=log).start(timeout=120.0)
+    log.info("starting the daemon (its output in %s)", daemon_log)
+    overrides = [word for override in args.overrides for word in ("--set", override)]
+    daemon = DaemonProcess(*overrides, record=record, config=args.config, log=daemon_log).start(timeout=120.0)
     try:
         with daemon.client() as client:
             client.become_operator("demo")
             available = client.style()["available"]
             if available == ["none"]:
-                print("npst demo: no style policies loaded (policies/weights); running without styles", flush=True)
+                log.warning("no style policies loaded (policies/weights); running without styles")
             schedule = style_schedule(available, args.duration)
             pending = list(schedule)
 
@@ -48,17 +51,17 @@ def run_demo(args) -> int:
                     _, style, strength = pending.pop(0)
                     reply = client.style(style, strength)
                     state = "ok" if reply.get("ok") else f"refused: {reply.get('error')}"
-                    print(f"npst demo: t={t:5.1f} s style {style} strength {strength:.1f} ({state})", flush=True)
+                    log.info("t=%5.1f s style %s strength %.1f (%s)", t, style, strength, state)
 
             trajectory = shape_trajectory("figure8", ShapeSpec(speed=0.15))
-            print(f"npst demo: streaming a figure-eight for {args.duration:.0f} s", flush=True)
+            log.info("streaming a figure-eight for %.0f s", args.duration)
             sent = stream(client, trajectory, 50.0, args.duration, on_tick=switch)
-            print(f"npst demo: sent {sent} commands", flush=True)
+            log.info("sent %d commands", sent)
             time.sleep(0.3)  # let the watchdog bring the arm to a stop on camera
     finally:
         code = daemon.stop()
     if code != 0:
-        print(f"npst demo: the daemon exited with {code}; see {log}", file=sys.stderr)
+        log.error("the daemon exited with %d; see %s", code, daemon_log)
         return 1
     print(format_summary(summarise(record)))
     print(f"\nrecording: {record}\nopen it with: .venv/bin/rerun {record}")

@@ -6,8 +6,8 @@ the daemon's, so TLS and access control apply here too) and holds it until SIGIN
 
 from __future__ import annotations
 
+import logging
 import signal
-import sys
 import threading
 
 import zenoh
@@ -15,7 +15,7 @@ import zenoh
 from service.bus import zenoh_config
 from service.config import ZenohConfig
 
-DEFAULT_LISTEN = "tcp/127.0.0.1:7447"
+log = logging.getLogger(__name__)
 
 
 def router_config(listen: list[str], connect: list[str], config_file: str | None) -> zenoh.Config:
@@ -32,5 +32,5 @@ def run_router(listen: list[str], connect: list[str], config_file: str | None, d
         stop.wait(duration)
     finally:
         session.close()
-    print("npst router: stopped", file=sys.stderr, flush=True)
+    log.info("stopped")
     return 0

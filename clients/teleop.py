@@ -8,10 +8,12 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from clients.api import NpstClient
+if TYPE_CHECKING:  # the client (and Zenoh) load only where a trajectory is streamed
+    from clients.api import NpstClient
 
 SHAPES = ("line", "circle", "figure8", "square")
 

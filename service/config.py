@@ -352,9 +352,10 @@ def _without_other_modes(data: dict, mode: Mode) -> dict:
     return kept
 
 
-def build_config(data: Any, overrides: Sequence[str] = ()) -> DaemonConfig:
-    """Validate YAML ``data`` with ``--set`` style ``overrides`` (``KEY=VALUE``) applied on top."""
-    merged = apply_overrides(data, [parse_override(text) for text in overrides])
+def build_config(data: Any, overrides: Sequence[str] = (), values: Sequence[tuple[str, Any]] = ()) -> DaemonConfig:
+    """Validate YAML ``data`` with ``--set`` style ``overrides`` (``KEY=VALUE``) applied on top, then
+    ``values`` (dotted key, typed value: what a command-line flag stands for)."""
+    merged = apply_overrides(data, [*(parse_override(text) for text in overrides), *values])
     if not isinstance(merged, dict):
         raise ConfigError(f"config key '<root>' must be a mapping, got {type(merged).__name__}")
     return build(DaemonConfig, _without_other_modes(merged, _mode_of_data(merged)))
@@ -372,9 +373,11 @@ def read_yaml(path: str | Path) -> Any:
         raise ConfigError(f"config file {path} is not valid YAML: {error}") from None
 
 
-def load_config(path: str | Path | None, overrides: Sequence[str] = ()) -> DaemonConfig:
-    """Read and validate a YAML config file (``None``: the defaults), then the ``KEY=VALUE`` overrides."""
-    return build_config(None if path is None else read_yaml(path), overrides)
+def load_config(path: str | Path | None, overrides: Sequence[str] = (),
+                values: Sequence[tuple[str, Any]] = ()) -> DaemonConfig:
+    """Read and validate a YAML config file (``None``: the defaults) with the ``KEY=VALUE`` overrides and
+    the typed ``values`` applied on top."""
+    return build_config(None if path is None else read_yaml(path), overrides, values)
 
 
 def effective_data(config: DaemonConfig) -> dict:

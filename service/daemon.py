@@ -11,6 +11,7 @@ write error) only stops the recording, with an error event: control goes on.
 
 from __future__ import annotations
 
+import logging
 import os
 import signal
 import socket
@@ -27,6 +28,8 @@ from service.recording import Recorder
 
 # The control thread must get the interpreter back quickly when it wakes for its next tick.
 GIL_SWITCH_INTERVAL_S = 0.0002
+
+log = logging.getLogger(__name__)
 
 
 def default_recording_path(directory: str, robot: str) -> Path:
@@ -128,7 +131,7 @@ class Daemon:
             self.bus.withdraw_token("alive")
             self.bus.withdraw_token(f"daemon/{self.instance}")
         except Exception as error:  # noqa: BLE001 - the session may be what failed
-            print(f"npst daemon: could not withdraw alive: {error}", file=sys.stderr)
+            log.error("could not withdraw alive: %s", error)
         self._failed.set()
 
     def stop(self) -> None:
@@ -142,7 +145,7 @@ class Daemon:
         try:
             self._publish_and_record()
         except Exception as error:  # noqa: BLE001 - what failed before may fail again: still close cleanly
-            print(f"npst daemon: last publish failed: {error}", file=sys.stderr)
+            log.error("last publish failed: %s", error)
         if self.recorder is not None:
             self.recorder.close()
         self.bus.close()
@@ -151,10 +154,11 @@ class Daemon:
         """Block until SIGINT/SIGTERM (or ``duration`` seconds); a second signal exits at once."""
         stop = threading.Event()
 
-        def on_signal(*_) -> None:
+        def on_signal(signum: int, _frame) -> None:
             if stop.is_set():
-                print("npst daemon: second signal, exiting without a clean stop", file=sys.stderr, flush=True)
-                os._exit(130)
+                log.error("second signal (%s), exiting without a clean stop", signal.Signals(signum).name)
+                os._exit(128 + signum)  # the shell's convention for a death by that signal
+            log.info("%s: stopping cleanly (a second signal exits at once)", signal.Signals(signum).name)
             stop.set()
 
         for signum in (signal.SIGINT, signal.SIGTERM):
@@ -190,7 +194,7 @@ class Daemon:
         except Exception as error:
             self._publish_failures += 1
             if self._publish_failures == 1:
-                print(f"npst daemon: publish failed: {error}", file=sys.stderr)
+                log.error("publish failed: %s", error)
             if self._publish_failures >= self.config.control.state_rate_hz:
                 raise RuntimeError(f"publishing has failed for a second: {error!r}") from error
         if self.recorder is not None:
@@ -217,7 +221,7 @@ class Daemon:
         try:
             recorder.close()
         except Exception as error:  # noqa: BLE001 - closing a broken sink may fail too
-            print(f"npst daemon: closing the recording failed: {error}", file=sys.stderr)
+            log.error("closing the recording failed: %s", error)
 
 
 def run_daemon(config: DaemonConfig, record_path: Path | None, viewer_url: str | None,
@@ -226,18 +230,18 @@ def run_daemon(config: DaemonConfig, record_path: Path | None, viewer_url: str |
     try:
         daemon.start()
     except DuplicateDaemon as error:
-        print(f"npst daemon: {error}", file=sys.stderr, flush=True)
+        log.error("%s", error)
         daemon.mode.stop()
-        return 3
+        return 1
     where = ", ".join(config.zenoh.listen) or "default endpoints"
     print(f"npst daemon: robot '{daemon.robot_name}' ready on {where}; keys {daemon.bus.prefix}/*", flush=True)
     if daemon.recorder is not None and daemon.recorder.path is not None:
-        print(f"npst daemon: recording to {daemon.recorder.path}", flush=True)
+        log.info("recording to %s", daemon.recorder.path)
     try:
         daemon.wait(duration)
     finally:
         daemon.stop()
         print(f"npst daemon: stopped after {daemon.mode.summary()}", flush=True)
     if daemon.failure is not None:
-        print(f"npst daemon: {daemon.failure}", file=sys.stderr, flush=True)
+        log.error("%s", daemon.failure)
     return daemon.exit_code

@@ -11,8 +11,10 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
+import logging
 from pathlib import Path
+
+log = logging.getLogger(__name__)
 
 DEFAULT_WEIGHTS = Path(__file__).resolve().parents[2] / "policies" / "weights"
 EVAL_STYLES = ("happy", "calm", "sad", "angry")  # the order pairs classifier seeds with classes: keep it fixed
@@ -98,8 +100,7 @@ def run_eval_styles(args: argparse.Namespace) -> int:
 
     torch.set_num_threads(1)  # the daemon's policy worker runs on one thread too; timings are per step
     if args.validation and args.update_metadata:
-        print("npst eval styles: --update-metadata records the default shapes' figures; drop --validation",
-              file=sys.stderr)
+        log.error("--update-metadata records the default shapes' figures; drop --validation")
         return 2
     try:
         _check_steps(args.steps)
@@ -118,7 +119,7 @@ def run_eval_styles(args: argparse.Namespace) -> int:
         if args.policies is not None and not seed_policies:
             raise ValueError(f"{args.policies}: no policy files of the styles {', '.join(args.styles)}")
     except (PolicyFileError, FileNotFoundError, ValueError) as error:
-        print(f"npst eval styles: {error}", file=sys.stderr)
+        log.error("%s", error)
         return 2
     from policies.npst3.evaluation.judges import fit_judges
 
@@ -206,7 +207,7 @@ def run_eval_select(args: argparse.Namespace) -> int:
         styles = tuple(dict.fromkeys([*EVAL_STYLES, args.style]))
         data = style_set(args.data, first.info["preset"], styles)
     except (PolicyFileError, FileNotFoundError, ValueError) as error:
-        print(f"npst eval select: {error}", file=sys.stderr)
+        log.error("%s", error)
         return 2
     judges = fit_judges({s: d.windows for s, d in data.items()})
     scores = score_candidates(candidates, args.style, data, judges, first.info["loss_network"],
@@ -215,7 +216,7 @@ def run_eval_select(args: argparse.Namespace) -> int:
     print(format_scores(scores, args.style))
     best = scores[0]
     if not best.qualifies:
-        print("npst eval select: no candidate is within the content limits; nothing installed", file=sys.stderr)
+        log.error("no candidate is within the content limits; nothing installed")
         return 1
     print(f"best: {best.name}")
     if args.install:

@@ -9,8 +9,10 @@ thesis authors' data, like the takes, and is not committed. Use it with ``--auto
 from __future__ import annotations
 
 import argparse
-import sys
+import logging
 from pathlib import Path
+
+log = logging.getLogger(__name__)
 
 
 def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -34,7 +36,7 @@ def run_import_ae(args: argparse.Namespace) -> int:
         model = autoencoder_from_keras(args.h5, args.robot_threshold_mm)
         metadata = import_metadata(args.h5)
     except (ValueError, FileNotFoundError, RuntimeError) as error:
-        print(f"npst import-ae: {error}", file=sys.stderr)
+        log.error("%s", error)
         return 2
     out = args.out or DEFAULT_IMPORT_PATH
     save_autoencoder(model, out, metadata)

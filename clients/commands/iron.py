@@ -4,21 +4,27 @@
     npst iron --push 0,0,40 --duration 0.5    # push the forearm up with 40 N for half a second
     npst iron --restart                       # back to the start pose, then iron again
 
-The payload is a msgpack map on ``npst/teo/iron``; the daemon checks it against its limits
-(``iron.max_board_shift``, ``iron.max_push_force``, ``iron.max_push_s``) and OET recovers at its next
-perception.
+The message goes through :meth:`clients.api.NpstClient.iron` to ``npst/<robot>/iron``; the daemon checks
+it against its limits (``iron.max_board_shift``, ``iron.max_push_force``, ``iron.max_push_s``) and OET
+recovers at its next perception.
 """
 
 from __future__ import annotations
 
 import argparse
+import logging
 import math
 
 import msgpack
 
-from clients.commands.paint import DEFAULT_ENDPOINT, send
+from clients.api import iron_message
+from clients.commands.options import add_endpoint_arguments
+from clients.commands.paint import send
+from clients.defaults import TEO_ROBOT
 
-KEY = "npst/teo/iron"
+PUSH_S = 0.5
+
+log = logging.getLogger(__name__)
 
 
 def parse_vector(text: str) -> list[float]:
@@ -32,12 +38,17 @@ def parse_vector(text: str) -> list[float]:
     return values
 
 
-def payload(args: argparse.Namespace) -> bytes:
+def message(args: argparse.Namespace) -> dict:
     if args.restart:
-        return msgpack.packb({"restart": True})
+        return iron_message(restart=True)
     if args.board is not None:
-        return msgpack.packb({"board": args.board})
-    return msgpack.packb({"push": args.push, "duration": args.duration})
+        return iron_message(board=args.board)
+    return iron_message(push=args.push, duration=args.duration)
+
+
+def payload(args: argparse.Namespace) -> bytes:
+    """The msgpack bytes ``NpstClient.iron`` puts for these arguments."""
+    return msgpack.packb(message(args))
 
 
 def handle(args: argparse.Namespace) -> int:
@@ -47,7 +58,12 @@ def handle(args: argparse.Namespace) -> int:
         what = f"board moved by {args.board} m"
     else:
         what = f"arm pushed with {args.push} N for {args.duration:g} s"
-    return send(args, payload(args), what, "iron")
+    try:
+        sent = message(args)  # checked before a session opens
+    except ValueError as error:
+        log.error("%s", error)
+        return 2
+    return send(args, "iron", lambda c: c.iron(**sent), what)
 
 
 def register(subparsers) -> None:
@@ -57,8 +73,7 @@ def register(subparsers) -> None:
     what.add_argument("--board", type=parse_vector, metavar="DX,DY,DZ", help="move the board (m)")
     what.add_argument("--push", type=parse_vector, metavar="FX,FY,FZ", help="push the forearm (N)")
     what.add_argument("--restart", action="store_true", help="once the action is over: iron again from the start")
-    parser.add_argument("--duration", type=float, default=0.5, help="seconds a --push lasts (default 0.5)")
-    parser.add_argument("--connect", action="append", metavar="ENDPOINT",
-                        help=f"Zenoh endpoint of the daemon (repeatable; default {DEFAULT_ENDPOINT})")
-    parser.add_argument("--key", default=KEY, help=f"Zenoh key (default {KEY})")
+    parser.add_argument("--duration", type=float, default=PUSH_S,
+                        help=f"seconds a --push lasts (default {PUSH_S:g}; the daemon caps it at iron.max_push_s)")
+    add_endpoint_arguments(parser, robot=TEO_ROBOT)
     parser.set_defaults(handler=handle)

@@ -14,8 +14,10 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import sys
+import logging
 from pathlib import Path
+
+log = logging.getLogger(__name__)
 
 DEFAULT_TESTS = Path(__file__).resolve().parents[3] / "shared" / "data" / "npst3-original" / "test-trajectories"
 TERMS = ("content", "style", "position", "endpoint", "velocity", "kinematic")
@@ -133,7 +135,7 @@ def run_optimize(args: argparse.Namespace) -> int:
             if not 0 <= index < len(windows[style]):
                 raise ValueError(f"--style-window {index}: {style!r} has {len(windows[style])} windows")
     except (ValueError, FileNotFoundError) as error:
-        print(f"npst optimize: {error}", file=sys.stderr)
+        log.error("%s", error)
         return 2
 
     torch.set_num_threads(1)

@@ -3,21 +3,23 @@
     npst paint --cells 3,7      # put {cells: [3, 7]} on npst/teo/paint
     npst paint --reset          # put {reset: true}
 
-Cells are indexed row-major from the top left of the wall (see ``policies.cgda.paint``). The payload is
-a msgpack map; the daemon's paint mode subscribes to the key and the OET loop sees the cells at its next
-perception step.
+Cells are indexed row-major from the top left of the wall (see ``policies.cgda.paint``). The message goes
+through :meth:`clients.api.NpstClient.paint` to ``npst/<robot>/paint``; the daemon's paint mode checks it
+against its wall and the OET loop sees the cells at its next perception step.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
-import sys
+import logging
 
 import msgpack
 
-KEY = "npst/teo/paint"
-DEFAULT_ENDPOINT = "tcp/127.0.0.1:7447"
+from clients.api import paint_message
+from clients.commands.options import add_endpoint_arguments, client
+from clients.defaults import TEO_ROBOT
+
+log = logging.getLogger(__name__)
 
 
 def parse_cells(text: str) -> list[int]:
@@ -40,40 +42,32 @@ def parse_cells(text: str) -> list[int]:
     return cells
 
 
+def message(args: argparse.Namespace) -> dict:
+    return paint_message(reset=True) if args.reset else paint_message(cells=args.cells)
+
+
 def payload(args: argparse.Namespace) -> bytes:
-    message: dict = {"reset": True} if args.reset else {"cells": list(args.cells)}
-    return msgpack.packb(message)
+    """The msgpack bytes ``NpstClient.paint`` puts for these arguments."""
+    return msgpack.packb(message(args))
 
 
-def open_session(endpoints: list[str]):
-    import zenoh
-
-    config = zenoh.Config()
-    config.insert_json5("mode", '"peer"')
-    config.insert_json5("scouting/multicast/enabled", "false")
-    config.insert_json5("connect/endpoints", json.dumps(endpoints))
-    return zenoh.open(config)
-
-
-def send(args: argparse.Namespace, payload: bytes, what: str, command: str = "paint") -> int:
-    """Put ``payload`` on ``args.key`` through a Zenoh session to ``args.connect``; say ``what`` it did."""
-    endpoints = args.connect or [DEFAULT_ENDPOINT]
+def send(args: argparse.Namespace, suffix: str, put, what: str) -> int:
+    """Open a client for ``args``' endpoints, ``put(client)`` the message, say ``what`` was sent."""
     try:
-        session = open_session(endpoints)
+        with client(args) as session:
+            put(session)
+            key = f"{session.prefix}/{suffix}"
     except Exception as error:  # noqa: BLE001 - zenoh raises its own error types
-        print(f"npst {command}: cannot open a Zenoh session to {', '.join(endpoints)}: {error}", file=sys.stderr)
+        log.error("cannot send on %s: %s", f"npst/{args.robot}/{suffix}", error)
         return 1
-    try:
-        session.put(args.key, payload)
-    finally:
-        session.close()
-    print(f"npst {command}: {what} (put on {args.key})")
+    print(f"npst {suffix}: {what} (put on {key})")
     return 0
 
 
 def handle(args: argparse.Namespace) -> int:
     what = "reset the wall" if args.reset else f"cells {','.join(map(str, args.cells))} painted by the collaborator"
-    return send(args, payload(args), what)
+    sent = message(args)
+    return send(args, "paint", lambda c: c.paint(**sent), what)
 
 
 def register(subparsers) -> None:
@@ -82,7 +76,5 @@ def register(subparsers) -> None:
     what = parser.add_mutually_exclusive_group(required=True)
     what.add_argument("--cells", type=parse_cells, help="comma-separated cell indices, e.g. 3,7")
     what.add_argument("--reset", action="store_true", help="start a fresh wall")
-    parser.add_argument("--connect", action="append", metavar="ENDPOINT",
-                        help=f"Zenoh endpoint of the daemon (repeatable; default {DEFAULT_ENDPOINT})")
-    parser.add_argument("--key", default=KEY, help=f"Zenoh key (default {KEY})")
+    add_endpoint_arguments(parser, robot=TEO_ROBOT)
     parser.set_defaults(handler=handle)

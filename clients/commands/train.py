@@ -8,8 +8,10 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
+import logging
 from pathlib import Path
+
+log = logging.getLogger(__name__)
 
 DEFAULT_WEIGHTS = Path(__file__).resolve().parents[2] / "policies" / "weights"
 
@@ -72,7 +74,7 @@ def run_train(args: argparse.Namespace) -> int:
             raise ValueError("--snapshot-every must be positive")
         loss_network = load_or_train_autoencoder(preset, args.autoencoder, progress=not args.no_progress)
     except (ValueError, FileNotFoundError) as error:
-        print(f"npst train: {error}", file=sys.stderr)
+        log.error("%s", error)
         return 2
 
     config = TrainConfig(style=style, preset=preset, seed=args.seed, total_steps=args.steps,

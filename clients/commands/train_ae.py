@@ -6,8 +6,10 @@
 from __future__ import annotations
 
 import argparse
-import sys
+import logging
 from pathlib import Path
+
+log = logging.getLogger(__name__)
 
 
 def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -57,7 +59,7 @@ def run_train_ae(args: argparse.Namespace) -> int:
                                              stride=preset.window_steps // 2))
         extra = scale_each_to_threshold(np.concatenate(windows), preset.robot_threshold_mm) if windows else None
     except (ValueError, FileNotFoundError, MotionFormatError) as error:
-        print(f"npst train-ae: {error}", file=sys.stderr)
+        log.error("%s", error)
         return 2
     result = train_autoencoder(preset, args.seed, extra, args.epochs, progress=not args.no_progress)
     out = args.out or DEFAULT_AUTOENCODER_PATH

@@ -7,8 +7,10 @@
 from __future__ import annotations
 
 import argparse
-import sys
+import logging
 from pathlib import Path
+
+log = logging.getLogger(__name__)
 
 
 def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -38,7 +40,7 @@ def run_train_discrete(args: argparse.Namespace) -> int:
     try:
         preset = get_preset(args.preset, args.task)
     except ValueError as error:
-        print(f"npst train-discrete: {error}", file=sys.stderr)
+        log.error("%s", error)
         return 2
     torch.set_num_threads(max(1, args.threads))
     trained = train_policy(preset, args.policy, args.seed, args.checkpoints, resume=args.resume,

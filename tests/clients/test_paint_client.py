@@ -47,7 +47,7 @@ def test_cells_and_reset_arrive_over_real_zenoh():
         received.append(msgpack.unpackb(sample.payload.to_bytes()))
         arrived.set()
 
-    subscriber = session.declare_subscriber(paint.KEY, on_sample)
+    subscriber = session.declare_subscriber("npst/teo/paint", on_sample)  # the default robot: teo
     try:
         for argv, expected in ((["paint", "--cells", "3,7"], {"cells": [3, 7]}), (["paint", "--reset"], {"reset": True})):
             arrived.clear()

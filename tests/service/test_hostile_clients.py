@@ -142,15 +142,15 @@ def test_takeover_operator_policy(start_daemon):
         assert inbox.active_operator == "second"
 
 
-def test_a_second_daemon_with_the_same_robot_name_refuses_to_start(start_daemon, capsys):
+def test_a_second_daemon_with_the_same_robot_name_refuses_to_start(start_daemon, caplog):
     first = start_daemon(daemon_config())
     second = daemon_config()
     second.zenoh.connect = list(first.config.zenoh.listen)
     with pytest.raises(DuplicateDaemon, match=first.instance):
         Daemon(second).start()
     second.zenoh.listen = [free_local_endpoint()]
-    assert run_daemon(second, None, None, duration=1.0) == 3
-    assert first.instance in capsys.readouterr().err
+    assert run_daemon(second, None, None, duration=1.0) == 1
+    assert first.instance in caplog.text
     other = daemon_config()  # another robot name on the same network starts
     other.zenoh.connect = list(first.config.zenoh.listen)
     other.robot.name = "left"

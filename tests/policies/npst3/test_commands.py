@@ -23,12 +23,19 @@ def _parser():
     return parser
 
 
+def logged(caplog) -> str:
+    """The messages logged since the last call (the commands report errors through logging)."""
+    text = caplog.text
+    caplog.clear()
+    return text
+
+
 def _run(*argv):
     args = _parser().parse_args(list(argv))
     return args.handler(args)
 
 
-def test_train_from_a_style_file(tmp_path, capsys):
+def test_train_from_a_style_file(tmp_path, capsys, caplog):
     save_autoencoder(Autoencoder(channels=8), tmp_path / "ae.pt")
     t = np.arange(0, 12, 0.05)
     demo = tmp_path / "demo.csv"
@@ -44,25 +51,25 @@ def test_train_from_a_style_file(tmp_path, capsys):
     assert "wrote" in capsys.readouterr().out
 
 
-def test_train_argument_errors(tmp_path, capsys):
+def test_train_argument_errors(tmp_path, capsys, caplog):
     assert _run("train", "--style-file", str(tmp_path / "x.csv")) == 2
-    assert "--name" in capsys.readouterr().err
+    assert "--name" in logged(caplog)
     assert _run("train", "--style", "proud", "--autoencoder", str(tmp_path / "ae.pt")) == 2
     assert _run("train", "--style", "calm", "--preset", "gpu") == 2
-    assert "unknown preset" in capsys.readouterr().err
+    assert "unknown preset" in logged(caplog)
     assert _run("train", "--style", "calm", "--set", "offset_limit=25") == 2
-    assert "unknown preset field 'offset_limit'" in capsys.readouterr().err
+    assert "unknown preset field 'offset_limit'" in logged(caplog)
 
 
-def test_train_ae_with_motion_file(tmp_path, capsys):
+def test_train_ae_with_motion_file(tmp_path, capsys, caplog):
     t = np.arange(0, 20, 0.01)
     np.save(tmp_path / "m.npy", np.stack([t, np.sin(t), np.cos(t), 0 * t], axis=1))
     assert _run("train-ae", "--epochs", "1", "--motion", str(tmp_path / "m.npy"), "--out", str(tmp_path / "ae.pt"),
                 "--no-progress") == 0
-    assert (tmp_path / "ae.pt").is_file() and "m.npy" not in capsys.readouterr().err
+    assert (tmp_path / "ae.pt").is_file() and "m.npy" not in logged(caplog)
 
 
-def test_eval_styles_prints_confusion_and_updates_metadata(tmp_path, capsys):
+def test_eval_styles_prints_confusion_and_updates_metadata(tmp_path, capsys, caplog):
     net = Autoencoder(channels=8)
     for style in ("happy", "calm", "sad", "angry"):
         save_policy(tmp_path / f"{style}.pt", Actor(CPU), CPU, style, net, {"seed": 0})
@@ -77,13 +84,13 @@ def test_eval_styles_prints_confusion_and_updates_metadata(tmp_path, capsys):
     assert "validation shapes" in capsys.readouterr().out
     before = (tmp_path / "calm.json").read_text()
     assert _run("eval", "styles", "--weights", str(tmp_path), "--validation", "--update-metadata") == 2
-    assert "drop --validation" in capsys.readouterr().err
+    assert "drop --validation" in logged(caplog)
     assert _run("eval", "styles", "--weights", str(tmp_path), "--steps", "10") == 2
-    assert "at least 50" in capsys.readouterr().err
+    assert "at least 50" in logged(caplog)
     assert (tmp_path / "calm.json").read_text() == before
     (tmp_path / "sad.pt").unlink()
     assert _run("eval", "styles", "--weights", str(tmp_path)) == 2
-    assert "sad.pt" in capsys.readouterr().err
+    assert "sad.pt" in logged(caplog)
 
 
 def test_eval_reuses_an_existing_eval_command():
@@ -95,7 +102,7 @@ def test_eval_reuses_an_existing_eval_command():
     assert parser.parse_args(["eval", "styles"]).handler is eval_styles.run_eval_styles
 
 
-def test_eval_select_installs_the_best_candidate(tmp_path, capsys):
+def test_eval_select_installs_the_best_candidate(tmp_path, capsys, caplog):
     net = Autoencoder(channels=8)
     for seed in (1, 2):
         torch.manual_seed(seed)
@@ -111,12 +118,12 @@ def test_eval_select_installs_the_best_candidate(tmp_path, capsys):
     assert meta["seed"] == int(meta["selection"]["chosen"][5]) and load_policy(installed / "calm.pt").info["style"] == "calm"
 
     assert _run("eval", "select", "--style", "calm", str(tmp_path / "other"), "--install", str(installed)) == 2
-    assert "not calm policies" in capsys.readouterr().err
+    assert "not calm policies" in logged(caplog)
     (tmp_path / "empty").mkdir()
     assert _run("eval", "select", "--style", "calm", str(tmp_path / "empty")) == 2
-    assert "no candidate" in capsys.readouterr().err
+    assert "no candidate" in logged(caplog)
     assert _run("eval", "select", "--style", "calm", str(tmp_path / "missing.pt")) == 2
-    assert "missing.pt" in capsys.readouterr().err
+    assert "missing.pt" in logged(caplog)
     assert _run("eval", "select", "--style", "calm", str(tmp_path / "runs"), "--max-content-mm", "-1") == 1
-    assert "nothing installed" in capsys.readouterr().err
+    assert "nothing installed" in logged(caplog)
     assert json.loads((installed / "calm.json").read_text()) == meta

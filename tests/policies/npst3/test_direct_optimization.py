@@ -104,7 +104,7 @@ def test_speed_and_size_figures():
     assert extent_mm(fast) == pytest.approx(2.5 * extent_mm(slow))
 
 
-def test_the_command_prints_every_term_and_records_to_rerun(tmp_path, capsys):
+def test_the_command_prints_every_term_and_records_to_rerun(tmp_path, capsys, caplog):
     save_autoencoder(_network(), tmp_path / "ae.pt")
     parser = argparse.ArgumentParser()
     optimize.register(parser.add_subparsers())
@@ -119,10 +119,10 @@ def test_the_command_prints_every_term_and_records_to_rerun(tmp_path, capsys):
     assert {"/optimize/calm/line/content", "/optimize/calm/line/style", "/optimize/calm/line/generated"} <= paths
     args = parser.parse_args(["optimize", "--style", "calm", "--content", "zigzag", "--loss-network",
                               str(tmp_path / "ae.pt"), "--tests", str(tmp_path / "none")])
-    assert args.handler(args) == 2 and "unknown content 'zigzag'" in capsys.readouterr().err
+    assert args.handler(args) == 2 and "unknown content 'zigzag'" in caplog.text
     args = parser.parse_args(["optimize", "--style", "calm", "--content", "sine-test", "--loss-network",
                               str(tmp_path / "ae.pt"), "--tests", str(tmp_path / "none")])
-    assert args.handler(args) == 2 and "test trajectories line, sine, square are not in" in capsys.readouterr().err
+    assert args.handler(args) == 2 and "test trajectories line, sine, square are not in" in caplog.text
 
 
 def test_only_the_chosen_terms_are_optimised():

@@ -56,7 +56,7 @@ def test_bad_files_are_refused_with_their_name(tmp_path):
 
 
 @pytest.mark.skipif(not TRAINED.is_dir(), reason=f"{TRAINED} is absent: the thesis' trained loss network is untested")
-def test_the_thesis_encoder_matches_the_numpy_forward_pass_and_the_command_writes_it(tmp_path, capsys):
+def test_the_thesis_encoder_matches_the_numpy_forward_pass_and_the_command_writes_it(tmp_path, capsys, caplog):
     for name in ("encoder.h5", "autoencoder.h5"):
         _check_against_numpy(TRAINED / name)
     parser = argparse.ArgumentParser()
@@ -70,4 +70,4 @@ def test_the_thesis_encoder_matches_the_numpy_forward_pass_and_the_command_write
     with torch.no_grad():
         assert float(((loaded(x) - x) ** 2).mean()) < 0.1 * float((x ** 2).mean())
     args = parser.parse_args(["import-ae", "--h5", str(tmp_path / "none.h5"), "--out", str(tmp_path / "x.pt")])
-    assert args.handler(args) == 2 and "none.h5" in capsys.readouterr().err and not (tmp_path / "x.pt").exists()
+    assert args.handler(args) == 2 and "none.h5" in caplog.text and not (tmp_path / "x.pt").exists()
