@@ -1,8 +1,18 @@
-"""Real-time pacing of a fixed-rate loop, with the health figures the daemon reports."""
+"""Real-time pacing of a fixed-rate loop, and the one paced loop every mode runs in.
+
+:class:`RealTimeClock` sleeps to each tick's deadline and keeps the health figures the daemon reports
+(overruns, real-time factor). :class:`PacedLoop` ticks a mode with it until told to stop and gives all
+modes the same failure path: a tick that raises faults the mode, and from then on the loop ticks the
+mode's hold-on-fault step instead, so the robot is brought to rest and held there, never left where a
+half-done tick put it, and the physics keeps running until the daemon exits.
+"""
 
 from __future__ import annotations
 
+import threading
 import time
+import traceback
+from typing import Protocol
 
 
 class RealTimeClock:
@@ -30,3 +40,55 @@ class RealTimeClock:
         elapsed = time.monotonic() - self._start
         if elapsed > 0:
             self.real_time_factor = min(self.ticks * self.period / elapsed, 10.0)
+
+
+class PacedMode(Protocol):
+    """What :class:`PacedLoop` needs from a mode."""
+
+    @property
+    def faulted(self) -> bool:
+        """True once :meth:`fault` was called (by the loop or by any other thread)."""
+
+    def tick(self) -> None:
+        """One control step in normal operation (may raise: the loop faults the mode)."""
+
+    def hold_on_fault(self) -> None:
+        """One control step once faulted: bring the robot to rest, or keep it there. An exception
+        here is not caught: nothing is left to hold the robot with, so the loop ends with it and the
+        daemon's supervisor reports it."""
+
+    def fault(self, reason: str, detail: str = "") -> None:
+        """Stop obeying commands and plans from now on (any thread; only the first call counts).
+        ``detail`` is the traceback, for the error event."""
+
+
+class PacedLoop:
+    """Ticks a :class:`PacedMode` every ``period`` seconds of wall time until ``stop`` is set.
+
+    ``overruns`` and ``real_time_factor`` are the clock's figures (read them from any thread). Usage::
+
+        loop = PacedLoop(robot.timestep)
+        loop.run(stop_event, mode)   # on the control thread; returns once stop_event is set
+    """
+
+    def __init__(self, period: float) -> None:
+        self.clock = RealTimeClock(period)
+
+    @property
+    def overruns(self) -> int:
+        return self.clock.overruns
+
+    @property
+    def real_time_factor(self) -> float:
+        return self.clock.real_time_factor
+
+    def run(self, stop: threading.Event, mode: PacedMode) -> None:
+        while not stop.is_set():
+            self.clock.wait()
+            if mode.faulted:
+                mode.hold_on_fault()
+                continue
+            try:
+                mode.tick()
+            except Exception as error:  # noqa: BLE001 - a bug in a tick must hold the robot, not end the thread
+                mode.fault(f"control tick failed: {error!r}", traceback.format_exc(limit=8))

@@ -3,8 +3,15 @@
 Rows are buffered and sent as columns once per flush interval, so a long run makes few chunks. A
 long run is also split into segment files (``<name>.rrd``, ``<name>.part2.rrd``, ...) every
 ``rotate_after_s`` of simulated time; they share one recording id, so each file's footer index stays
-bounded and the viewer still shows one recording. What to log is up to the daemon's mode: see
-``teleop_recording.py`` and ``paint_recording.py``.
+bounded and the viewer still shows one recording. What to log is up to the daemon's mode: each mode's
+``recording.py`` (``service/teleop``, ``service/paint``, ``service/iron``, with what paint and iron share in
+``service/oet``) holds its schema, the entity paths and event kinds it writes and the summary that reads
+them back (``npst review``, through :mod:`service.recording_reader`). Each marks the recording with its
+mode (:meth:`Recorder.mark_mode`), so the review knows which summary applies without guessing.
+
+An event is written under ``events/<kind>`` as a text line for the viewer and, beside it, its data map
+as JSON in a column of its own (``EVENT_DATA``: one string column, so no field can change type between
+events), so a summary reads facts, never the text meant for people.
 
 Retention keeps a daemon that runs for days from filling its disk: at start and at each rotation the
 oldest ``.rrd`` files of the recording directory go once their total or their age passes the limits,
@@ -13,6 +20,7 @@ never the segment being written. Below ``min_free_mb`` of free disk the daemon s
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import sys
@@ -32,7 +40,18 @@ from service.events import Event
 from service.robots.base import LinkFrame, LinkGeometry
 
 SIM_TIMELINE = "sim_time"
+MODE_ENTITY = "meta/mode"  # static text: the mode that wrote the recording (teleop, paint, iron)
+EVENTS_PREFIX = "events"
+EVENT_DATA = "event_data"  # the column beside each event's TextLog: its data map as JSON
 EVENT_LEVELS = {"error": "ERROR", "rejected": "WARN", "watchdog": "WARN", "clamped": "DEBUG"}
+
+
+def event_entity(kind: str) -> str:
+    return f"{EVENTS_PREFIX}/{kind}"
+
+
+def encode_event_data(data: dict) -> str:
+    return json.dumps(data, default=repr, sort_keys=True)
 
 
 def segment_path(path: Path, index: int) -> Path:
@@ -193,10 +212,16 @@ class Recorder:
     def static(self, entity: str, archetype) -> None:
         self._stream.log(entity, archetype, static=True)
 
+    def mark_mode(self, mode: str) -> None:
+        """Say which mode wrote this recording (call from the mode's static logging: every segment has it)."""
+        self.static(MODE_ENTITY, rr.TextDocument(mode))
+
     def event(self, event: Event) -> None:
         self._stream.set_time(SIM_TIMELINE, duration=self.time)
         self._stream.set_time("wall_time", timestamp=event.wall_time)
-        self._stream.log(f"events/{event.kind}", rr.TextLog(event.message, level=EVENT_LEVELS.get(event.kind, "INFO")))
+        text = rr.TextLog(event.message, level=EVENT_LEVELS.get(event.kind, "INFO"))
+        data = rr.AnyValues(**{EVENT_DATA: encode_event_data(event.data)})
+        self._stream.log(event_entity(event.kind), text, data)
 
     def link_shapes(self, prefix: str, geometry: list[LinkGeometry], colour=(230, 230, 235)) -> None:
         """Static capsules of a robot's links, each under ``<prefix>/<link>/shape``."""

@@ -29,8 +29,11 @@ from policies.cgda.oet import OetPlanner, PerceivedState
 from policies.cgda.optimizers import make_optimizer
 from service.bus import Bus
 from service.config import DaemonConfig
-from service.iron.recording import IronRecording
+from service.iron.recording import DISTURBANCE_EVENT, IronRecording
+from service.iron.state import IronSnapshot
 from service.oet.mode import OetMode
+from service.oet.recording import INFO_EVENT, REJECTED_EVENT
+from service.oet.state import Status
 from service.robots.teo import TeoBackend, TeoMentalSimulator
 from service.wire import CommandRejected, decode_payload
 
@@ -97,7 +100,7 @@ class IronMode(OetMode):
             if "restart" in message and message["restart"] is not True:
                 raise CommandRejected("bad_restart", "'restart' must be true")
         except CommandRejected as rejection:
-            self.events.put("rejected", rejection.detail, reason=rejection.reason)
+            self.events.put(REJECTED_EVENT, rejection.detail, reason=rejection.reason)
             return
         with self._lock:
             self._pending.append(message)
@@ -105,8 +108,8 @@ class IronMode(OetMode):
     def start(self) -> None:
         super().start()
         if self._missing:
-            self.events.put("info", self._missing)
-        self.events.put("info", f"iron mode: {self.source}, {self.planner.n} goals, board at "
+            self.events.put(INFO_EVENT, self._missing)
+        self.events.put(INFO_EVENT, f"iron mode: {self.source}, {self.planner.n} goals, board at "
                         f"{np.round(self.robot.board_top(), 3).tolist()}")
 
     # --- OetMode hooks --------------------------------------------------------------------
@@ -121,6 +124,13 @@ class IronMode(OetMode):
         force = self.robot.pressing_force()
         self._forces.append(force)
         self.peak_force = max(self.peak_force, force)
+        self._count_down_push()
+
+    def hold_on_fault(self) -> None:
+        super().hold_on_fault()
+        self._count_down_push()  # a push is the world's, not the controller's: it still ends on time
+
+    def _count_down_push(self) -> None:
         if self._push_ticks:
             self._push_ticks -= 1
             if not self._push_ticks:
@@ -131,10 +141,10 @@ class IronMode(OetMode):
             self._returning = False
             self._restart_planner = True
 
-    def on_done(self) -> None:
-        state = self.sensed()
-        self.events.put("status", f"iron finished: {self.planner.status.reason}, force {state[3]:.1f} N, peak "
-                        f"{self.peak_force:.1f} N", status="done")
+    def done_report(self) -> tuple[str, dict]:
+        force = float(self.sensed()[3])
+        return (f"iron finished: {self.planner.status.reason}, force {force:.1f} N, peak {self.peak_force:.1f} N",
+                {"force": force, "peak_force": self.peak_force})
 
     def apply_messages(self) -> None:
         if not self._pending:
@@ -147,32 +157,28 @@ class IronMode(OetMode):
     def _apply(self, message: dict) -> None:
         if "board" in message:
             top = self.robot.move_board(message["board"])
-            self.events.put("disturbance", f"board moved to {np.round(top, 3).tolist()}", board=top.tolist())
+            self.events.put(DISTURBANCE_EVENT, f"board moved to {np.round(top, 3).tolist()}", board=top.tolist())
         if "push" in message:
             self.robot.push_arm(message["push"])
             self._push_ticks = max(1, int(round(message.get("duration", 0.5) / self.robot.timestep)))
-            self.events.put("disturbance", f"arm pushed with {message['push']} N", push=list(message["push"]))
+            self.events.put(DISTURBANCE_EVENT, f"arm pushed with {message['push']} N", push=list(message["push"]))
         if message.get("restart"):
-            if self.status != "done":
-                self.events.put("rejected", "restart: the action is not over yet", reason="busy")
+            if self.status != Status.DONE:
+                self.events.put(REJECTED_EVENT, "restart: the action is not over yet", reason="busy")
                 return
             self._returning = True
-            self.status = "moving"
+            self.set_status(Status.MOVING, "back to the start pose")
             self._waypoint = self.start_joints
-        elif self.status == "done":  # a disturbance after the end: OET goes on from the last goal
+        elif self.status == Status.DONE:  # a disturbance after the end: OET goes on from the last goal
             self.planner.resume()
-            self.status = "planning"
+            self.set_status(Status.PLANNING)
             self._need_plan.set()
 
     # --- state ----------------------------------------------------------------------------
-    def state_message(self) -> dict:
+    def snapshot(self) -> IronSnapshot:
         state = self.sensed()
-        return self.base_state() | {
-            "force": float(state[3]),
-            "peak_force": self.peak_force,
-            "features": self.task.features(state).tolist(),
-            "board_top": self.robot.board_top().tolist(),
-        }
+        return IronSnapshot(**self.base_fields(), force=float(state[3]), peak_force=self.peak_force,
+                            features=self.task.features(state).tolist(), board_top=self.robot.board_top().tolist())
 
     def summary(self) -> str:
         status = self.planner.status

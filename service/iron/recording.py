@@ -1,6 +1,7 @@
-"""What an iron run records: TEO, the iron and the board in 3D, the generalized goals in 3D, and as
-time series each feature (x, y, z relative to the board, the wrist force) beside the goal OET works
-towards, the raw wrist force, RIT and evaluations."""
+"""What an iron run records, and reads back: TEO, the iron and the board in 3D, the generalized goals in
+3D, and as time series each feature (x, y, z relative to the board, the wrist force) beside the goal OET
+works towards, the raw wrist force, RIT and evaluations (what every OET mode records is
+:mod:`service.oet.recording`)."""
 
 from __future__ import annotations
 
@@ -8,14 +9,37 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
-from service.oet.recording import OetRecording
+from service.oet.recording import OetRecording, format_oet, oet_summary
 from service.recording import Recorder
+from service.recording_reader import Recording
 from service.robots.base import LinkGeometry
 
+MODE = "iron"
 FEATURES = ("x", "y", "z", "force")
+
+# --- entity paths ------------------------------------------------------------------------------
+BOARD = "world/board"
+GOALS = "world/goals"
+WRIST_FORCE = "metrics/features/force/wrist"  # N, the raw sensor (the force feature is its mean)
+GOAL_INDEX = "metrics/search/goal_index"
+
+
+def perceived(feature: str) -> str:
+    return f"metrics/features/{feature}/perceived"
+
+
+def generalized(feature: str) -> str:
+    """The feature's value at the goal OET works towards."""
+    return f"metrics/features/{feature}/generalized"
+
+
+# --- event kinds -------------------------------------------------------------------------------
+DISTURBANCE_EVENT = "disturbance"  # data: board (the board's new top, m) or push (the force, N)
 
 
 class IronRecording(OetRecording):
+    mode = MODE
+
     def __init__(self, geometry: list[LinkGeometry], goals: np.ndarray, force_scale: float, half_size, rate_hz: float):
         super().__init__(geometry, rate_hz)
         self._goals = np.asarray(goals, dtype=float)
@@ -29,7 +53,7 @@ class IronRecording(OetRecording):
 
     def log_static(self, recorder: Recorder) -> None:
         super().log_static(recorder)
-        recorder.static("world/goals", rr.Points3D(self._goals[:, :3], radii=0.008, colors=[(40, 180, 90)]))
+        recorder.static(GOALS, rr.Points3D(self._goals[:, :3], radii=0.008, colors=[(40, 180, 90)]))
 
     def record(self, recorder: Recorder, mode) -> None:
         if not self.due(mode):
@@ -37,13 +61,41 @@ class IronRecording(OetRecording):
         recorder.at(mode.sim_seconds)
         self.record_robot(recorder, mode)
         top = mode.robot.board_top()
-        recorder.log("world/board", rr.Boxes3D(centers=[top], half_sizes=[self._half], colors=[(120, 170, 120)],
-                                              fill_mode="solid"))
+        recorder.log(BOARD, rr.Boxes3D(centers=[top], half_sizes=[self._half], colors=[(120, 170, 120)],
+                                       fill_mode="solid"))
         features = mode.task.features(mode.sensed()) * self._scale
         goal = mode.planner.goals[min(mode.planner.status.goal_index + 1, len(mode.planner.goals) - 1)] * self._scale
         for name, value, target in zip(FEATURES, features, goal):
-            recorder.scalar(f"metrics/features/{name}/perceived", float(value))
-            recorder.scalar(f"metrics/features/{name}/generalized", float(target))
-        recorder.scalar("metrics/features/force/wrist", mode.robot.pressing_force())
-        recorder.scalar("metrics/search/goal_index", mode.planner.status.goal_index)
+            recorder.scalar(perceived(name), float(value))
+            recorder.scalar(generalized(name), float(target))
+        recorder.scalar(WRIST_FORCE, mode.robot.pressing_force())
+        recorder.scalar(GOAL_INDEX, mode.planner.status.goal_index)
         self.record_planner(recorder, mode.planner)
+
+
+def summarise(recording: Recording) -> dict:
+    wrist = recording.values(WRIST_FORCE)
+    disturbances = recording.events(DISTURBANCE_EVENT)
+    final = {name: (recording.last(perceived(name)), recording.last(generalized(name))) for name in FEATURES}
+    return {
+        "mode": MODE,
+        "duration_s": float(np.ptp(recording.times(WRIST_FORCE))) if len(wrist) else 0.0,
+        "peak_wrist_force_n": float(wrist.max()) if len(wrist) else 0.0,
+        "final_features": {name: {"perceived": p, "goal": g} for name, (p, g) in final.items()},
+        "board_moves": sum("board" in e.data for e in disturbances),
+        "pushes": sum("push" in e.data for e in disturbances),
+        **oet_summary(recording),
+    }
+
+
+def format_summary(summary: dict) -> str:
+    final = summary["final_features"]
+    return "\n".join([
+        f"recording {summary['path']} (iron mode, {summary['segments']} segment(s))",
+        f"  duration               {summary['duration_s']:.1f} s",
+        f"  peak wrist force       {summary['peak_wrist_force_n']:.1f} N",
+        "  last features          " + ", ".join(f"{name} {v['perceived']:.3f} (goal {v['goal']:.3f})"
+                                                for name, v in final.items()),
+        f"  disturbances           {summary['board_moves']} board moves, {summary['pushes']} pushes",
+        *format_oet(summary),
+    ])

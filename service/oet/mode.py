@@ -5,13 +5,18 @@ through the joint executor (:class:`policies.cgda.motion.WaypointStepper`, Rucki
 the planner thread perceives, evolves the next waypoint with mental executions on its own MuJoCo data,
 and hands it over. Bus callbacks only store what they received; the control thread applies it.
 
-A fault (the planner thread raised, or another thread of the daemon failed) takes no more waypoints:
-the move under way is a rest-to-rest Ruckig trajectory within the joint limits, so the arm finishes it,
-comes to rest and holds there; the daemon then reports the fault and exits non-zero.
+The control thread is a :class:`service.pacing.PacedLoop`, the failure path every mode shares. A
+fault (a control tick or the planner thread raised, or another thread of the daemon failed) takes no
+more waypoints: the move under way is a rest-to-rest Ruckig trajectory within the joint limits, so
+:meth:`OetMode.hold_on_fault` lets the arm finish it, come to rest and hold there; the daemon then
+reports the fault and exits non-zero.
 
-A mode provides :meth:`perceive` and may hook :meth:`apply_messages` (each tick, first),
-:meth:`after_step` (each tick, after the physics step), :meth:`on_motion_start`,
-:meth:`on_motion_end` and :meth:`on_done`.
+The status (:class:`service.oet.state.Status`) changes only through :meth:`OetMode.set_status`, which
+publishes each change as a ``status`` event; the ``state`` message is the mode's snapshot dataclass.
+
+A mode provides :meth:`perceive` and :meth:`snapshot`, and may hook :meth:`apply_messages` (each tick,
+first), :meth:`after_step` (each tick, after the physics step), :meth:`on_motion_start`,
+:meth:`on_motion_end`, :meth:`done_report` and :meth:`on_done`.
 """
 
 from __future__ import annotations
@@ -27,7 +32,9 @@ from policies.cgda.oet import OetPlanner, PerceivedState
 from service.config import DaemonConfig
 from service.events import EventQueue
 from service.mode import DaemonMode
-from service.pacing import RealTimeClock
+from service.oet.recording import ERROR_EVENT, STATUS_EVENT
+from service.oet.state import OetSnapshot, Status
+from service.pacing import PacedLoop
 from service.recording import Recorder
 from service.robots.teo import TeoBackend
 
@@ -45,9 +52,10 @@ class OetMode(DaemonMode):
         self.motion = WaypointStepper(robot, indices, MotionLimits.of(config.teo.limits, indices), low, high)
         self.motion.hold(robot.joint_positions())
         self.sim_seconds = 0.0
-        self.status = "planning"
-        self.clock = RealTimeClock(robot.timestep)
+        self.status = Status.PLANNING
+        self.pacing = PacedLoop(robot.timestep)
         self._lock = threading.Lock()
+        self._status_lock = threading.Lock()
         self._restart_planner = False
         self._waypoint: np.ndarray | None = None
         self._need_plan = threading.Event()
@@ -72,16 +80,35 @@ class OetMode(DaemonMode):
 
     def on_motion_end(self) -> None: ...
 
+    def done_report(self) -> tuple[str, dict]:
+        """The ``status`` event's message and extra data when the action is over."""
+        return f"{self.name} finished: {self.planner.status.reason}", {}
+
     def on_done(self) -> None:
-        """The planner says the action is over (``planner.status.reason`` says why)."""
+        """The planner says the action is over (``planner.status.reason`` says why); after the event."""
+
+    def snapshot(self) -> OetSnapshot:
+        """The mode's ``state`` message as its snapshot dataclass (built from :meth:`base_fields`)."""
+        raise NotImplementedError
 
     def restart(self) -> None:
         """Start the action again from what is perceived next (control thread)."""
         if self.faulted:
             return
         self._restart_planner = True
-        self.status = "planning"
+        self.set_status(Status.PLANNING)
         self._need_plan.set()
+
+    def set_status(self, status: Status, message: str | None = None, **data: object) -> None:
+        """Change the status and say so with a ``status`` event (any thread). A fault is final: after
+        it, nothing but the fault is reported."""
+        with self._status_lock:
+            previous = self.status
+            if previous == status or previous == Status.FAULT:
+                return
+            self.status = status
+        self.events.put(STATUS_EVENT, message or f"{previous.label} -> {status.label}", previous=previous.label,
+                        status=status.label, code=int(status), **data)
 
     # --- lifecycle ------------------------------------------------------------------------
     def start(self) -> None:
@@ -89,6 +116,7 @@ class OetMode(DaemonMode):
         self._planner_thread.start()
 
     def stop(self) -> None:
+        self.set_status(Status.STOPPED)
         self._stop_planner.set()
         self._need_plan.set()
         self._planner_thread.join(timeout=self.config.control.planner_stop_timeout_s)
@@ -104,10 +132,11 @@ class OetMode(DaemonMode):
             return
         self.fault_reason = reason
         self._waypoint = None
-        self.status = "fault"
         self._stop_planner.set()
         self._need_plan.set()
-        self.events.put("error", f"fault, the arm finishes its move and holds: {reason}", detail=detail)
+        self.events.put(ERROR_EVENT, f"fault, the arm finishes its move and holds: {reason}", detail=detail,
+                        code=int(Status.FAULT))
+        self.set_status(Status.FAULT, reason=reason)
 
     @property
     def faulted(self) -> bool:
@@ -119,11 +148,10 @@ class OetMode(DaemonMode):
 
     # --- control thread -------------------------------------------------------------------
     def run(self, stop: threading.Event) -> None:
-        while not stop.is_set():
-            self.clock.wait()
-            self.tick()
+        self.pacing.run(stop, self)
 
     def tick(self) -> None:
+        """One physics step in normal operation (see :class:`service.pacing.PacedLoop`)."""
         self.apply_messages()
         waypoint = None if self.faulted else self._waypoint
         if waypoint is not None:
@@ -131,16 +159,31 @@ class OetMode(DaemonMode):
             self.motion.start(waypoint)
             self._motion_started = self.sim_seconds
             self.on_motion_start()
-            self.status = "moving"
+            self.set_status(Status.MOVING)
         finished = self.motion.tick()
-        self.sim_seconds += self.robot.timestep
-        self._ticks += 1
+        self._advance()
         self.after_step(self._ticks, finished)
         if finished and not self.faulted:
             self.planner.record_motion(self.sim_seconds - self._motion_started)
             self.on_motion_end()
-            self.status = "planning"
+            self.set_status(Status.PLANNING)
             self._need_plan.set()
+
+    def hold_on_fault(self) -> None:
+        """One physics step once faulted: no messages, no hooks, no new waypoint; the rest-to-rest move
+        under way runs to its end and the joints hold there. If the joint executor itself fails, the
+        last joint targets are held as they are."""
+        try:
+            self.motion.tick()
+        except Exception:  # noqa: BLE001 - the executor is what failed: hold its last targets
+            self.robot.command(self.motion.targets)
+            self.robot.step()
+            self.motion.moving = False
+        self._advance()
+
+    def _advance(self) -> None:
+        self.sim_seconds += self.robot.timestep
+        self._ticks += 1
 
     # --- planner thread -------------------------------------------------------------------
     def _plan_loop(self) -> None:
@@ -160,19 +203,21 @@ class OetMode(DaemonMode):
                 self.planner.reset()
             waypoint = self.planner.plan_next(self.perceive())
             if waypoint is None:
-                self.status = "done"
+                message, data = self.done_report()
+                self.set_status(Status.DONE, message, reason=self.planner.status.reason, **data)
                 self.on_done()
                 continue
             self._waypoint = waypoint
 
     # --- state and recording --------------------------------------------------------------
-    def base_state(self) -> dict:
+    def base_fields(self) -> dict:
+        """The :class:`OetSnapshot` fields, for a mode's snapshot to add its own to."""
         status = self.planner.status
         return {
             "sim_time": self.sim_seconds,
             "wall_time": time.time(),
             "mode": self.name,
-            "status_name": self.status,
+            "status": self.status,
             "joint_positions": self.robot.joint_positions().tolist(),
             "tool_position": self.robot.tool_position().tolist(),
             "goal_index": status.goal_index,
@@ -182,9 +227,12 @@ class OetMode(DaemonMode):
             "last_rit_s": status.last_rit_s,
             "last_planning_s": status.last_planning_s,
             "last_motion_s": status.last_motion_s,
-            "real_time_factor": self.clock.real_time_factor,
-            "overruns": self.clock.overruns,
+            "real_time_factor": self.pacing.real_time_factor,
+            "overruns": self.pacing.overruns,
         }
+
+    def state_message(self) -> dict:
+        return self.snapshot().to_message()
 
     def median_planning(self) -> str:
         planning = self.planner.planning_times()

@@ -17,7 +17,9 @@ from policies.cgda.paint import PAINTERS, LiveWall, PaintWall
 from service.bus import Bus
 from service.config import DaemonConfig
 from service.oet.mode import OetMode
-from service.paint.recording import PaintRecording
+from service.oet.recording import INFO_EVENT, REJECTED_EVENT
+from service.paint.recording import COLLABORATOR_PAINTER, PAINT_EVENT, ROBOT_PAINTER, PaintRecording
+from service.paint.state import PaintSnapshot
 from service.robots.teo import TeoBackend, TeoMentalSimulator
 from service.wire import CommandRejected, decode_payload
 
@@ -55,7 +57,7 @@ class PaintMode(OetMode):
             if "reset" in message and not isinstance(message["reset"], bool):
                 raise CommandRejected("bad_reset", "'reset' must be true or false")
         except CommandRejected as rejection:
-            self.events.put("rejected", rejection.detail, reason=rejection.reason)
+            self.events.put(REJECTED_EVENT, rejection.detail, reason=rejection.reason)
             return
         with self._lock:
             if message.get("reset"):
@@ -65,7 +67,7 @@ class PaintMode(OetMode):
 
     def start(self) -> None:
         super().start()
-        self.events.put("info", f"paint mode: {self.wall.cell_count} cells, {self.planner.n} goals")
+        self.events.put(INFO_EVENT, f"paint mode: {self.wall.cell_count} cells, {self.planner.n} goals")
 
     # --- OetMode hooks --------------------------------------------------------------------
     def perceive(self) -> PerceivedState:
@@ -78,15 +80,18 @@ class PaintMode(OetMode):
     def after_step(self, ticks: int, finished: bool) -> None:
         if ticks % self.config.paint.paint_check_every == 0 or finished:
             for cell in self.live.paint_with_tool(self.robot.tool_position()[None, :]):
-                self.events.put("paint", f"robot painted cell {cell}", cell=cell, painter="robot")
+                self.events.put(PAINT_EVENT, f"robot painted cell {cell}", cell=cell, painter=ROBOT_PAINTER)
 
     def on_motion_end(self) -> None:
         if int(np.count_nonzero(self.live.state)) == self._painted_before_motion:
             self.wasted_waypoints += 1
 
+    def done_report(self) -> tuple[str, dict]:
+        painted = self.live.painted_percentage()
+        return (f"paint finished: {self.planner.status.reason}, {painted:.1f}% painted",
+                {"painted_percentage": painted})
+
     def on_done(self) -> None:
-        self.events.put("status", f"paint finished: {self.planner.status.reason}, "
-                        f"{self.live.painted_percentage():.1f}% painted", status="done")
         if self.config.paint.restart_when_done:
             with self._lock:
                 self._reset_requested = True
@@ -100,18 +105,15 @@ class PaintMode(OetMode):
         if reset:
             self.live.reset()
             self.wasted_waypoints = 0
-            self.events.put("paint", "fresh wall", reset=True)
+            self.events.put(PAINT_EVENT, "fresh wall", reset=True)
             self.restart()
         for cell in self.live.mark_collaborator(cells):
-            self.events.put("paint", f"collaborator painted cell {cell}", cell=cell, painter="collaborator")
+            self.events.put(PAINT_EVENT, f"collaborator painted cell {cell}", cell=cell, painter=COLLABORATOR_PAINTER)
 
     # --- state ----------------------------------------------------------------------------
-    def state_message(self) -> dict:
-        return self.base_state() | {
-            "wall": [PAINTERS[int(v)] for v in self.live.state],
-            "painted_percentage": self.live.painted_percentage(),
-            "wasted_waypoints": self.wasted_waypoints,
-        }
+    def snapshot(self) -> PaintSnapshot:
+        return PaintSnapshot(**self.base_fields(), wall=[PAINTERS[int(v)] for v in self.live.state],
+                             painted_percentage=self.live.painted_percentage(), wasted_waypoints=self.wasted_waypoints)
 
     def summary(self) -> str:
         status = self.planner.status

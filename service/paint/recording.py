@@ -1,4 +1,5 @@
-"""What a paint run records: TEO and its tool in 3D, the wall by painter, progress, RIT, evaluations."""
+"""What a paint run records, and reads back: TEO and its tool in 3D, the wall by painter, progress,
+RIT, evaluations (what every OET mode records is :mod:`service.oet.recording`)."""
 
 from __future__ import annotations
 
@@ -7,14 +8,29 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from policies.cgda.paint import COLLABORATOR, ROBOT, PaintWall
-from service.oet.recording import OetRecording
+from service.oet.recording import OetRecording, format_oet, oet_summary
 from service.recording import Recorder
+from service.recording_reader import Recording
 from service.robots.base import LinkGeometry
+
+MODE = "paint"
+
+# --- entity paths ------------------------------------------------------------------------------
+WALL = "world/wall"
+PAINTED_PCT = "metrics/paint/painted_pct"
+GENERALIZED_PCT = "metrics/paint/generalized_pct"  # the painted % the goal OET works towards expects
+GOAL_INDEX = "metrics/paint/goal_index"
+
+# --- event kinds -------------------------------------------------------------------------------
+PAINT_EVENT = "paint"  # data: cell and painter (robot, collaborator), or reset: true (a fresh wall)
+ROBOT_PAINTER, COLLABORATOR_PAINTER = "robot", "collaborator"
 
 CELL_COLOURS = {0: (235, 235, 235), ROBOT: (40, 120, 255), COLLABORATOR: (255, 150, 30)}
 
 
 class PaintRecording(OetRecording):
+    mode = MODE
+
     def __init__(self, geometry: list[LinkGeometry], wall: PaintWall, rate_hz: float) -> None:
         super().__init__(geometry, rate_hz)
         self._wall = wall
@@ -37,13 +53,37 @@ class PaintRecording(OetRecording):
         if state.tobytes() != self._last_wall:
             self._last_wall = state.tobytes()
             config = self._wall.config
-            recorder.log("world/wall", rr.Boxes3D(
+            recorder.log(WALL, rr.Boxes3D(
                 centers=self._wall.centres, half_sizes=[[0.004, config.cell_width / 2 * 0.96, config.cell_height / 2 * 0.96]],
                 colors=[CELL_COLOURS[int(v)] for v in state], fill_mode="solid"))
         planner = mode.planner
         status = planner.status
         goals = planner.goals
-        recorder.scalar("metrics/paint/painted_pct", mode.live.painted_percentage())
-        recorder.scalar("metrics/paint/generalized_pct", float(np.ravel(goals[min(status.goal_index, len(goals) - 1)])[0]))
-        recorder.scalar("metrics/paint/goal_index", status.goal_index)
+        recorder.scalar(PAINTED_PCT, mode.live.painted_percentage())
+        recorder.scalar(GENERALIZED_PCT, float(np.ravel(goals[min(status.goal_index, len(goals) - 1)])[0]))
+        recorder.scalar(GOAL_INDEX, status.goal_index)
         self.record_planner(recorder, planner)
+
+
+def summarise(recording: Recording) -> dict:
+    paints = recording.events(PAINT_EVENT)
+    painted = recording.values(PAINTED_PCT)
+    return {
+        "mode": MODE,
+        "duration_s": float(np.ptp(recording.times(PAINTED_PCT))) if len(painted) else 0.0,
+        "painted_pct": float(painted[-1]) if len(painted) else 0.0,
+        "cells_by_robot": sum(e.data.get("painter") == ROBOT_PAINTER for e in paints),
+        "cells_by_collaborator": sum(e.data.get("painter") == COLLABORATOR_PAINTER for e in paints),
+        "fresh_walls": sum(e.data.get("reset") is True for e in paints),
+        **oet_summary(recording),
+    }
+
+
+def format_summary(summary: dict) -> str:
+    return "\n".join([
+        f"recording {summary['path']} (paint mode, {summary['segments']} segment(s))",
+        f"  duration               {summary['duration_s']:.1f} s",
+        f"  painted                {summary['painted_pct']:.1f} % ({summary['cells_by_robot']} cells by the robot, "
+        f"{summary['cells_by_collaborator']} by the collaborator, {summary['fresh_walls']} fresh walls)",
+        *format_oet(summary),
+    ])

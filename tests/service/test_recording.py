@@ -4,10 +4,13 @@ import os
 import time
 from pathlib import Path
 
-from clients.review import read_recording, segments, summarise
+import pytest
+
+from clients.review import format_summary, read_recording, segments, summarise
 from service.config import RecordingConfig, Workspace
 from service.events import Event
 from service.recording import Recorder
+from service.recording_reader import RecordedEvent
 from service.teleop.recording import TeleopRecording, teleop_blueprint
 from tests.helpers import build_loop, packed, verify
 
@@ -41,7 +44,9 @@ def test_recording_verifies_and_reads_back(tmp_path):
     verify(path)
     recording = read_recording(path)
     assert len(recording.values("metrics/tracking/error_mm")) > 10
+    assert recording.mode == "teleop"
     summary = summarise(path)
+    assert summary["mode"] == "teleop"
     assert summary["accepted"] > 100
     assert summary["style_switches"] == ["style calm at strength 0.50"]
     assert summary["latency_ms"]["p50"] > 1.0
@@ -121,3 +126,34 @@ def test_a_rotating_run_keeps_only_what_retention_allows(tmp_path):
     assert [p for p in tmp_path.iterdir()] == [recorder.segments[-1]]  # the segment being written stayed
     assert len(recorder.take_notices()) == len(recorder.segments) - 1
     verify(recorder.segments[-1])
+
+
+def test_events_come_back_with_their_data_and_review_reads_facts_from_it(tmp_path):
+    path = tmp_path / "events.rrd"
+    loop = build_loop()
+    schema = TeleopRecording(loop.robot.link_geometry(), Workspace(), 50.0)
+    recorder = Recorder(RecordingConfig(), path, None, teleop_blueprint(5.0), schema.log_static)
+    recorder.start()
+    recorder.at(1.0)
+    recorder.event(Event("rejected", "bad_pos: 'pos' must be 3 numbers", {"reason": "bad_pos"}))
+    recorder.at(2.0)
+    recorder.event(Event("rejected", "old_seq: 4 more this second", {"reason": "old_seq", "count": 4, "seq": [1, 2]}))
+    recorder.event(Event("info", "nothing attached"))
+    recorder.close()
+    recording = read_recording(path)
+    assert recording.events("rejected") == [
+        RecordedEvent(1.0, "bad_pos: 'pos' must be 3 numbers", {"reason": "bad_pos"}),
+        RecordedEvent(2.0, "old_seq: 4 more this second", {"reason": "old_seq", "count": 4, "seq": [1, 2]})]
+    assert recording.events("info") == [RecordedEvent(2.0, "nothing attached", {})]
+    summary = summarise(path)
+    assert summary["rejected_by_reason"] == {"bad_pos": 1, "old_seq": 4}
+    assert "1 bad_pos, 4 old_seq" in format_summary(summary)
+
+
+def test_review_refuses_a_recording_of_an_unknown_mode(tmp_path):
+    path = tmp_path / "dance.rrd"
+    recorder = Recorder(RecordingConfig(), path, None, teleop_blueprint(5.0), lambda r: r.mark_mode("dance"))
+    recorder.start()
+    recorder.close()
+    with pytest.raises(ValueError, match="unknown mode 'dance'"):
+        summarise(path)

@@ -10,9 +10,10 @@ import pytest
 
 from clients.api import NpstClient, free_local_endpoint
 from clients.commands import iron
-from clients.review import read_recording
+from clients.review import format_summary, read_recording, summarise
 from service.config import load_config
 from service.daemon import Daemon
+from service.oet.state import Status
 from tests.helpers import verify
 
 
@@ -73,7 +74,7 @@ def test_oet_irons_presses_and_recovers_when_the_board_moves(iron_daemon, tmp_pa
         moved = _wait_done(client, 20.0, after_waypoints=first)
         events = client.events()
     assert moved["board_top"][0] == pytest.approx(state["board_top"][0] + 0.04)
-    assert moved["status_name"] == "done" and moved["waypoints"] > first
+    assert moved["status_name"] == "done" and moved["status"] == int(Status.DONE) and moved["waypoints"] > first
     assert np.linalg.norm(np.array(moved["features"]) - final) < 0.03  # the action followed the board
     reasons = sorted(e["data"]["reason"] for e in events if e["kind"] == "rejected")
     assert reasons == ["bad_board", "bad_push", "busy"]
@@ -85,3 +86,10 @@ def test_oet_irons_presses_and_recovers_when_the_board_moves(iron_daemon, tmp_pa
     force = recording.values("metrics/features/force/wrist")
     assert max(force) > 15.0 and len(recording.values("metrics/features/force/generalized")) == len(force)
     assert len(recording.values("metrics/rit/planning_s")) == moved["waypoints"]
+    summary = summarise(tmp_path / "iron.rrd")  # npst review: the iron summary, read from the data
+    assert summary["mode"] == "iron" and summary["waypoints"] == moved["waypoints"]
+    assert (summary["board_moves"], summary["pushes"]) == (1, 0)
+    assert summary["peak_wrist_force_n"] == pytest.approx(max(force))
+    assert len(summary["finished"]) == 2 and summary["faults"] == []
+    assert summary["rejected_by_reason"] == {"bad_board": 1, "bad_push": 1, "busy": 1}
+    assert "iron mode" in format_summary(summary)

@@ -9,7 +9,8 @@ from clients.api import NpstClient, free_local_endpoint
 from clients.review import summarise
 from service.config import load_config
 from service.daemon import Daemon
-from tests.helpers import verify
+from service.oet.state import Status
+from tests.helpers import verify, wait_for
 
 
 @pytest.fixture()
@@ -38,6 +39,7 @@ def test_collaborator_cells_are_skipped_and_the_wall_is_finished(paint_daemon, t
             state = client.state()
         events = client.events()
     assert state["status_name"] == "done", state
+    assert state["status"] == int(Status.DONE)
     assert state["painted_percentage"] == 100.0
     owners = state["wall"]
     assert [owners[i] for i in collaborator_cells] == ["collaborator"] * 3
@@ -48,13 +50,21 @@ def test_collaborator_cells_are_skipped_and_the_wall_is_finished(paint_daemon, t
     assert reasons == ["bad_cells", "undecodable"]
     robot_cells = [e["data"]["cell"] for e in events if e["kind"] == "paint" and e["data"].get("painter") == "robot"]
     assert not set(robot_cells) & set(collaborator_cells)
+    changes = [e["data"] for e in events if e["kind"] == "status"]
+    assert {"previous": "planning", "status": "moving", "code": int(Status.MOVING)} in changes
+    assert {"previous": "moving", "status": "planning", "code": int(Status.PLANNING)} in changes
+    done = changes[-1]
+    assert done["code"] == int(Status.DONE) and done["painted_percentage"] == 100.0 and done["reason"]
 
     paint_daemon.stop()
     verify(tmp_path / "paint.rrd")
     summary = summarise(tmp_path / "paint.rrd")
     assert summary["painted_pct"] == 100.0
     assert (summary["cells_by_robot"], summary["cells_by_collaborator"]) == (13, 3)
-    assert summary["planning_ms"]["count"] == state["waypoints"]
+    assert summary["mode"] == "paint" and summary["faults"] == []
+    assert summary["planning_ms"]["count"] == state["waypoints"] == summary["waypoints"]
+    assert len(summary["finished"]) == 1 and "paint finished" in summary["finished"][0]
+    assert summary["rejected_by_reason"] == {"bad_cells": 1, "undecodable": 1}
 
 
 def test_reset_starts_a_fresh_wall(paint_daemon):
@@ -116,3 +126,42 @@ def test_a_failing_planner_faults_the_mode_the_arm_comes_to_rest_and_the_daemon_
     finally:
         daemon.stop()
     assert daemon.exit_code == 1
+
+
+def test_a_failing_control_tick_faults_the_mode_and_the_paced_loop_holds_the_arm(tmp_path):
+    config = load_config("config/teo-paint.yaml")
+    config.zenoh.listen = [free_local_endpoint()]
+    daemon = Daemon(config, record_path=tmp_path / "paint.rrd")
+    mode = daemon.mode
+    after_step = mode.after_step
+    moving_at_fault = {}
+
+    def failing_after_step(ticks, finished):
+        after_step(ticks, finished)
+        if mode.motion.moving and mode.sim_time - mode._motion_started > 0.1:  # mid-move: a control bug
+            moving_at_fault.setdefault("moving", mode.motion.moving)
+            raise RuntimeError("tick broke")
+
+    mode.after_step = failing_after_step
+    daemon.start()
+    try:
+        with NpstClient(robot="teo", connect=config.zenoh.listen) as client:
+            client.wait_for_daemon(5.0)
+            client.watch()
+            assert wait_for(lambda: mode.faulted, timeout=60.0)
+            assert "control tick failed" in mode.fault_reason and "tick broke" in mode.fault_reason
+            assert moving_at_fault == {"moving": True}
+            assert wait_for(lambda: mode.at_rest, timeout=30.0)  # the move under way ended at rest
+            resting, sim_time = mode.robot.joint_positions().copy(), mode.sim_time
+            time.sleep(0.5)
+            assert mode.sim_time > sim_time + 0.2  # the loop goes on ticking: the arm is held, not frozen
+            assert abs(mode.robot.joint_positions() - resting).max() < 1e-2
+            assert wait_for(lambda: client.state()["status"] == int(Status.FAULT), timeout=5.0)
+            assert client.state()["status_name"] == "fault"
+            errors = [e for e in client.events() if e["kind"] == "error"]
+        assert any("tick broke" in e["data"].get("detail", "") and "Traceback" in e["data"]["detail"] for e in errors)
+    finally:
+        daemon.stop()
+    assert daemon.exit_code == 1
+    summary = summarise(tmp_path / "paint.rrd")
+    assert len(summary["faults"]) == 1 and "tick broke" in summary["faults"][0]
