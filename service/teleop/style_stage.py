@@ -13,6 +13,8 @@ import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from multiprocessing.connection import Connection
+from multiprocessing.process import BaseProcess
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +22,7 @@ import numpy as np
 from service.config import PolicyConfig
 from service.events import EventQueue
 from service.teleop.state import Snapshot, Status
+from service.teleop.style_messages import Ready, StepFailed, StepReply, StepRequest, Stop, WorkerReply
 
 NO_STYLE = "none"
 
@@ -170,6 +173,9 @@ class PolicyStage:
             self._events.put("error", f"style policy thread failed, only style 'none' is available now: {error!r}")
 
     def _run(self, snapshot_source: Callable[[], Snapshot | None]) -> None:
+        worker = self._worker
+        if worker is None:
+            return
         period = 1.0 / self._config.rate_hz
         deadline = time.monotonic()
         window_style: str | None = None
@@ -185,18 +191,22 @@ class PolicyStage:
                 continue
             started = time.perf_counter()
             fresh = style != window_style
-            reply = self._worker.step(style, snapshot.operator_target, snapshot.ee_position, fresh,
-                                      self._config.step_timeout_s)
-            if reply is None:
+            reply = worker.step(style, snapshot.operator_target, snapshot.ee_position, fresh,
+                                self._config.step_timeout_s)
+            if not isinstance(reply, StepReply):
                 window_style, previous, self._styled = None, None, None
-                if not self._worker.alive:
+                if isinstance(reply, StepFailed):
+                    self._events.put("error", f"style {style} policy step failed: {reply.error}; passing operator "
+                                     "targets through", style=style, detail=reply.traceback)
+                    continue
+                if not worker.alive:
                     self._events.put("error", "style policy worker died; only style 'none' is available now")
                     with self._lock:
                         self._available, self._style = [NO_STYLE], NO_STYLE
                     return
                 self._events.put("error", "style policy did not answer; passing operator targets through")
                 continue
-            target = np.asarray(reply["target"], dtype=float)
+            target = np.asarray(reply.target, dtype=float)
             problem = check_policy_target(target, snapshot.operator_target, self._config.max_offset_m)
             if problem is not None:
                 # Start a fresh window next step: the policy's own history led it here.
@@ -210,8 +220,8 @@ class PolicyStage:
             if self._style == style:
                 self._styled = (target, velocity)
             self.steps += 1
-            self.latest_step = PolicyStep(snapshot.sim_time, style, target, reply["losses"], reply["content"],
-                                          reply["generated"], (time.perf_counter() - started) * 1e3)
+            self.latest_step = PolicyStep(snapshot.sim_time, style, target, reply.losses, reply.content,
+                                          reply.generated, (time.perf_counter() - started) * 1e3)
 
 
 def check_policy_target(target: np.ndarray, operator: list[float], max_offset: float) -> str | None:
@@ -225,20 +235,22 @@ def check_policy_target(target: np.ndarray, operator: list[float], max_offset: f
 
 
 class _PolicyWorker:
-    """A child process that owns torch and the style networks; talks over a pipe. Each request carries
-    an id that the reply echoes, so an answer that comes after its timeout is recognised and dropped
-    instead of being taken for the answer to the next request."""
+    """A child process that owns torch and the style networks; talks over a pipe in the messages of
+    :mod:`service.teleop.style_messages`. Each request carries an id that the reply echoes, so an answer
+    that comes after its timeout is recognised and dropped instead of being taken for the answer to the
+    next request."""
 
     def __init__(self, config: PolicyConfig, weights_dir: Path) -> None:
         self._config = config
         self._weights_dir = weights_dir
         self._context = multiprocessing.get_context("spawn")
-        self._conn = None
-        self._process = None
+        self._conn: Connection | None = None
+        self._process: BaseProcess | None = None
         self._request_id = 0
         self.late_replies = 0
 
-    def start(self, styles: list[str], timeout: float = 120.0) -> tuple[list[str], list[str]]:
+    def start(self, styles: list[str], timeout: float) -> tuple[list[str], list[str]]:
+        """Start the process and wait up to ``timeout`` s for it to load ``styles``: (loaded, problems)."""
         from service.teleop.style_worker import serve  # noqa: PLC0415 - the worker's module imports torch
 
         parent, child = self._context.Pipe()
@@ -250,24 +262,31 @@ class _PolicyWorker:
         if not parent.poll(timeout):
             return [], [f"style policy worker did not start within {timeout:.0f} s"]
         try:
-            kind, loaded, problems = parent.recv()
+            ready = parent.recv()
         except EOFError:
             return [], ["style policy worker exited while loading"]
-        return list(loaded), list(problems)
+        if not isinstance(ready, Ready):
+            return [], [f"style policy worker sent {type(ready).__name__} instead of Ready"]
+        return list(ready.loaded), list(ready.problems)
 
     def step(self, style: str, operator: list[float], robot: list[float], fresh: bool,
-             timeout: float = 1.0) -> dict | None:
+             timeout: float = 1.0) -> WorkerReply | None:
+        """The worker's answer to one step, or None when none came within ``timeout`` or the pipe broke."""
+        conn = self._conn
+        if conn is None:
+            return None
         self._request_id += 1
-        request_id = self._request_id
+        request = StepRequest(self._request_id, style, np.asarray(operator, dtype=float),
+                              np.asarray(robot, dtype=float), fresh)
         deadline = time.monotonic() + timeout
         try:
-            self._conn.send(("step", request_id, style, np.asarray(operator), np.asarray(robot), fresh))
-            while self._conn.poll(max(0.0, deadline - time.monotonic())):
-                kind, reply_id, payload = self._conn.recv()
-                if reply_id == request_id:
-                    return payload if kind == "ok" else None
+            conn.send(request)
+            while conn.poll(max(0.0, deadline - time.monotonic())):
+                reply = conn.recv()
+                if isinstance(reply, (StepReply, StepFailed)) and reply.request_id == request.request_id:
+                    return reply
                 self.late_replies += 1  # the answer to a request that timed out
-        except (EOFError, OSError, BrokenPipeError):
+        except (EOFError, OSError):
             return None
         return None
 
@@ -278,8 +297,8 @@ class _PolicyWorker:
     def stop(self) -> None:
         if self._conn is not None:
             try:
-                self._conn.send(("stop",))
-            except (OSError, BrokenPipeError):
+                self._conn.send(Stop())
+            except OSError:
                 pass
             self._conn.close()
         if self._process is not None:

@@ -1,4 +1,8 @@
-"""Entry point of the style-policy process: loads every style once, then answers step requests."""
+"""Entry point of the style-policy process: loads every style once, then answers step requests.
+
+The messages are :mod:`service.teleop.style_messages`; a step that raises is answered with
+:class:`StepFailed` (its traceback included) and the worker goes on serving.
+"""
 
 from __future__ import annotations
 
@@ -6,6 +10,9 @@ import traceback
 from pathlib import Path
 
 from service.config import PolicyConfig
+from service.teleop.style_messages import Ready, StepFailed, StepReply, StepRequest, Stop
+
+TRACEBACK_FRAMES = 8  # enough to see where in the policy a step failed, short enough for an event
 
 
 def serve(conn, weights_dir: str, styles: list[str], config: PolicyConfig) -> None:
@@ -15,7 +22,7 @@ def serve(conn, weights_dir: str, styles: list[str], config: PolicyConfig) -> No
     try:
         from policies.npst3.online import OnlineStyleTransfer, load_style_policies  # noqa: PLC0415 - see above
     except ImportError as error:
-        conn.send(("ready", [], [f"style policies unavailable: {error}"]))
+        conn.send(Ready([], [f"style policies unavailable: {error}"]))
         return
 
     loaded, problems = {}, []
@@ -24,7 +31,7 @@ def serve(conn, weights_dir: str, styles: list[str], config: PolicyConfig) -> No
             loaded.update(load_style_policies(Path(weights_dir), [style]))
         except Exception as error:  # noqa: BLE001 - reported to the daemon, which carries on without it
             problems.append(f"style {style!r} not loaded: {error}")
-    conn.send(("ready", list(loaded), problems))
+    conn.send(Ready(list(loaded), problems))
     window_steps = max(2, round(config.window_s * config.rate_hz))
     runners = {name: OnlineStyleTransfer(actor, window_steps=window_steps) for name, actor in loaded.items()}
     while True:
@@ -32,16 +39,14 @@ def serve(conn, weights_dir: str, styles: list[str], config: PolicyConfig) -> No
             request = conn.recv()
         except (EOFError, OSError):
             return
-        if request[0] == "stop":
-            return
-        _, request_id, style, operator, robot, fresh = request
+        if isinstance(request, Stop) or not isinstance(request, StepRequest):
+            return  # Stop, or a peer that does not speak this protocol: nothing sensible to answer
         try:
-            runner = runners[style]
-            if fresh:
-                runner.reset(operator, robot)
-            target = runner.step(operator, robot)
-            conn.send(("ok", request_id, {"target": target, "losses": dict(runner.last_losses),
-                                          "content": runner.window_content.copy(),
-                                          "generated": runner.window_generated.copy()}))
-        except Exception:  # noqa: BLE001 - a failing step must not kill the worker
-            conn.send(("error", request_id, traceback.format_exc(limit=3)))
+            runner = runners[request.style]
+            if request.fresh:
+                runner.reset(request.operator, request.robot)
+            target = runner.step(request.operator, request.robot)
+            conn.send(StepReply(request.request_id, target, dict(runner.last_losses), runner.window_content.copy(),
+                                runner.window_generated.copy()))
+        except Exception as error:  # noqa: BLE001 - a failing step must not kill the worker
+            conn.send(StepFailed(request.request_id, repr(error), traceback.format_exc(limit=TRACEBACK_FRAMES)))

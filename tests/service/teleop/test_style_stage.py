@@ -1,5 +1,6 @@
 """The policy stage with the real style worker process and the shipped weights."""
 
+import dataclasses
 import time
 
 import numpy as np
@@ -8,6 +9,7 @@ import pytest
 from service.config import PolicyConfig
 from service.events import EventQueue
 from service.teleop.state import Status
+from service.teleop.style_messages import StepFailed, StepReply
 from service.teleop.style_stage import NO_STYLE, PolicyStage, StyleError
 from tests.helpers import REPO, build_loop, packed
 
@@ -93,7 +95,7 @@ def test_late_worker_replies_are_dropped_and_far_targets_fall_back_to_the_operat
         operator, robot = [0.5, 0.05, 0.45], [0.5, 0.06, 0.45]
         assert worker.step("calm", operator, robot, True, timeout=1e-6) is None  # answered too late
         reply = worker.step("calm", operator, robot, False, timeout=5.0)
-        assert reply is not None and worker.late_replies == 1  # the late answer was not taken for this one
+        assert isinstance(reply, StepReply) and worker.late_replies == 1  # the late answer was not this one's
 
         loop = _tracking_loop_with(stage)
         stage.request("calm", 1.0)
@@ -105,5 +107,38 @@ def test_late_worker_replies_are_dropped_and_far_targets_fall_back_to_the_operat
         operator_target = np.array([0.5, 0.05, 0.45])
         assert stage.target(operator_target, np.zeros(3))[0] is operator_target
         assert any(e.kind == "policy_fallback" for e in events.drain())
+    finally:
+        stage.stop()
+
+
+@pytest.mark.skipif(not (WEIGHTS / "calm.pt").exists(), reason="no shipped style weights in policies/weights")
+def test_a_failing_policy_step_reports_the_workers_traceback_and_the_worker_goes_on():
+    events = EventQueue()
+    stage = PolicyStage(PolicyConfig(styles=["calm"], weights_dir=str(WEIGHTS)), events)
+    snapshot = {"value": None}
+    stage.start(lambda: snapshot["value"])
+    try:
+        worker = stage._worker
+        failed = worker.step("not-loaded", [0.5, 0.05, 0.45], [0.5, 0.06, 0.45], True, timeout=5.0)
+        assert isinstance(failed, StepFailed) and failed.request_id == worker._request_id
+        assert "KeyError" in failed.error and "Traceback" in failed.traceback and "style_worker.py" in failed.traceback
+
+        loop = _tracking_loop_with(stage)
+        stage.request("calm", 1.0)
+        # two coordinates instead of three: the policy raises in the worker, whose traceback must reach the event
+        snapshot["value"] = dataclasses.replace(loop.latest_snapshot, operator_target=[0.5, 0.05])
+        deadline = time.monotonic() + 10.0
+        errors = []
+        while not errors and time.monotonic() < deadline:
+            time.sleep(0.05)
+            errors = [e for e in events.drain() if e.kind == "error" and "step failed" in e.message]
+        assert errors and errors[0].data["style"] == "calm" and "Traceback" in errors[0].data["detail"]
+        assert stage.steps == 0 and stage.state.available == [NO_STYLE, "calm"]  # styles stay on
+
+        snapshot["value"] = loop.latest_snapshot  # a good request again: the same worker answers it
+        deadline = time.monotonic() + 10.0
+        while stage.steps < 1 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert stage.steps >= 1
     finally:
         stage.stop()
