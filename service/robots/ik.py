@@ -197,9 +197,9 @@ class DifferentialIK:
         # later tasks do must not leak into the position, or an orientation the arm cannot hold at
         # the target would keep the tool off it.
         np.matmul(position_jacobian, position_jacobian.T, out=self._position_normal)
-        normal = self._position_normal.ravel().tolist()
-        self._inverses.ravel()[:] = (_symmetric_inverse(normal, self._position_damping)
-                                     + _symmetric_inverse(normal, self._projector_damping))
+        position_normal = self._position_normal.ravel().tolist()
+        self._inverses.ravel()[:] = (_symmetric_inverse(position_normal, self._position_damping)
+                                     + _symmetric_inverse(position_normal, self._projector_damping))
         np.matmul(self._inverses, position_jacobian, out=self._gains)
         gain_matrix, projector = self._gains[:3], self._projector
         np.matmul(position_jacobian.T, self._gains[3:], out=projector)

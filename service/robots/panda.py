@@ -218,7 +218,7 @@ class MujocoPanda(RobotBackend):
             raise ValueError("the Panda model lacks an arm joint or the tcp site")
         self._qpos = _contiguous([int(self.model.jnt_qposadr[j]) for j in joint_ids], "joint positions")
         self._qvel = _contiguous([int(self.model.jnt_dofadr[j]) for j in joint_ids], "joint velocities")
-        actuator_of_joint = {}
+        actuator_of_joint: dict[int, int] = {}
         for a in range(self.model.nu):  # the first joint actuator of each joint is its position servo
             if self.model.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT:
                 actuator_of_joint.setdefault(int(self.model.actuator_trnid[a, 0]), a)
@@ -283,7 +283,7 @@ class MujocoPanda(RobotBackend):
 
     def link_poses(self) -> tuple[list[str], np.ndarray, np.ndarray]:
         data = self._fresh_kinematics()
-        return LINK_BODIES, data.xpos[self._link_ids], data.xmat[self._link_ids].reshape(-1, 3, 3)
+        return list(LINK_BODIES), data.xpos[self._link_ids], data.xmat[self._link_ids].reshape(-1, 3, 3)
 
     def link_geometry(self) -> list[LinkGeometry]:
         # Drawn from the shape table rather than the model's geoms: Menagerie's bodies share our DH

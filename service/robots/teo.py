@@ -42,6 +42,12 @@ JOINT_NAMES: tuple[str, ...] = (
 _DEG = math.pi / 180.0
 
 
+def _point(vector: np.ndarray) -> tuple[float, float, float]:
+    """A 3-vector as plain floats, the form LinkGeometry keeps."""
+    x, y, z = (float(v) for v in vector)
+    return x, y, z
+
+
 def _deg(values: list[float]) -> list[float]:
     return [v * _DEG for v in values]
 
@@ -421,8 +427,7 @@ class TeoBackend(RobotBackend):
             axis = mat.reshape(3, 3)[:, 2] * half
             shapes.append(LinkGeometry(name=model.body(int(model.geom_bodyid[gid])).name,
                                        radius=float(model.geom_size[gid][0]),
-                                       start=tuple(float(v) for v in pos - axis),
-                                       end=tuple(float(v) for v in pos + axis)))
+                                       start=_point(pos - axis), end=_point(pos + axis)))
         return shapes
 
     # TEO extras ------------------------------------------------------------------------------------
