@@ -177,7 +177,7 @@ class NpstClient:
         self._declared.append(self._session.declare_subscriber(f"{self.prefix}/state", on_state))
         self._declared.append(self._session.declare_subscriber(f"{self.prefix}/events", on_event))
 
-    def state(self, timeout: float = 2.0, fresh: bool = False) -> dict:
+    def state(self, timeout: float = QUERY_TIMEOUT_S, fresh: bool = False) -> dict:
         self.watch()
         if fresh:
             self._state_event.clear()

@@ -2,9 +2,10 @@
 # values stop the daemon at start with a message naming the key. Units: metres, seconds, radians.
 # Any key can be set on the command line too, validated the same way:
 #   npst daemon --set control.watchdog_timeout_s=0.2     npst config show [--config FILE] [--set ...]
-# Mode-scoped: robot.home/joints/cartesian/workspace/ik/actuators/use_menagerie and policy are read by the
-# Panda's teleop mode only, paint by TEO's paint mode, iron by its iron mode, cgda and teo by both TEO
-# modes; in another mode they are ignored (with a warning), not validated.
+# Mode-scoped (MODE_SECTIONS in service/config.py): robot.* but name and model, policy, the operator keys
+# of command and control, and the control process's keys are read by the Panda's teleop mode only; paint
+# by TEO's paint mode, iron by its iron mode, cgda, teo and control.planner_stop_timeout_s by both TEO
+# modes. In another mode they are ignored (with a warning), not validated.
 
 zenoh:
   mode: peer                        # embedded peer: no router needed on one machine

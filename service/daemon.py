@@ -42,11 +42,11 @@ class DuplicateDaemon(RuntimeError):
 
 
 def make_mode(config: DaemonConfig) -> DaemonMode:
-    if config.robot.model == "teo" and config.teo.scene == "iron":
+    if config.mode == "iron":
         from service.iron.mode import IronMode  # noqa: PLC0415 - a mode's modules load only when it runs
 
         return IronMode(config)
-    if config.robot.model == "teo":
+    if config.mode == "paint":
         from service.paint.mode import PaintMode  # noqa: PLC0415 - a mode's modules load only when it runs
 
         return PaintMode(config)

@@ -53,10 +53,15 @@ def payload(args: argparse.Namespace) -> bytes:
 
 def send(args: argparse.Namespace, suffix: str, put, what: str) -> int:
     """Open a client for ``args``' endpoints, ``put(client)`` the message, say ``what`` was sent."""
+    from service.config_schema import ConfigError
+
     try:
         with client(args) as session:
             put(session)
             key = f"{session.prefix}/{suffix}"
+    except ConfigError as error:  # a bad --zenoh-config file
+        log.error("%s", error)
+        return 2
     except Exception as error:  # noqa: BLE001 - zenoh raises its own error types
         log.error("cannot send on %s: %s", f"npst/{args.robot}/{suffix}", error)
         return 1

@@ -16,6 +16,8 @@ from service.config import build_config, load_config
 from service.daemon import Daemon
 from tests.helpers import REPO
 
+NO_STYLES = ("--set", "policy.styles=[]")  # no policy worker to load: a quick start
+
 
 def npst(*args: str, timeout: float = 60.0) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "clients.cli", *args], capture_output=True, text=True,
@@ -86,7 +88,7 @@ def test_log_level_quietens_the_messages(tmp_path):
 
 
 def test_a_second_signal_exits_at_once_with_128_plus_its_number(tmp_path):
-    daemon = DaemonProcess(log=tmp_path / "daemon.log").start()
+    daemon = DaemonProcess(*NO_STYLES, log=tmp_path / "daemon.log").start()
     process = daemon.process
     # Stopped, the daemon takes both signals at once when it continues: SIGINT starts the clean stop,
     # SIGTERM comes second (Python runs the handlers in signal-number order) and ends it at once.
@@ -101,7 +103,7 @@ def test_a_second_signal_exits_at_once_with_128_plus_its_number(tmp_path):
 
 
 def test_one_signal_stops_cleanly_with_0(tmp_path):
-    daemon = DaemonProcess(log=tmp_path / "daemon.log").start()
+    daemon = DaemonProcess(*NO_STYLES, log=tmp_path / "daemon.log").start()
     assert daemon.stop() == 0
     log = (tmp_path / "daemon.log").read_text()
     assert "SIGTERM: stopping cleanly" in log and "stopped after" in log

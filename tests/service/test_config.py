@@ -3,7 +3,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from service.config import DaemonConfig, dump_config, load_config
+from service.config import MODE_SECTIONS, DaemonConfig, dump_config, load_config
 from service.config_schema import ConfigError
 from tests.helpers import REPO
 
@@ -102,3 +102,11 @@ def test_the_dumped_effective_config_reads_back_the_same(tmp_path, name):
     data = yaml.safe_load(text)
     assert ("joints" in data["robot"]) == ("policy" in data) == (config.mode == "teleop")
     assert ("paint" in data) == (config.mode == "paint") and ("iron" in data) == (config.mode == "iron")
+
+
+def test_every_mode_scoped_key_is_a_config_field():
+    for dotted in MODE_SECTIONS:
+        node = DaemonConfig()
+        for part in dotted.split("."):
+            assert hasattr(node, part), dotted
+            node = getattr(node, part)
