@@ -13,6 +13,7 @@ losses) and the grid-world's visit heat maps (Figure 23).
 from __future__ import annotations
 
 import argparse
+import logging
 import math
 import time
 from pathlib import Path
@@ -21,6 +22,8 @@ import numpy as np
 
 TABLE_TITLES = {"catch": "Table 13 - catch-ball", "grid": "Table 14 - grid-world"}
 ROW_ORDER = ("Content", "Nervous style", "Fall style", "Nervous NPST", "Fall NPST")
+
+log = logging.getLogger(__name__)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -116,7 +119,7 @@ def run(args: argparse.Namespace) -> int:
             try:
                 preset = get_preset(preset_name, task)
             except ValueError as error:
-                print(f"npst bench npst: {error}")
+                log.error("%s", error)
                 return 2
             started = time.perf_counter()
             policies = {p: load_or_train(preset, p, args.policy_seed, args.npst_checkpoints, progress=True)
