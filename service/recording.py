@@ -169,7 +169,7 @@ class Recorder:
             self._flush_stream()
         stream = self._stream
         self._segment += 1
-        sinks = []
+        sinks: list[rr.FileSink | rr.GrpcSink] = []
         if self.path is not None:
             self.path.parent.mkdir(parents=True, exist_ok=True)
             target = segment_path(self.path, self._segment)
@@ -183,6 +183,12 @@ class Recorder:
         self._segment_started = sim_time
         self.static("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP)
         self._log_static(self)
+
+    @property
+    def _live(self) -> rr.RecordingStream:
+        if self._stream is None:
+            raise RuntimeError("the recorder is not started, or already closed")
+        return self._stream
 
     # --- time -----------------------------------------------------------------------------
     def at(self, sim_time: float) -> None:
@@ -206,28 +212,29 @@ class Recorder:
 
     # --- immediate rows -------------------------------------------------------------------
     def log(self, entity: str, archetype) -> None:
-        self._stream.set_time(SIM_TIMELINE, duration=self.time)
-        self._stream.log(entity, archetype)
+        self._live.set_time(SIM_TIMELINE, duration=self.time)
+        self._live.log(entity, archetype)
 
     def static(self, entity: str, archetype) -> None:
-        self._stream.log(entity, archetype, static=True)
+        self._live.log(entity, archetype, static=True)
 
     def mark_mode(self, mode: str) -> None:
         """Say which mode wrote this recording (call from the mode's static logging: every segment has it)."""
         self.static(MODE_ENTITY, rr.TextDocument(mode))
 
     def event(self, event: Event) -> None:
-        self._stream.set_time(SIM_TIMELINE, duration=self.time)
-        self._stream.set_time("wall_time", timestamp=event.wall_time)
+        self._live.set_time(SIM_TIMELINE, duration=self.time)
+        self._live.set_time("wall_time", timestamp=event.wall_time)
         text = rr.TextLog(event.message, level=EVENT_LEVELS.get(event.kind, "INFO"))
-        data = rr.AnyValues(**{EVENT_DATA: encode_event_data(event.data)})
-        self._stream.log(event_entity(event.kind), text, data)
+        data = rr.AnyValues(event_data=encode_event_data(event.data))  # the column EVENT_DATA
+        self._live.log(event_entity(event.kind), text, data)
 
     def link_shapes(self, prefix: str, geometry: list[LinkGeometry], colour=(230, 230, 235)) -> None:
         """Static capsules of a robot's links, each under ``<prefix>/<link>/shape``."""
         for link in geometry:
             start, end = np.asarray(link.start), np.asarray(link.end)
             length = float(np.linalg.norm(end - start))
+            shape: rr.Ellipsoids3D | rr.Capsules3D
             if length < 1e-6:
                 shape = rr.Ellipsoids3D(centers=[start], half_sizes=[[link.radius] * 3], colors=[colour])
             else:
@@ -236,7 +243,7 @@ class Recorder:
             self.static(f"{prefix}/{link.name}/shape", shape)
 
     def _flush_columns(self) -> None:
-        s = self._stream
+        s = self._live
         for entity, times, values in self._scalars.drain():
             s.send_columns(entity, indexes=[rr.TimeColumn(SIM_TIMELINE, duration=times)],
                            columns=rr.Scalars.columns(scalars=values))
@@ -257,11 +264,11 @@ class Recorder:
     def _finish_stream(self) -> None:
         self._flush_columns()
         self._flush_stream()
-        self._stream.disconnect()
+        self._live.disconnect()
 
     def _flush_stream(self) -> None:
         """Flush the sinks; a viewer that cannot be reached never holds up the file."""
         try:
-            self._stream.flush(timeout_sec=self._config.flush_timeout_s)
+            self._live.flush(timeout_sec=self._config.flush_timeout_s)
         except RuntimeError as error:
             print(f"npst recorder: {error}", file=sys.stderr)

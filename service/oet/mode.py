@@ -64,6 +64,7 @@ class OetMode(DaemonMode):
         self._motion_started = 0.0
         self._ticks = 0
         self._recording = recording
+        self._planner_thread: threading.Thread | None = None
         self.fault_reason: str | None = None
 
     # --- hooks ----------------------------------------------------------------------------
@@ -119,7 +120,8 @@ class OetMode(DaemonMode):
         self.set_status(Status.STOPPED)
         self._stop_planner.set()
         self._need_plan.set()
-        self._planner_thread.join(timeout=self.config.control.planner_stop_timeout_s)
+        if self._planner_thread is not None:  # None: the daemon stopped before the mode started
+            self._planner_thread.join(timeout=self.config.control.planner_stop_timeout_s)
 
     @property
     def sim_time(self) -> float:
