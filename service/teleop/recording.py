@@ -2,7 +2,8 @@
 timing, style.
 
 The entity paths here are the only place they are spelled: the writer logs them and :func:`summarise`
-reads them back. The event kinds are the ones the control loop, the inbox and the policy stage emit.
+reads them back. The event kinds are the ones the control loop and the inbox emit (the policy stage's
+style switches are its own ``STYLE_EVENT``).
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from service.recording import SIM_TIMELINE, Recorder
 from service.recording_reader import Recording, stats
 from service.robots.base import LinkGeometry
 from service.teleop.state import Snapshot, Status
-from service.teleop.style_stage import PolicyStep
+from service.teleop.style_stage import STYLE_EVENT, PolicyStep
 
 MODE = "teleop"
 
@@ -48,7 +49,7 @@ def style_loss(name: str) -> str:
 # --- event kinds -------------------------------------------------------------------------------
 STATUS_EVENT = "status"  # data: previous, status, code (Status)
 WATCHDOG_EVENT = "watchdog"  # data: age
-STYLE_EVENT = "style"  # data: style, strength, previous_style, previous_strength
+# STYLE_EVENT: the policy stage's (service.teleop.style_stage), which emits it
 REJECTED_EVENT = "rejected"  # data: reason, and count when coalesced
 
 POINT_STYLES = {  # entity: (radius m, colour)

@@ -25,6 +25,7 @@ from service.teleop.state import Snapshot, Status
 from service.teleop.style_messages import Ready, StepFailed, StepReply, StepRequest, Stop, WorkerReply
 
 NO_STYLE = "none"
+STYLE_EVENT = "style"  # a switch of style or strength: data style, strength, previous_style, previous_strength
 
 
 def resolve_weights_dir(configured: str) -> Path:
@@ -117,7 +118,7 @@ class PolicyStage:
                 self._styled = None
             after = (self._style, self._strength)
         if after != before:
-            self._events.put("style", f"style {after[0]} at strength {after[1]:.2f}",
+            self._events.put(STYLE_EVENT, f"style {after[0]} at strength {after[1]:.2f}",
                              style=after[0], strength=after[1], previous_style=before[0], previous_strength=before[1])
         return self.state
 

@@ -6,7 +6,7 @@ import msgpack
 import pytest
 
 from clients.api import NpstClient, free_local_endpoint
-from clients.review import summarise
+from clients.review import format_summary, summarise
 from service.config import load_config
 from service.daemon import Daemon
 from service.oet.state import Status
@@ -65,6 +65,7 @@ def test_collaborator_cells_are_skipped_and_the_wall_is_finished(paint_daemon, t
     assert summary["planning_ms"]["count"] == state["waypoints"] == summary["waypoints"]
     assert len(summary["finished"]) == 1 and "paint finished" in summary["finished"][0]
     assert summary["rejected_by_reason"] == {"bad_cells": 1, "undecodable": 1}
+    assert "paint mode" in format_summary(summary) and "13 cells by the robot" in format_summary(summary)
 
 
 def test_reset_starts_a_fresh_wall(paint_daemon):
