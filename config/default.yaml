@@ -4,8 +4,8 @@
 #   npst daemon --set control.watchdog_timeout_s=0.2     npst config show [--config FILE] [--set ...]
 # Mode-scoped (MODE_SECTIONS in service/config.py): robot.* but name and model, policy, the operator keys
 # of command and control, and the control process's keys are read by the Panda's teleop mode only; paint
-# by TEO's paint mode, iron by its iron mode, cgda, teo and control.planner_stop_timeout_s by both TEO
-# modes. In another mode they are ignored (with a warning), not validated.
+# by TEO's paint mode, iron by its iron mode, cgda and teo by both TEO modes. In another mode they are
+# ignored (with a warning), not validated.
 
 zenoh:
   mode: peer                        # embedded peer: no router needed on one machine

@@ -289,7 +289,6 @@ MODE_SECTIONS: dict[str, tuple[Mode, ...]] = {
     "control.process_stop_timeout_s": ("teleop",),
     "control.process_reply_timeout_s": ("teleop",),
     "control.process_link_period_s": ("teleop",),
-    "control.planner_stop_timeout_s": ("paint", "iron"),
     "paint": ("paint",),
     "iron": ("iron",),
     "cgda": ("paint", "iron"),
