@@ -110,3 +110,9 @@ def test_every_mode_scoped_key_is_a_config_field():
         for part in dotted.split("."):
             assert hasattr(node, part), dotted
             node = getattr(node, part)
+
+
+@pytest.mark.parametrize("name", ["default.yaml", "teo-paint.yaml", "teo-iron.yaml"])
+def test_the_shipped_files_load_without_warnings(name, caplog):
+    load_config(ROOT / "config" / name)
+    assert not [r for r in caplog.records if r.levelname == "WARNING"], caplog.text
