@@ -82,61 +82,216 @@ def bench_latency(seconds: float, config: str | None) -> int:
 
 
 # --- loop ---------------------------------------------------------------------------------
-def _feed_commands(inbox, stop: threading.Event, rate_hz: float = 100.0) -> None:
+LOOP_COMMAND_RATE_HZ = 1000.0  # the command stream the targets are set for
+TICK_P99_TARGET = 1.5  # tick p99 at most this many times the core's p99
+OVERRUN_TARGET = 0.001  # overruns at most this share of ticks
+
+
+def _core_times(config: DaemonConfig, seconds: float, results) -> None:
+    """In a process of its own: the irreducible core of a tick (one Ruckig update towards a moving
+    target, one IK solve, one ``mj_step``) back to back, without pacing; every iteration's seconds."""
+    from service.robots.ik import DifferentialIK  # only the baseline's process loads the robot
+    from service.robots.panda import MujocoPanda
+    from service.teleop.smoother import CartesianSmoother
+
+    dt = 1.0 / config.control.physics_rate_hz
+    robot = MujocoPanda(config.robot, dt)
+    ik = DifferentialIK(robot.model, robot.tcp_site_id, config.robot.joints, config.robot.ik, dt, config.robot.home)
+    smoother = CartesianSmoother(config.robot.cartesian, config.robot.workspace, dt)
+    smoother.reset(robot.tool_position())
     trajectory = shape_trajectory("figure8", ShapeSpec(speed=0.15))
-    start = time.monotonic()
-    seq = 0
-    while not stop.wait(1.0 / rate_hz):
-        seq += 1
-        t = time.monotonic() - start
-        payload = msgpack.packb({"pos": trajectory(t).tolist(), "seq": seq, "stamp": time.time()})
-        inbox.offer(payload, "application/msgpack")
+    times: list[float] = []
+    start = time.perf_counter()
+    while time.perf_counter() - start < seconds:
+        target = trajectory(len(times) * dt)
+        began = time.perf_counter()
+        smoother.track(target, np.zeros(3))
+        q = ik.step(smoother.step())
+        robot.command(q, ik.dq)
+        robot.step()
+        times.append(time.perf_counter() - began)
+    results.put(times)
 
 
-def _measure_phase(daemon, seconds: float) -> dict:
-    loop = daemon.mode.loop
-    loop.statistics = type(loop.statistics)(max(1000, int(seconds * 1.2 / loop.dt)))
-    overruns_before, steps_before = loop.overruns, daemon.mode.stage.steps
-    time.sleep(seconds)
-    stats = loop.statistics.summary_us()
-    stats.update(overruns=loop.overruns - overruns_before, policy_steps=daemon.mode.stage.steps - steps_before,
-                 rtf=loop.real_time_factor)
-    return stats
+def core_baseline(config: DaemonConfig, seconds: float) -> np.ndarray:
+    import multiprocessing
+
+    context = multiprocessing.get_context("spawn")
+    results = context.Queue()
+    process = context.Process(target=_core_times, args=(config, seconds, results), name="npst-bench-core")
+    process.start()
+    times = results.get(timeout=seconds + 120.0)
+    process.join()
+    return np.asarray(times)
+
+
+def _stream_commands(endpoints: list[str], keys: list[str], rate_hz: float, seconds: float, ready, go) -> None:
+    """In a process of its own: stamped commands at ``rate_hz`` (a figure-eight), each put on every key."""
+    trajectory = shape_trajectory("figure8", ShapeSpec(speed=0.15))
+    with zenoh.open(client_config(endpoints)) as session:
+        publishers = [session.declare_publisher(key) for key in keys]
+        time.sleep(0.5)  # the peers' subscriptions reach this session
+        ready.release()
+        go.wait()
+        period, sent = 1.0 / rate_hz, 0
+        start = time.monotonic()
+        while (now := time.monotonic()) - start < seconds:
+            sent += 1
+            payload = msgpack.packb({"pos": trajectory(now - start).tolist(), "seq": sent, "stamp": time.time()})
+            for publisher in publishers:
+                publisher.put(payload)
+            wake = start + sent * period
+            if wake > now:
+                time.sleep(wake - now)
+        for publisher in publishers:
+            publisher.undeclare()
+
+
+def _receive_raw(endpoint: str, key: str, ready, stop, results) -> None:
+    """In a process of its own: (arrival monotonic, put-to-callback seconds) of every sample on ``key``."""
+    arrivals: list[tuple[float, float]] = []
+
+    def on_sample(sample) -> None:
+        arrivals.append((time.monotonic(), time.time() - msgpack.unpackb(sample.payload.to_bytes())["stamp"]))
+
+    with zenoh.open(client_config([], [endpoint])) as session:
+        subscriber = session.declare_subscriber(key, on_sample)
+        ready.release()
+        stop.wait()
+        subscriber.undeclare()
+    results.put(arrivals)
+
+
+class CommandStream:
+    """A sender process streaming stamped commands at ``rate_hz`` to the daemon and, the same puts, to a
+    plain Zenoh session in a receiver process: raw Zenoh's latency, measured under the same load."""
+
+    RAW_KEY = "bench/raw"
+
+    def __init__(self, daemon_endpoint: str, daemon_key: str, rate_hz: float, seconds: float) -> None:
+        import multiprocessing
+
+        context = multiprocessing.get_context("spawn")
+        raw_endpoint = free_local_endpoint()
+        self._ready, self._go, self._stop = context.Semaphore(0), context.Event(), context.Event()
+        self._results = context.Queue()
+        self._receiver = context.Process(target=_receive_raw, name="npst-bench-raw",
+                                         args=(raw_endpoint, self.RAW_KEY, self._ready, self._stop, self._results))
+        self._sender = context.Process(target=_stream_commands, name="npst-bench-sender",
+                                       args=([daemon_endpoint, raw_endpoint], [daemon_key, self.RAW_KEY], rate_hz,
+                                             seconds, self._ready, self._go))
+
+    def start(self) -> None:
+        self._receiver.start()
+        if not self._ready.acquire(timeout=60.0):
+            raise RuntimeError("the raw receiver did not start within 60 s")
+        self._sender.start()
+        if not self._ready.acquire(timeout=60.0):
+            raise RuntimeError("the command sender did not connect within 60 s")
+        self._go.set()
+
+    def stop(self) -> list[tuple[float, float]]:
+        """End the stream; the raw receiver's (arrival, latency) pairs."""
+        if self._sender.is_alive():
+            self._sender.terminate()
+        self._sender.join()
+        self._stop.set()
+        arrivals = self._results.get(timeout=30.0) if self._receiver.is_alive() else []
+        self._receiver.join()
+        return arrivals
+
+
+def _measure_phase(control, seconds: float) -> dict:
+    """Every tick's compute time and every command's latency during ``seconds`` (read once a second,
+    so neither ring wraps between reads), and the overruns."""
+    ticks, latencies = [], []
+    tick_count, latency_count = control.tick_times.ring.count, control.latencies.ring.count
+    overruns_before, steps_before = control.snapshot().overruns, control.stage.steps
+    begin = time.monotonic()
+    end = begin + seconds
+    while (left := end - time.monotonic()) > 0:
+        time.sleep(min(1.0, left))
+        new_ticks, tick_count = control.tick_times.ring.since(tick_count)
+        new_latencies, latency_count = control.latencies.since(latency_count)
+        ticks.extend(new_ticks.tolist())
+        latencies.extend(new_latencies)
+    snapshot = control.snapshot()
+    return {"window": (begin, time.monotonic()), "ticks": _percentiles(ticks, 1e6),
+            "overruns": snapshot.overruns - overruns_before,
+            "latency": _percentiles(latencies) if latencies else None, "rtf": snapshot.real_time_factor,
+            "policy_steps": control.stage.steps - steps_before}
 
 
 def bench_loop(seconds: float, config_path: str | None) -> int:
+    """The daemon's tick beside the core it cannot do without (measured first, in this run), and its command
+    latency beside raw Zenoh's (the same puts, at the same time): the daemon recording, fed a 1 kHz stream
+    from another process, policy idle then busy."""
+    import tempfile
+
     from service.daemon import Daemon
 
     config = load_config(config_path) if config_path else DaemonConfig()
-    config.zenoh.listen = [free_local_endpoint()]
-    config.recording.enabled = False
-    daemon = Daemon(config)
-    daemon.start()
-    stop = threading.Event()
-    feeder = threading.Thread(target=_feed_commands, args=(daemon.mode.inbox, stop), daemon=True)
-    feeder.start()
-    try:
-        time.sleep(1.0)
-        phases = {"policy idle (style none)": _measure_phase(daemon, seconds)}
-        styles = [s for s in daemon.mode.stage.state.available if s != "none"]
-        if styles:
-            daemon.mode.stage.request(styles[0], 1.0)
-            time.sleep(0.5)
-            phases[f"policy busy (style {styles[0]})"] = _measure_phase(daemon, seconds)
-    finally:
-        stop.set()
-        daemon.stop()
-    print(f"npst bench loop: {seconds:.0f} s per phase at {config.control.physics_rate_hz} Hz, commands at 100 Hz")
-    for name, s in phases.items():
-        print(f"  {name:<28} tick compute p50 {s['p50']:6.1f}  p99 {s['p99']:6.1f}  max {s['max']:7.1f} us; "
-              f"overruns {s['overruns']}; real-time factor {s['rtf']:.3f}; policy steps {s['policy_steps']}")
+    rate = config.control.physics_rate_hz
+    period_ms = 1e3 / rate
+    config.control.tick_stats_window = max(config.control.tick_stats_window, int(2.5 * rate))  # 2 s between reads
+    print(f"npst bench loop: {seconds:.0f} s per phase at {rate} Hz; commands at {LOOP_COMMAND_RATE_HZ:.0f} Hz over "
+          f"Zenoh from another process; isolation '{config.control.isolation}'; load average "
+          f"{os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs")
+    core = _percentiles(core_baseline(config, seconds).tolist(), 1e6)
+    with tempfile.TemporaryDirectory() as folder:
+        config.zenoh.listen = [free_local_endpoint()]
+        config.recording.directory = folder
+        daemon = Daemon(config)
+        daemon.start()
+        control = daemon.mode.control
+        stream = CommandStream(config.zenoh.listen[0], f"{config.zenoh.key_prefix}/{config.robot.name}/cmd",
+                               LOOP_COMMAND_RATE_HZ, 2 * seconds + 30.0)
+        arrivals: list[tuple[float, float]] = []
+        try:
+            stream.start()
+            time.sleep(1.0)
+            phases = {"policy idle (style none)": _measure_phase(control, seconds)}
+            styles = [s for s in daemon.mode.stage.state.available if s != "none"]
+            if styles:
+                daemon.mode.stage.request(styles[0], 1.0)
+                time.sleep(0.5)
+                phases[f"policy busy (style {styles[0]})"] = _measure_phase(control, seconds)
+        finally:
+            arrivals = stream.stop()
+            daemon.stop()
+        recorded = daemon.recorder is not None
+    print(_format("core: Ruckig + IK + mj_step, unpaced", core, "us"))
+    for name, phase in phases.items():
+        ticks = phase["ticks"]
+        begin, end = phase["window"]
+        raw_values = [latency for at, latency in arrivals if begin <= at < end]
+        phase["raw"] = _percentiles(raw_values) if raw_values else None
+        print(f"  {name}: real-time factor {phase['rtf']:.3f}, policy steps {phase['policy_steps']}, overruns "
+              f"{phase['overruns']} of {ticks['n']} ticks ({100 * phase['overruns'] / ticks['n']:.2f} %)")
+        print(_format("  tick compute", ticks, "us"))
+        if phase["raw"] is not None:
+            print(_format("  raw Zenoh put -> callback", phase["raw"], "ms"))
+        if phase["latency"] is not None:
+            print(_format("  command stamp -> tick", phase["latency"], "ms"))
     if not styles:
-        print("  policy busy phase skipped: no style weights loaded from", config.policy.weights_dir)
-    idle = phases["policy idle (style none)"]
-    print(f"  target p99 <= 300 us: {'met' if idle['p99'] <= 300 else 'MISSED'} (idle)")
-    if styles:
-        busy = list(phases.values())[1]
-        print(f"  busy/idle p99 ratio {busy['p99'] / idle['p99']:.2f}x; overruns idle {idle['overruns']} busy {busy['overruns']}")
+        print("  no style weights loaded from", config.policy.weights_dir, "- the targets are checked with the policy idle")
+    if not recorded:
+        print("  note: the recording stopped during the run (see the daemon's error events)")
+    name, phase = list(phases.items())[-1]
+    ticks, latency, raw = phase["ticks"], phase["latency"], phase["raw"]
+    share = phase["overruns"] / ticks["n"]
+    checks = [(f"tick p99 <= {TICK_P99_TARGET:g}x the core's p99", ticks["p99"] <= TICK_P99_TARGET * core["p99"],
+               f"{ticks['p99']:.0f} us vs {core['p99']:.0f} us: {ticks['p99'] / core['p99']:.2f}x"),
+              (f"overruns <= {100 * OVERRUN_TARGET:g} % of ticks", share <= OVERRUN_TARGET, f"{100 * share:.3f} %")]
+    if latency is not None and raw is not None:
+        added = latency["p99"] - raw["p99"]
+        checks.append(("latency added over raw Zenoh at p99 <= one control period", added <= period_ms,
+                       f"{added:.3f} ms vs {period_ms:.3f} ms: {added / period_ms:.2f} periods"))
+    else:
+        checks.append(("latency added over raw Zenoh", False, "no command reached the loop or the raw receiver"))
+    print(f"  targets, {name}:")
+    for what, ok, value in checks:
+        print(f"    {'met   ' if ok else 'MISSED'} {what}: {value}")
     return 0
 
 

@@ -79,6 +79,8 @@ control:
   process_stop_timeout_s: 5.0       # longest wait for it to stop cleanly before it is terminated
   process_reply_timeout_s: 2.0      # longest wait for its answer to a style request (the querier gets an error)
   process_link_period_s: 0.005      # how often it hands events, style changes and policy steps to the daemon
+  realtime_priority: 10             # SCHED_FIFO priority of the control process's threads (0: ordinary scheduling;
+                                    # needs CAP_SYS_NICE or an rtprio limit, else ordinary, with an info event)
   thread_stop_timeout_s: 5.0        # longest wait at shutdown for each thread (control, I/O)
   planner_stop_timeout_s: 10.0      # longest wait at shutdown for OET's planner thread (paint, iron)
 

@@ -165,6 +165,10 @@ class ControlConfig:
     """Longest wait for the control process to answer a style request (the querier gets an error instead)."""
     process_link_period_s: float = bounded(0.005, min=0.0005, max=0.1)
     """How often the control process hands its events, style changes and policy steps to the daemon."""
+    realtime_priority: int = bounded(10, min=0, max=99)
+    """SCHED_FIFO priority of the control process's threads (``isolation: process``), so that ordinary
+    processes cannot hold the loop off its CPU; needs CAP_SYS_NICE or an ``rtprio`` limit, else the loop runs
+    with ordinary scheduling and says so. 0: ordinary scheduling. The policy worker stays ordinary."""
     thread_stop_timeout_s: float = bounded(5.0, min=0.1, max=120.0)
     """Longest wait at shutdown for each of the daemon's threads (control, I/O) to end."""
     planner_stop_timeout_s: float = bounded(10.0, min=0.1, max=600.0)

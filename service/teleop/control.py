@@ -6,14 +6,17 @@ rest, style requests, tick and latency figures. ``control.isolation`` picks one.
 
 from __future__ import annotations
 
+import multiprocessing
 import threading
 from typing import Protocol
 
 from service.config import DaemonConfig
 from service.events import EventQueue
 from service.robots.base import LinkGeometry
+from service.teleop.control_slots import RingLatencies, RingTickStatistics
 from service.teleop.inbox import CommandInbox
-from service.teleop.loop import LatencyLog, TickStatistics, build_panda_loop
+from service.teleop.loop import build_panda_loop
+from service.teleop.shared_slots import SharedRing
 from service.teleop.state import Snapshot, Status
 from service.teleop.style_stage import PolicyStep, StyleState
 
@@ -30,9 +33,16 @@ class StyleControl(Protocol):
     def request(self, style: str | None = None, strength: float | None = None) -> StyleState: ...
 
 
+LATENCY_RING = 20_000  # latencies kept for the recorder (which takes them at 50 Hz): 20 s of a 1 kHz stream
+
+
 class TeleopControl(Protocol):
     stage: StyleControl
     link_geometry: list[LinkGeometry]
+    tick_times: RingTickStatistics
+    """Compute time of every tick, seconds (the last ``control.tick_stats_window``)."""
+    latencies: RingLatencies
+    """Command stamp to the tick that used it, seconds, for every accepted command."""
 
     def start(self) -> None:
         """Build what runs the loop and load the style policies; ready to ``run`` when it returns."""
@@ -61,19 +71,16 @@ class TeleopControl(Protocol):
 
     def snapshot(self) -> Snapshot: ...
 
-    def tick_summary_us(self) -> dict[str, float]: ...
-
-    def latencies_since(self, count: int) -> tuple[list[float], int]: ...
-
 
 class InProcessControl:
     """The loop on the daemon's control thread, reading the inbox directly (``isolation: thread``)."""
 
     def __init__(self, config: DaemonConfig, inbox: CommandInbox, events: EventQueue) -> None:
         self.loop = build_panda_loop(config, events, inbox)
-        self._tick_times = TickStatistics(config.control.tick_stats_window)
-        self._latencies = LatencyLog()
-        self.loop.statistics, self.loop.latencies = self._tick_times, self._latencies
+        context = multiprocessing.get_context("spawn")  # the same rings as a control process's, in this process
+        self.tick_times = RingTickStatistics(SharedRing(context, config.control.tick_stats_window))
+        self.latencies = RingLatencies(SharedRing(context, LATENCY_RING))
+        self.loop.statistics, self.loop.latencies = self.tick_times, self.latencies
         self.stage = self.loop.stage
         self.link_geometry = self.loop.robot.link_geometry()
 
@@ -110,12 +117,6 @@ class InProcessControl:
 
     def snapshot(self) -> Snapshot:
         return self.loop.latest_snapshot
-
-    def tick_summary_us(self) -> dict[str, float]:
-        return self._tick_times.summary_us()
-
-    def latencies_since(self, count: int) -> tuple[list[float], int]:
-        return self._latencies.since(count)
 
 
 def make_control(config: DaemonConfig, inbox: CommandInbox, events: EventQueue) -> TeleopControl:

@@ -10,6 +10,7 @@ itself once it has stopped taking commands. If the daemon's end of the pipe clos
 
 from __future__ import annotations
 
+import os
 import signal
 import sys
 import threading
@@ -24,6 +25,23 @@ from service.teleop.style_stage import StyleError
 
 # As in the daemon: the loop must get the interpreter back quickly from the link and policy threads.
 GIL_SWITCH_INTERVAL_S = 0.0002
+
+
+def take_realtime_priority(priority: int, events: EventQueue) -> None:
+    """SCHED_FIFO for every thread of this process: the loop, and the threads that hold the interpreter
+    now and then, or that numpy's BLAS may hand work to (were one of them preempted by an ordinary
+    process meanwhile, the loop would wait as long). Processes and threads started later are ordinary;
+    the policy worker is already running, and stays ordinary."""
+    if priority == 0:
+        return
+    try:
+        for task in os.listdir("/proc/self/task"):
+            os.sched_setscheduler(int(task), os.SCHED_FIFO | os.SCHED_RESET_ON_FORK, os.sched_param(priority))
+    except OSError as error:
+        events.put("info", f"control loop without real-time priority {priority} ({error}): ordinary processes "
+                           "may delay it; grant CAP_SYS_NICE or an rtprio limit, or set control.realtime_priority: 0")
+        return
+    events.put("info", f"control loop at real-time priority {priority} (SCHED_FIFO)")
 
 
 class ChildLink:
@@ -102,6 +120,7 @@ def serve_control(conn, config: DaemonConfig, commands: CommandSlot, counters: S
     link = ChildLink(conn, loop, events, stop, config.control.process_link_period_s)
     link_thread = threading.Thread(target=link.run, name="control-link", daemon=True)
     link_thread.start()
+    take_realtime_priority(config.control.realtime_priority, events)
     failure = None
     try:
         loop.run(stop)

@@ -26,6 +26,7 @@ from service.config import DaemonConfig
 from service.events import EventQueue
 from service.robots.base import LinkGeometry
 from service.robots.panda import LINK_BODIES, PANDA_SHAPES
+from service.teleop.control import LATENCY_RING
 from service.teleop.control_slots import (
     ACCEPTED,
     OPERATORS,
@@ -40,8 +41,6 @@ from service.teleop.loop import RawSnapshot, build_snapshot
 from service.teleop.shared_slots import SharedCounters, SharedRing
 from service.teleop.state import Snapshot, Status
 from service.teleop.style_stage import NO_STYLE, PolicyStep, StyleError, StyleState
-
-LATENCY_RING = 20_000  # latencies kept for the recorder (which takes them at 50 Hz): 20 s of a 1 kHz stream
 
 
 class ControlProcessFailed(RuntimeError):
@@ -86,8 +85,8 @@ class ControlProcess:
         self._commands = CommandSlot(self._context)
         self._counters = SharedCounters(self._context, 3)
         self._snapshots = SnapshotSlot(self._context, len(config.robot.home), list(LINK_BODIES))
-        self._tick_times = RingTickStatistics(SharedRing(self._context, config.control.tick_stats_window))
-        self._latencies = RingLatencies(SharedRing(self._context, LATENCY_RING))
+        self.tick_times = RingTickStatistics(SharedRing(self._context, config.control.tick_stats_window))
+        self.latencies = RingLatencies(SharedRing(self._context, LATENCY_RING))
         self.stage = RemoteStage(self, config.policy.strength)
         self.link_geometry = panda_link_geometry()
         self._process: multiprocessing.process.BaseProcess | None = None
@@ -114,8 +113,8 @@ class ControlProcess:
         # exits without stopping the daemon does not wait on it forever, it is ended at exit.
         self._process = self._context.Process(
             target=serve_control, name="npst-control",
-            args=(child, self._config, self._commands, self._counters, self._snapshots, self._tick_times.ring,
-                  self._latencies.ring))
+            args=(child, self._config, self._commands, self._counters, self._snapshots, self.tick_times.ring,
+                  self.latencies.ring))
         self._process.start()
         atexit.register(self._kill)
         child.close()
@@ -135,6 +134,10 @@ class ControlProcess:
             raise ControlProcessFailed(message[1])
         self.stage.current = message[1]
         self._receive_all()  # the events of its start (style weights missing, ...)
+
+    @property
+    def pid(self) -> int | None:
+        return None if self._process is None else self._process.pid
 
     def run(self, stop: threading.Event) -> None:
         """Hand over what the control process sends until ``stop``, then stop it."""
@@ -302,13 +305,3 @@ class ControlProcess:
         snapshot = build_snapshot(self._raw(), style.style, style.strength, "teleop")
         self._cached = (version, style, snapshot)
         return snapshot
-
-    def tick_summary_us(self) -> dict[str, float]:
-        return self._tick_times.summary_us()
-
-    def latencies_since(self, count: int) -> tuple[list[float], int]:
-        return self._latencies.since(count)
-
-    @property
-    def tick_count(self) -> int:
-        return self._tick_times.ring.count

@@ -116,11 +116,15 @@ class SharedInboxView:
         return int(self._counters.values[REJECTED])
 
 
+SNAPSHOT_FIELDS = ("sim_time", "wall_time", "now", "q", "dq", "ee", "operator", "policy", "setpoint", "status",
+                   "command_received", "seq", "latency", "compute", "rtf", "overruns", "accepted", "rejected",
+                   "link_positions", "link_rotations")  # the order SnapshotSlot.write copies them in
+
+
 def snapshot_layout(joints: int, links: int) -> Layout:
-    return Layout([("sim_time", 1), ("wall_time", 1), ("now", 1), ("q", joints), ("dq", joints), ("ee", 3),
-                   ("operator", 3), ("policy", 3), ("setpoint", 3), ("status", 1), ("command_received", 1),
-                   ("seq", 2), ("latency", 1), ("compute", 1), ("rtf", 1), ("overruns", 1), ("accepted", 1),
-                   ("rejected", 1), ("link_positions", 3 * links), ("link_rotations", 9 * links)])
+    sizes = {"q": joints, "dq": joints, "ee": 3, "operator": 3, "policy": 3, "setpoint": 3, "seq": 2,
+             "link_positions": 3 * links, "link_rotations": 9 * links}
+    return Layout([(name, sizes.get(name, 1)) for name in SNAPSHOT_FIELDS])
 
 
 class SnapshotSlot:
@@ -129,21 +133,20 @@ class SnapshotSlot:
     def __init__(self, context: SpawnContext, joints: int, link_names: list[str]) -> None:
         self.link_names = list(link_names)
         self._layout = snapshot_layout(joints, len(link_names))
+        self._runs = [self._layout.run(name) for name in SNAPSHOT_FIELDS]
         self._slot = SeqlockSlot(context, self._layout)
         self._buffer = np.zeros(self._layout.size)
 
     def write(self, raw: RawSnapshot) -> None:
-        values, layout = self._buffer, self._layout
-        for name, value in (("sim_time", raw.sim_time), ("wall_time", raw.wall_time), ("now", raw.now),
-                            ("q", raw.joint_positions), ("dq", raw.joint_velocities), ("ee", raw.ee_position),
-                            ("operator", raw.operator_target), ("policy", raw.policy_target),
-                            ("setpoint", raw.setpoint), ("status", int(raw.status)),
-                            ("command_received", _optional(raw.command_received)), ("seq", _split_seq(raw.last_seq)),
-                            ("latency", _optional(raw.last_latency)), ("compute", raw.tick_compute),
-                            ("rtf", raw.real_time_factor), ("overruns", raw.overruns), ("accepted", raw.accepted),
-                            ("rejected", raw.rejected), ("link_positions", raw.link_poses[1].reshape(-1)),
-                            ("link_rotations", raw.link_poses[2].reshape(-1))):
-            layout.put(values, name, value)
+        """On the control thread, every snapshot: the runs are copied in a fixed order, without lookups."""
+        values = self._buffer
+        for run, value in zip(self._runs, (
+                raw.sim_time, raw.wall_time, raw.now, raw.joint_positions, raw.joint_velocities, raw.ee_position,
+                raw.operator_target, raw.policy_target, raw.setpoint, int(raw.status),
+                _optional(raw.command_received), _split_seq(raw.last_seq), _optional(raw.last_latency),
+                raw.tick_compute, raw.real_time_factor, raw.overruns, raw.accepted, raw.rejected,
+                raw.link_poses[1].reshape(-1), raw.link_poses[2].reshape(-1))):
+            values[run] = value
         self._slot.write(values)
 
     @property

@@ -102,7 +102,7 @@ class TeleopMode(DaemonMode):
         message = self.control.snapshot().to_message()
         now = time.monotonic()
         if now - self._tick_stats_at >= 1.0:  # percentiles are costly: refresh them once a second
-            self._tick_stats, self._tick_stats_at = self.control.tick_summary_us(), now
+            self._tick_stats, self._tick_stats_at = self.control.tick_times.summary_us(), now
         message["tick_us"] = self._tick_stats
         return message
 
@@ -113,7 +113,7 @@ class TeleopMode(DaemonMode):
         self._recording.log_static(recorder)
 
     def record(self, recorder: Recorder) -> None:
-        new_latencies, self._latencies_logged = self.control.latencies_since(self._latencies_logged)
+        new_latencies, self._latencies_logged = self.control.latencies.since(self._latencies_logged)
         self._recording.snapshot(recorder, self.control.snapshot(), new_latencies)
         step = self.stage.latest_step
         if step is not None and self.stage.steps != self._policy_steps_logged:
@@ -122,7 +122,7 @@ class TeleopMode(DaemonMode):
 
     def summary(self) -> str:
         snapshot = self.control.snapshot()
-        stats = self.control.tick_summary_us()
+        stats = self.control.tick_times.summary_us()
         return (f"{snapshot.sim_time:.1f} s sim, real-time factor {snapshot.real_time_factor:.3f}, tick p50 "
                 f"{stats['p50']:.0f} us p99 {stats['p99']:.0f} us max {stats['max']:.0f} us, overruns "
                 f"{snapshot.overruns}, commands {self.inbox.accepted} accepted {self.inbox.rejected} rejected "

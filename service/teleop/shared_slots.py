@@ -38,6 +38,9 @@ class Layout:
             offset += size
         self.size = offset
 
+    def run(self, name: str) -> slice:
+        return self._slices[name]
+
     def view(self, values: np.ndarray, name: str) -> np.ndarray:
         return values[self._slices[name]]
 

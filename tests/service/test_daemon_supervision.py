@@ -12,8 +12,9 @@ from service.teleop.state import Status
 from tests.helpers import wait_for
 
 
-def config_for(tmp_path=None, **recording) -> DaemonConfig:
+def config_for(tmp_path=None, isolation="process", **recording) -> DaemonConfig:
     config = DaemonConfig()
+    config.control.isolation = isolation
     config.zenoh.listen = [free_local_endpoint()]
     config.policy.styles = []
     config.recording.enabled = tmp_path is not None
@@ -39,8 +40,9 @@ def drive(client, seconds):
         time.sleep(0.01)
 
 
-def test_a_failing_io_thread_faults_the_arm_withdraws_alive_and_exits_non_zero(restore_signals):
-    daemon = Daemon(config_for())
+@pytest.mark.parametrize("isolation", ["process", "thread"])
+def test_a_failing_io_thread_faults_the_arm_withdraws_alive_and_exits_non_zero(restore_signals, isolation):
+    daemon = Daemon(config_for(isolation=isolation))
     daemon.start()
     try:
         with NpstClient(connect=daemon.config.zenoh.listen) as client:

@@ -1,0 +1,203 @@
+"""The loop in a control process of its own: its death faults the daemon, signals stop it cleanly, the
+style stage answers through it (real processes, real Zenoh on loopback, real MuJoCo)."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from clients.api import NpstClient, free_local_endpoint
+from service.config import DaemonConfig
+from service.daemon import Daemon
+from service.teleop.state import Status
+from tests.helpers import wait_for
+
+
+def config_for(isolation: str = "process") -> DaemonConfig:
+    config = DaemonConfig()
+    config.zenoh.listen = [free_local_endpoint()]
+    config.recording.enabled = False
+    config.policy.styles = []
+    config.control.isolation = isolation
+    return config
+
+
+@pytest.fixture()
+def restore_signals():
+    saved = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    yield
+    for signum, handler in saved.items():
+        signal.signal(signum, handler)
+
+
+def drive(client, seconds, target=(0.5, 0.1, 0.45)):
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        client.send(list(target))
+        time.sleep(0.01)
+
+
+def spawned_children(pid: int) -> list[int]:
+    """The processes ``pid`` started with multiprocessing's spawn (not its resource tracker)."""
+    with open(f"/proc/{pid}/task/{pid}/children") as handle:
+        children = [int(p) for p in handle.read().split()]
+    spawned = []
+    for child in children:
+        with open(f"/proc/{child}/cmdline", "rb") as handle:
+            if b"spawn_main" in handle.read():
+                spawned.append(child)
+    return spawned
+
+
+def gone(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as handle:
+            return handle.read().split(")")[-1].split()[0] == "Z"  # a zombie has ended
+    except FileNotFoundError:
+        return True
+
+
+def test_the_loop_tracks_commands_from_the_bus_and_styles_are_asked_of_its_stage():
+    daemon = Daemon(config_for())
+    daemon.start()
+    try:
+        with NpstClient(connect=daemon.config.zenoh.listen) as client:
+            client.wait_for_daemon(5.0)
+            client.watch()
+            drive(client, 1.5, (0.55, 0.1, 0.45))
+            assert daemon.mode.status == Status.TRACKING
+            state = client.state(fresh=True)
+            assert state["accepted"] == daemon.mode.inbox.accepted > 100
+            assert max(abs(a - b) for a, b in zip(state["ee_position"], (0.55, 0.1, 0.45))) < 0.01
+            refused = client.style("proud")
+            assert not refused["ok"] and "unknown style" in refused["error"]
+            assert client.style(strength=0.25)["strength"] == 0.25 == daemon.mode.stage.state.strength
+            assert wait_for(lambda: any(e["kind"] == "style" for e in client.events()))
+            assert wait_for(lambda: client.state(fresh=True)["strength"] == 0.25)
+    finally:
+        daemon.stop()
+    assert daemon.exit_code == 0 and daemon.mode.status == Status.STOPPED
+
+
+def test_a_dead_control_process_faults_the_daemon_withdraws_alive_and_exits_non_zero(restore_signals):
+    daemon = Daemon(config_for())
+    daemon.start()
+    try:
+        with NpstClient(connect=daemon.config.zenoh.listen) as client:
+            client.wait_for_daemon(5.0)
+            client.watch()
+            drive(client, 0.3)
+            os.kill(daemon.mode.control.pid, signal.SIGKILL)
+            started = time.monotonic()
+            daemon.wait(duration=10.0)  # returns by itself
+            assert time.monotonic() - started < 5.0
+            assert daemon.exit_code == 1 and "control process ended" in daemon.failure
+            assert daemon.mode.status == Status.FAULT and daemon.mode.faulted
+            assert not client.daemon_alive(timeout=0.5)
+            daemon.stop()
+            events = []
+            assert wait_for(lambda: events.extend(client.events()) or any("daemon failed" in e["message"]
+                                                                           for e in events))
+            assert any(e["kind"] == "status" and e["data"]["status"] == "fault" for e in events)
+    finally:
+        daemon.stop()
+
+
+def test_a_fault_from_the_daemon_brakes_the_arm_in_the_control_process():
+    daemon = Daemon(config_for())
+    daemon.start()
+    try:
+        with NpstClient(connect=daemon.config.zenoh.listen) as client:
+            client.wait_for_daemon(5.0)
+            drive(client, 0.3, (0.7, 0.35, 0.3))
+            daemon.mode.fault("test: another thread failed")
+            assert daemon.mode.faulted and not daemon.mode.at_rest  # not before the control process has it
+            assert wait_for(lambda: daemon.mode.snapshot.status == Status.FAULT and daemon.mode.at_rest)
+            assert daemon.mode.fault_reason == "test: another thread failed"
+            accepted = daemon.mode.inbox.accepted
+            resting = daemon.mode.snapshot.ee_position
+            drive(client, 0.3, (0.4, -0.2, 0.5))
+            assert daemon.mode.inbox.accepted > accepted  # taken in, never obeyed
+            assert max(abs(a - b) for a, b in zip(daemon.mode.snapshot.ee_position, resting)) < 1e-3
+    finally:
+        daemon.stop()
+
+
+def _daemon_subprocess(tmp_path) -> tuple[subprocess.Popen, str]:
+    endpoint = free_local_endpoint()
+    config = tmp_path / "no-styles.yaml"
+    config.write_text("policy:\n  styles: []\n")
+    log = open(tmp_path / "daemon.log", "w")
+    process = subprocess.Popen([sys.executable, "-m", "clients.cli", "daemon", "--listen", endpoint, "--no-record",
+                                "--config", str(config)], stdout=log, stderr=subprocess.STDOUT,
+                               env=dict(os.environ, RERUN_ANALYTICS="0"), start_new_session=True)
+    with NpstClient(connect=[endpoint]) as client:
+        client.wait_for_daemon(60.0)
+    return process, endpoint
+
+
+def test_ctrl_c_to_the_process_group_stops_the_daemon_and_its_control_process_cleanly(tmp_path):
+    daemon, endpoint = _daemon_subprocess(tmp_path)
+    try:
+        (control,) = spawned_children(daemon.pid)  # the policy worker would be its child, not the daemon's
+        os.killpg(daemon.pid, signal.SIGINT)  # what a terminal's Ctrl-C does: every process of the group
+        assert daemon.wait(30.0) == 0, (tmp_path / "daemon.log").read_text()
+        assert wait_for(lambda: gone(control), timeout=10.0)
+        assert "stopped after" in (tmp_path / "daemon.log").read_text()
+    finally:
+        if daemon.poll() is None:
+            os.killpg(daemon.pid, signal.SIGKILL)
+
+
+def test_a_control_process_whose_daemon_was_killed_ends_by_itself(tmp_path):
+    daemon, endpoint = _daemon_subprocess(tmp_path)
+    try:
+        control = spawned_children(daemon.pid)
+        assert len(control) == 1
+        daemon.kill()
+        daemon.wait()
+        assert wait_for(lambda: all(gone(pid) for pid in control), timeout=10.0)
+    finally:
+        if daemon.poll() is None:
+            daemon.kill()
+
+
+def scheduling_policies(pid: int) -> set[int]:
+    """The scheduling policy of every thread of ``pid`` (0 ordinary, 1 SCHED_FIFO), from /proc."""
+    policies = set()
+    for task in os.listdir(f"/proc/{pid}/task"):
+        with open(f"/proc/{pid}/task/{task}/stat") as handle:
+            policies.add(int(handle.read().rsplit(")", 1)[1].split()[38]))
+    return policies
+
+
+@pytest.mark.parametrize("priority", [0, 10])
+def test_the_control_process_runs_at_the_configured_real_time_priority_or_says_why_not(priority):
+    watcher_endpoint = free_local_endpoint()
+    config = config_for()
+    config.zenoh.connect = [watcher_endpoint]  # the daemon reaches a client already watching: no event is missed
+    config.control.realtime_priority = priority
+    with NpstClient(connect=[], listen=[watcher_endpoint]) as client:
+        client.watch()
+        daemon = Daemon(config)
+        daemon.start()
+        try:
+            events = []
+            assert wait_for(lambda: events.extend(client.events()) or any("daemon started" in e["message"]
+                                                                          for e in events))
+            time.sleep(0.2)  # the control process's own events come through its link
+            events.extend(client.events())
+            said = [e["message"] for e in events if "real-time priority" in e["message"]]
+            policies = scheduling_policies(daemon.mode.control.pid)
+            if priority == 0:
+                assert policies == {os.SCHED_OTHER} and not said
+            elif policies == {os.SCHED_FIFO}:
+                assert said == [f"control loop at real-time priority {priority} (SCHED_FIFO)"]
+            else:  # not allowed here: ordinary scheduling, and the reason told
+                assert policies == {os.SCHED_OTHER} and "without real-time priority" in said[0]
+            assert scheduling_policies(os.getpid()) == {os.SCHED_OTHER}  # the daemon's own threads stay ordinary
+        finally:
+            daemon.stop()
