@@ -293,6 +293,7 @@ MODE_SECTIONS: dict[str, tuple[Mode, ...]] = {
     "control.process_stop_timeout_s": ("teleop",),
     "control.process_reply_timeout_s": ("teleop",),
     "control.process_link_period_s": ("teleop",),
+    "control.realtime_priority": ("teleop",),
     "paint": ("paint",),
     "iron": ("iron",),
     "cgda": ("paint", "iron"),
