@@ -77,7 +77,9 @@ def bench_latency(seconds: float, config: str | None) -> int:
     added = daemon["p99"] - raw["p99"]
     print(f"  ratio daemon/raw: p50 {daemon['p50'] / raw['p50']:.2f}x, p99 {daemon['p99'] / raw['p99']:.2f}x")
     verdict = "meets" if added <= control_period * 1e3 else "MISSES"
-    print(f"  added at p99: {added:.3f} ms vs one control period {control_period * 1e3:.3f} ms -> {verdict} the target")
+    print(f"  added at p99: {added:.3f} ms vs one control period {control_period * 1e3:.3f} ms "
+          f"({added / (control_period * 1e3):.2f} periods) -> {verdict} the target")
+    print("  (the phases run one after the other; npst bench loop measures both at once, at 1 kHz)")
     return 0
 
 
@@ -229,6 +231,7 @@ def bench_loop(seconds: float, config_path: str | None) -> int:
     import tempfile
 
     from service.daemon import Daemon
+    from service.teleop.mode import TeleopMode
 
     config = load_config(config_path) if config_path else DaemonConfig()
     rate = config.control.physics_rate_hz
@@ -242,8 +245,12 @@ def bench_loop(seconds: float, config_path: str | None) -> int:
         config.zenoh.listen = [free_local_endpoint()]
         config.recording.directory = folder
         daemon = Daemon(config)
+        mode = daemon.mode
+        if not isinstance(mode, TeleopMode):
+            print(f"npst bench loop: robot model {config.robot.model!r} is not the teleoperated Panda")
+            return 2
         daemon.start()
-        control = daemon.mode.control
+        control = mode.control
         stream = CommandStream(config.zenoh.listen[0], f"{config.zenoh.key_prefix}/{config.robot.name}/cmd",
                                LOOP_COMMAND_RATE_HZ, 2 * seconds + 30.0)
         arrivals: list[tuple[float, float]] = []
@@ -251,9 +258,9 @@ def bench_loop(seconds: float, config_path: str | None) -> int:
             stream.start()
             time.sleep(1.0)
             phases = {"policy idle (style none)": _measure_phase(control, seconds)}
-            styles = [s for s in daemon.mode.stage.state.available if s != "none"]
+            styles = [s for s in mode.stage.state.available if s != "none"]
             if styles:
-                daemon.mode.stage.request(styles[0], 1.0)
+                mode.stage.request(styles[0], 1.0)
                 time.sleep(0.5)
                 phases[f"policy busy (style {styles[0]})"] = _measure_phase(control, seconds)
         finally:

@@ -37,12 +37,14 @@ LATENCY_RING = 20_000  # latencies kept for the recorder (which takes them at 50
 
 
 class TeleopControl(Protocol):
-    stage: StyleControl
     link_geometry: list[LinkGeometry]
     tick_times: RingTickStatistics
     """Compute time of every tick, seconds (the last ``control.tick_stats_window``)."""
     latencies: RingLatencies
     """Command stamp to the tick that used it, seconds, for every accepted command."""
+
+    @property
+    def stage(self) -> StyleControl: ...
 
     def start(self) -> None:
         """Build what runs the loop and load the style policies; ready to ``run`` when it returns."""

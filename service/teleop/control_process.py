@@ -21,11 +21,14 @@ import multiprocessing
 import threading
 import time
 from dataclasses import dataclass, field
+from multiprocessing.connection import Connection
+from multiprocessing.process import BaseProcess
 
 from service.config import DaemonConfig
 from service.events import EventQueue
 from service.robots.base import LinkGeometry
 from service.robots.panda import LINK_BODIES, PANDA_SHAPES
+from service.teleop.command import Command
 from service.teleop.control import LATENCY_RING
 from service.teleop.control_slots import (
     ACCEPTED,
@@ -89,11 +92,11 @@ class ControlProcess:
         self.latencies = RingLatencies(SharedRing(self._context, LATENCY_RING))
         self.stage = RemoteStage(self, config.policy.strength)
         self.link_geometry = panda_link_geometry()
-        self._process: multiprocessing.process.BaseProcess | None = None
-        self._conn = None
+        self._process: BaseProcess | None = None
+        self._conn: Connection | None = None
         self._send_lock = threading.Lock()  # the pipe is written by the query, I/O and control threads
         self._write_lock = threading.Lock()  # the shared slots have one writer: whichever Zenoh thread holds this
-        self._written = None
+        self._written: Command | None = None
         self._request_ids = itertools.count(1)
         self._waiters: dict[int, _Waiter] = {}
         self._fault_requested: str | None = None
@@ -158,12 +161,15 @@ class ControlProcess:
 
     def _shutdown(self) -> None:
         self._stopping = True
+        process = self._process
+        if process is None:
+            return
         self._send(("stop",))
         deadline = time.monotonic() + self._config.control.process_stop_timeout_s
-        while self._process is not None and self._process.is_alive() and time.monotonic() < deadline:
+        while process.is_alive() and time.monotonic() < deadline:
             if self._receive_all(wait=min(0.05, max(0.0, deadline - time.monotonic()))) == "stopped":
                 break
-        self._process.join(max(0.0, deadline - time.monotonic()))
+        process.join(max(0.0, deadline - time.monotonic()))
         self._kill()
 
     def _kill(self) -> None:
@@ -179,26 +185,31 @@ class ControlProcess:
     # --- the pipe ---------------------------------------------------------------------------
     def _send(self, message: tuple) -> bool:
         with self._send_lock:
+            if self._conn is None:
+                return False
             try:
                 self._conn.send(message)
                 return True
-            except (OSError, ValueError, AttributeError):  # closed, broken, or never opened
+            except (OSError, ValueError):  # closed or broken
                 return False
 
     def _receive_all(self, wait: float = 0.0) -> str | None:
         """Take every message waiting (after up to ``wait`` s for the first); the last kind taken."""
         kind = None
+        conn, process = self._conn, self._process
+        if conn is None or process is None:
+            return None
         try:
-            ready = self._conn.poll(wait)
+            ready = conn.poll(wait)
             while ready:
-                message = self._conn.recv()
+                message = conn.recv()
                 kind = message[0]
                 self._take(message)
-                ready = self._conn.poll(0)
+                ready = conn.poll(0)
         except (EOFError, OSError):
-            self._process.join(0.5)
+            process.join(0.5)
             if not self._stopping and self._death is None:
-                self._death = f"the control process ended (exit code {self._process.exitcode})"
+                self._death = f"the control process ended (exit code {process.exitcode})"
         return kind
 
     def _take(self, message: tuple) -> None:
@@ -232,6 +243,7 @@ class ControlProcess:
                 raise StyleError(f"the control process did not answer within {timeout:g} s; nothing was changed")
         finally:
             del self._waiters[request_id]
+        assert waiter.reply is not None  # set before done
         _, _, error, state = waiter.reply
         self.stage.current = state
         if error is not None:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from multiprocessing.context import SpawnContext
+from typing import Any
 
 import numpy as np
 
@@ -140,12 +141,13 @@ class SnapshotSlot:
     def write(self, raw: RawSnapshot) -> None:
         """On the control thread, every snapshot: the runs are copied in a fixed order, without lookups."""
         values = self._buffer
-        for run, value in zip(self._runs, (
+        fields: tuple[Any, ...] = (
                 raw.sim_time, raw.wall_time, raw.now, raw.joint_positions, raw.joint_velocities, raw.ee_position,
                 raw.operator_target, raw.policy_target, raw.setpoint, int(raw.status),
                 _optional(raw.command_received), _split_seq(raw.last_seq), _optional(raw.last_latency),
                 raw.tick_compute, raw.real_time_factor, raw.overruns, raw.accepted, raw.rejected,
-                raw.link_poses[1].reshape(-1), raw.link_poses[2].reshape(-1))):
+                raw.link_poses[1].reshape(-1), raw.link_poses[2].reshape(-1))
+        for run, value in zip(self._runs, fields):
             values[run] = value
         self._slot.write(values)
 

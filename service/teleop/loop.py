@@ -41,8 +41,11 @@ class CommandSource(Protocol):
     @property
     def operator_count(self) -> int: ...
 
-    accepted: int
-    rejected: int
+    @property
+    def accepted(self) -> int: ...
+
+    @property
+    def rejected(self) -> int: ...
 
 
 class TickRecorder(Protocol):
@@ -185,7 +188,7 @@ class ControlLoop:
         self._last_latency: float | None = None
         self._last_compute = 0.0
         self._now = 0.0
-        self._joint_brake: tuple[np.ndarray, np.ndarray] | None = None  # (q, dq) once the IK is not trusted
+        self._joint_brake: JointBrake | None = None  # once the IK is not trusted
         self._commanded: tuple = (np.zeros(0), np.zeros(0))  # the last joint command (q, dq)
         self.fault_reason: str | None = None
         self.reset()
@@ -307,7 +310,7 @@ class ControlLoop:
         else:
             status = Status.TRACKING
         if status != self.status:
-            if status == Status.STALE:
+            if status == Status.STALE and command is not None:
                 self.events.put("watchdog", f"no command for {now - command.received:.3f} s: stopping",
                                 age=now - command.received)
             self.events.put("status", f"{self.status.name.lower()} -> {status.name.lower()}",
@@ -332,6 +335,7 @@ class ControlLoop:
     @property
     def latest_snapshot(self) -> Snapshot:
         raw = self._raw_snapshot
+        assert raw is not None  # taken by reset() in the constructor
         cached = self._built_snapshot
         if cached is not None and cached[0] is raw:
             return cached[1]
