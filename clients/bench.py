@@ -150,11 +150,12 @@ def _stream_commands(endpoints: list[str], keys: list[str], rate_hz: float, seco
 
 
 def _receive_raw(endpoint: str, key: str, ready, stop, results) -> None:
-    """In a process of its own: (arrival monotonic, put-to-callback seconds) of every sample on ``key``."""
-    arrivals: list[tuple[float, float]] = []
+    """In a process of its own: (arrival monotonic, put-to-callback seconds, seq) of every sample on ``key``."""
+    arrivals: list[tuple[float, float, int]] = []
 
     def on_sample(sample) -> None:
-        arrivals.append((time.monotonic(), time.time() - msgpack.unpackb(sample.payload.to_bytes())["stamp"]))
+        message = msgpack.unpackb(sample.payload.to_bytes())
+        arrivals.append((time.monotonic(), time.time() - message["stamp"], message["seq"]))
 
     with zenoh.open(client_config([], [endpoint])) as session:
         subscriber = session.declare_subscriber(key, on_sample)
@@ -192,8 +193,8 @@ class CommandStream:
             raise RuntimeError("the command sender did not connect within 60 s")
         self._go.set()
 
-    def stop(self) -> list[tuple[float, float]]:
-        """End the stream; the raw receiver's (arrival, latency) pairs."""
+    def stop(self) -> list[tuple[float, float, int]]:
+        """End the stream; the raw receiver's (arrival, latency, seq) of every command."""
         if self._sender.is_alive():
             self._sender.terminate()
         self._sender.join()
@@ -206,7 +207,8 @@ class CommandStream:
 def _measure_phase(control, seconds: float) -> dict:
     """Every tick's compute time and every command's latency during ``seconds`` (read once a second,
     so neither ring wraps between reads), and the overruns."""
-    ticks, latencies = [], []
+    ticks: list[float] = []
+    latencies: dict[int, float] = {}  # seq -> command stamp to the tick that used it
     tick_count, latency_count = control.tick_times.ring.count, control.latencies.ring.count
     overruns_before, steps_before = control.snapshot().overruns, control.stage.steps
     begin = time.monotonic()
@@ -214,13 +216,13 @@ def _measure_phase(control, seconds: float) -> dict:
     while (left := end - time.monotonic()) > 0:
         time.sleep(min(1.0, left))
         new_ticks, tick_count = control.tick_times.ring.since(tick_count)
-        new_latencies, latency_count = control.latencies.since(latency_count)
+        new_latencies, seqs, latency_count = control.latencies.since_with_seqs(latency_count)
         ticks.extend(new_ticks.tolist())
-        latencies.extend(new_latencies)
+        latencies.update(zip(seqs.astype(int).tolist(), new_latencies.tolist()))
     snapshot = control.snapshot()
     return {"window": (begin, time.monotonic()), "ticks": _percentiles(ticks, 1e6),
             "overruns": snapshot.overruns - overruns_before,
-            "latency": _percentiles(latencies) if latencies else None, "rtf": snapshot.real_time_factor,
+            "latencies": latencies, "rtf": snapshot.real_time_factor,
             "policy_steps": control.stage.steps - steps_before}
 
 
@@ -253,7 +255,7 @@ def bench_loop(seconds: float, config_path: str | None) -> int:
         control = mode.control
         stream = CommandStream(config.zenoh.listen[0], f"{config.zenoh.key_prefix}/{config.robot.name}/cmd",
                                LOOP_COMMAND_RATE_HZ, 2 * seconds + 30.0)
-        arrivals: list[tuple[float, float]] = []
+        arrivals: list[tuple[float, float, int]] = []
         try:
             stream.start()
             time.sleep(1.0)
@@ -271,15 +273,21 @@ def bench_loop(seconds: float, config_path: str | None) -> int:
     for name, phase in phases.items():
         ticks = phase["ticks"]
         begin, end = phase["window"]
-        raw_values = [latency for at, latency in arrivals if begin <= at < end]
-        phase["raw"] = _percentiles(raw_values) if raw_values else None
+        raw_of = {seq: latency for at, latency, seq in arrivals if begin <= at < end}
+        # The loop uses the newest command at each tick: compare it with raw Zenoh over those same commands.
+        used = [(latency, raw_of[seq]) for seq, latency in phase["latencies"].items() if seq in raw_of]
+        phase["latency"] = _percentiles([d for d, _ in used]) if used else None
+        phase["raw"] = _percentiles([r for _, r in used]) if used else None
         print(f"  {name}: real-time factor {phase['rtf']:.3f}, policy steps {phase['policy_steps']}, overruns "
               f"{phase['overruns']} of {ticks['n']} ticks ({100 * phase['overruns'] / ticks['n']:.2f} %)")
         print(_format("  tick compute", ticks, "us"))
-        if phase["raw"] is not None:
-            print(_format("  raw Zenoh put -> callback", phase["raw"], "ms"))
-        if phase["latency"] is not None:
-            print(_format("  command stamp -> tick", phase["latency"], "ms"))
+        if raw_of:
+            print(_format("  raw Zenoh, every command", _percentiles(list(raw_of.values())), "ms"))
+        if used:
+            print(f"    the loop used {len(used)} of the {len(raw_of)} commands (the newest at each tick):")
+            print(_format("  raw Zenoh, those commands", phase["raw"], "ms"))
+            print(_format("  stamp -> tick, those commands", phase["latency"], "ms"))
+            print(_format("  added, command by command", _percentiles([d - r for d, r in used]), "ms"))
     if not styles:
         print("  no style weights loaded from", config.policy.weights_dir, "- the targets are checked with the policy idle")
     if not recorded:
@@ -293,7 +301,8 @@ def bench_loop(seconds: float, config_path: str | None) -> int:
     if latency is not None and raw is not None:
         added = latency["p99"] - raw["p99"]
         checks.append(("latency added over raw Zenoh at p99 <= one control period", added <= period_ms,
-                       f"{added:.3f} ms vs {period_ms:.3f} ms: {added / period_ms:.2f} periods"))
+                       f"p99 {latency['p99']:.3f} - {raw['p99']:.3f} ms over the same commands = {added:.3f} ms: "
+                       f"{added / period_ms:.2f} periods"))
     else:
         checks.append(("latency added over raw Zenoh", False, "no command reached the loop or the raw receiver"))
     print(f"  targets, {name}:")

@@ -81,7 +81,7 @@ class InProcessControl:
         self.loop = build_panda_loop(config, events, inbox)
         context = multiprocessing.get_context("spawn")  # the same rings as a control process's, in this process
         self.tick_times = RingTickStatistics(SharedRing(context, config.control.tick_stats_window))
-        self.latencies = RingLatencies(SharedRing(context, LATENCY_RING))
+        self.latencies = RingLatencies(SharedRing(context, LATENCY_RING), SharedRing(context, LATENCY_RING))
         self.loop.statistics, self.loop.latencies = self.tick_times, self.latencies
         self.stage = self.loop.stage
         self.link_geometry = self.loop.robot.link_geometry()

@@ -104,13 +104,14 @@ class ChildLink:
 
 
 def serve_control(conn, config: DaemonConfig, commands: CommandSlot, counters: SharedCounters,
-                  snapshots: SnapshotSlot, tick_times: SharedRing, latencies: SharedRing) -> None:
+                  snapshots: SnapshotSlot, tick_times: SharedRing, latencies: SharedRing,
+                  latency_seqs: SharedRing) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     sys.setswitchinterval(GIL_SWITCH_INTERVAL_S)
     events = EventQueue()
     try:
         loop = build_panda_loop(config, events, SharedInboxView(commands, counters), on_snapshot=snapshots.write)
-        loop.statistics, loop.latencies = RingTickStatistics(tick_times), RingLatencies(latencies)
+        loop.statistics, loop.latencies = RingTickStatistics(tick_times), RingLatencies(latencies, latency_seqs)
         loop.stage.start(lambda: loop.latest_snapshot)
     except Exception:  # noqa: BLE001 - told to the daemon, which refuses to start
         conn.send(("failed", traceback.format_exc(limit=5)))

@@ -89,7 +89,7 @@ class ControlProcess:
         self._counters = SharedCounters(self._context, 3)
         self._snapshots = SnapshotSlot(self._context, len(config.robot.home), list(LINK_BODIES))
         self.tick_times = RingTickStatistics(SharedRing(self._context, config.control.tick_stats_window))
-        self.latencies = RingLatencies(SharedRing(self._context, LATENCY_RING))
+        self.latencies = RingLatencies(SharedRing(self._context, LATENCY_RING), SharedRing(self._context, LATENCY_RING))
         self.stage = RemoteStage(self, config.policy.strength)
         self.link_geometry = panda_link_geometry()
         self._process: BaseProcess | None = None
@@ -117,7 +117,7 @@ class ControlProcess:
         self._process = self._context.Process(
             target=serve_control, name="npst-control",
             args=(child, self._config, self._commands, self._counters, self._snapshots, self.tick_times.ring,
-                  self.latencies.ring))
+                  self.latencies.ring, self.latencies.seqs))
         self._process.start()
         atexit.register(self._kill)
         child.close()

@@ -191,14 +191,23 @@ class RingTickStatistics:
 
 
 class RingLatencies:
-    """Command latencies in a shared ring, handed out once each (as ``LatencyLog.since``)."""
+    """Command latencies in a shared ring, handed out once each (as ``LatencyLog.since``), and beside
+    them in a second ring the commands' seqs (NaN for none), so a benchmark can pair them with the
+    sender's. The seq goes in first: the latency ring's count says both are there."""
 
-    def __init__(self, ring: SharedRing) -> None:
+    def __init__(self, ring: SharedRing, seqs: SharedRing) -> None:
         self.ring = ring
+        self.seqs = seqs
 
-    def add(self, seconds: float) -> None:
+    def add(self, seconds: float, seq: int | None = None) -> None:
+        self.seqs.add(NAN if seq is None else float(seq))
         self.ring.add(seconds)
 
     def since(self, count: int) -> tuple[list[float], int]:
         values, total = self.ring.since(count)
         return values.tolist(), total
+
+    def since_with_seqs(self, count: int) -> tuple[np.ndarray, np.ndarray, int]:
+        """(latencies, their seqs, the count to ask from next time); seqs above 2**53 are not exact."""
+        values, total = self.ring.since(count)
+        return values, self.seqs.between(total - len(values), total), total

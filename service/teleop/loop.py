@@ -52,6 +52,10 @@ class TickRecorder(Protocol):
     def add(self, seconds: float) -> None: ...
 
 
+class LatencyRecorder(Protocol):
+    def add(self, seconds: float, seq: int | None = None) -> None: ...
+
+
 def tick_summary_us(seconds: np.ndarray, count: int) -> dict[str, float]:
     """p50, p99 and max of tick compute times given in seconds, in microseconds; ``count``: ticks ever."""
     times = np.asarray(seconds) * 1e6
@@ -85,7 +89,8 @@ class LatencyLog:
         self._lock = threading.Lock()
         self.count = 0
 
-    def add(self, seconds: float) -> None:
+    def add(self, seconds: float, seq: int | None = None) -> None:
+        """``seq``: the command's, for a reader that pairs latencies with the sender's (not kept here)."""
         with self._lock:
             self._recent.append(seconds)
             self.count += 1
@@ -173,7 +178,7 @@ class ControlLoop:
         self.dt = robot.timestep
         self.smoother = CartesianSmoother(config.robot.cartesian, config.robot.workspace, self.dt)
         self.statistics: TickRecorder = TickStatistics(config.control.tick_stats_window)
-        self.latencies: TickRecorder = LatencyLog()
+        self.latencies: LatencyRecorder = LatencyLog()
         self._on_snapshot = on_snapshot  # called on the control thread with each snapshot (a control process copies it out)
         self.status = Status.IDLE
         self.sim_time = 0.0
@@ -295,7 +300,7 @@ class ControlLoop:
         # the sender's stamp is on its wall clock: compare it with ours at receipt only
         transit = command.received_wall - command.stamp if command.stamp is not None else 0.0
         self._last_latency = transit + waited
-        self.latencies.add(self._last_latency)
+        self.latencies.add(self._last_latency, command.seq)
 
     def _update_status(self, now: float) -> None:
         command = self._command

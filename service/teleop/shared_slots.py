@@ -151,10 +151,12 @@ class SharedRing:
         overwriting during the copy out of it."""
         total = self.count
         new = min(total - count, self.size - self.margin)
-        if new <= 0:
-            return np.zeros(0), total
-        indices = np.arange(total - new, total) % self.size
-        return self._values[indices], total
+        return self.between(total - max(new, 0), total), total
+
+    def between(self, first: int, end: int) -> np.ndarray:
+        """Samples number ``first`` to ``end - 1`` (counting from 0); the caller keeps them within the
+        newest ``size - margin`` already added."""
+        return self._values[np.arange(first, end) % self.size]
 
     def recent(self) -> np.ndarray:
         """The newest samples the ring holds (all of them until it wraps)."""
