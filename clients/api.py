@@ -18,7 +18,8 @@ import math
 import threading
 import time
 import uuid
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
+from typing import Literal, cast
 
 import msgpack
 import zenoh
@@ -29,6 +30,7 @@ from service.config import ZenohConfig
 
 __all__ = ["DEFAULT_ENDPOINT", "NoReply", "NpstClient", "client_config", "free_local_endpoint"]
 MSGPACK = zenoh.Encoding("application/msgpack")
+ClientMode = Literal["peer", "client"]  # Zenoh's session modes a client may use (a router is `npst router`)
 
 
 class NoReply(TimeoutError):
@@ -36,7 +38,7 @@ class NoReply(TimeoutError):
 
 
 def client_config(connect: Sequence[str], listen: Sequence[str] = (), multicast_scouting: bool = False,
-                  config_file: str | None = None, mode: str = "peer") -> zenoh.Config:
+                  config_file: str | None = None, mode: ClientMode = "peer") -> zenoh.Config:
     """A client session's config; ``config_file`` is Zenoh's own JSON5 (certificates, credentials), whose
     ``connect`` endpoints are used when ``connect`` is empty. ``mode="client"`` routes everything through
     the one it connects to (a router network); it must reach it at once."""
@@ -54,7 +56,7 @@ def decode(payload: bytes) -> object:
 class NpstClient:
     def __init__(self, robot: str = DEFAULT_ROBOT, connect: Sequence[str] | None = None,
                  listen: Sequence[str] = (), key_prefix: str = "npst", encoding: str = "msgpack",
-                 zenoh_config: str | None = None, mode: str = "peer") -> None:
+                 zenoh_config: str | None = None, mode: ClientMode = "peer") -> None:
         """``connect`` defaults to the file's endpoints with ``zenoh_config`` (Zenoh's own JSON5 config:
         TLS certificates, user/password), else to tcp/127.0.0.1:7447. Through a router, use
         ``mode="client"``: peers that cannot reach each other directly do not talk through it."""
@@ -64,7 +66,7 @@ class NpstClient:
         self._encoding = encoding
         if connect is None:
             connect = () if zenoh_config else (DEFAULT_ENDPOINT,)
-        self._session = zenoh.open(client_config(connect, listen, config_file=zenoh_config, mode=mode))
+        self._session: zenoh.Session | None = zenoh.open(client_config(connect, listen, config_file=zenoh_config, mode=mode))
         self._publishers: dict[str, zenoh.Publisher] = {}
         self._declared: list = []
         self._state: dict | None = None
@@ -73,7 +75,7 @@ class NpstClient:
         self._events_lock = threading.Lock()
         self._seq = 0
         self._watching = False
-        self._operator: tuple[str, object] | None = None  # (id, liveliness token)
+        self._operator: tuple[str, zenoh.LivelinessToken] | None = None  # (id, liveliness token)
 
     # --- context management ---------------------------------------------------------------
     def __enter__(self) -> NpstClient:
@@ -81,6 +83,12 @@ class NpstClient:
 
     def __exit__(self, *_) -> None:
         self.close()
+
+    @property
+    def _open_session(self) -> zenoh.Session:
+        if self._session is None:
+            raise RuntimeError("the client is closed")
+        return self._session
 
     def close(self) -> None:
         if self._session is None:
@@ -99,7 +107,7 @@ class NpstClient:
     def put(self, suffix: str, message: dict) -> None:
         publisher = self._publishers.get(suffix)
         if publisher is None:
-            publisher = self._session.declare_publisher(f"{self.prefix}/{suffix}")
+            publisher = self._open_session.declare_publisher(f"{self.prefix}/{suffix}")
             self._publishers[suffix] = publisher
         payload, encoding = self.encode(message)
         publisher.put(payload, encoding=encoding)
@@ -107,11 +115,11 @@ class NpstClient:
     def put_raw(self, suffix: str, payload: bytes, encoding: zenoh.Encoding | None = None) -> None:
         """Send bytes as they are (for tools and tests of the daemon's input handling)."""
         if encoding is None:
-            self._session.put(f"{self.prefix}/{suffix}", payload)
+            self._open_session.put(f"{self.prefix}/{suffix}", payload)
         else:
-            self._session.put(f"{self.prefix}/{suffix}", payload, encoding=encoding)
+            self._open_session.put(f"{self.prefix}/{suffix}", payload, encoding=encoding)
 
-    def send(self, position: Sequence[float], velocity: Sequence[float] | None = None) -> int:
+    def send(self, position: Iterable[float], velocity: Iterable[float] | None = None) -> int:
         """Send an operator target (metres, robot base frame); returns its sequence number."""
         self._seq += 1
         message = {"pos": [float(v) for v in position], "seq": self._seq, "stamp": time.time()}
@@ -126,13 +134,13 @@ class NpstClient:
     def query(self, suffix: str, message: dict | None = None, timeout: float = QUERY_TIMEOUT_S) -> dict:
         key = f"{self.prefix}/{suffix}"
         if message is None:
-            replies = self._session.get(key, timeout=timeout)
+            replies = self._open_session.get(key, timeout=timeout)
         else:
             payload, encoding = self.encode(message)
-            replies = self._session.get(key, payload=payload, encoding=encoding, timeout=timeout)
+            replies = self._open_session.get(key, payload=payload, encoding=encoding, timeout=timeout)
         for reply in replies:
             if reply.ok is not None:
-                return decode(reply.ok.payload.to_bytes())
+                return cast(dict, decode(reply.ok.payload.to_bytes()))  # the daemon replies with a map
         raise NoReply(f"no reply on {key} within {timeout} s")
 
     def style(self, style: str | None = None, strength: float | None = None,
@@ -167,15 +175,15 @@ class NpstClient:
         self._watching = True
 
         def on_state(sample: zenoh.Sample) -> None:
-            self._state = decode(sample.payload.to_bytes())
+            self._state = cast(dict, decode(sample.payload.to_bytes()))  # the daemon's state is a map
             self._state_event.set()
 
         def on_event(sample: zenoh.Sample) -> None:
             with self._events_lock:
-                self._events.append(decode(sample.payload.to_bytes()))
+                self._events.append(cast(dict, decode(sample.payload.to_bytes())))  # each event is a map
 
-        self._declared.append(self._session.declare_subscriber(f"{self.prefix}/state", on_state))
-        self._declared.append(self._session.declare_subscriber(f"{self.prefix}/events", on_event))
+        self._declared.append(self._open_session.declare_subscriber(f"{self.prefix}/state", on_state))
+        self._declared.append(self._open_session.declare_subscriber(f"{self.prefix}/events", on_event))
 
     def state(self, timeout: float = QUERY_TIMEOUT_S, fresh: bool = False) -> dict:
         self.watch()
@@ -183,6 +191,7 @@ class NpstClient:
             self._state_event.clear()
         if (fresh or self._state is None) and not self._state_event.wait(timeout):
             raise NoReply(f"no state on {self.prefix}/state within {timeout} s")
+        assert self._state is not None  # set before the event that the wait above saw
         return self._state
 
     def events(self) -> list[dict]:
@@ -194,7 +203,7 @@ class NpstClient:
         """Hold the operator liveliness token; returns its id, which ``send`` puts in every command."""
         self.release_operator()
         operator_id = operator_id or uuid.uuid4().hex[:8]
-        token = self._session.liveliness().declare_token(f"{self.prefix}/operator/{operator_id}")
+        token = self._open_session.liveliness().declare_token(f"{self.prefix}/operator/{operator_id}")
         self._operator = (operator_id, token)
         return operator_id
 
@@ -205,7 +214,7 @@ class NpstClient:
             self._operator = None
 
     def daemon_alive(self, timeout: float = 1.0) -> bool:
-        replies = self._session.liveliness().get(f"{self.prefix}/alive", timeout=timeout)
+        replies = self._open_session.liveliness().get(f"{self.prefix}/alive", timeout=timeout)
         return any(reply.ok is not None for reply in replies)
 
     def wait_for_daemon(self, timeout: float = DAEMON_WAIT_S) -> None:

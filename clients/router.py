@@ -19,7 +19,9 @@ log = logging.getLogger(__name__)
 
 
 def router_config(listen: list[str], connect: list[str], config_file: str | None) -> zenoh.Config:
-    return zenoh_config(ZenohConfig(mode="router", listen=listen, connect=connect, config_file=config_file))
+    # "router" is left out of ZenohConfig.mode on purpose (a daemon or client never routes); only here.
+    return zenoh_config(ZenohConfig(mode="router", listen=listen,  # type: ignore[arg-type]
+                                    connect=connect, config_file=config_file))
 
 
 def run_router(listen: list[str], connect: list[str], config_file: str | None, duration: float | None) -> int:

@@ -74,11 +74,17 @@ class Bus:
         self._queries: queue.Queue = queue.Queue(maxsize=config.style_queue)
         self._query_handlers: dict[str, QueryHandler] = {}
         self._query_thread: threading.Thread | None = None
-        self._tokens: dict[str, object] = {}
+        self._tokens: dict[str, zenoh.LivelinessToken] = {}
         self.queries_dropped = 0
 
     def key(self, suffix: str) -> str:
         return f"{self.prefix}/{suffix}"
+
+    @property
+    def _open_session(self) -> zenoh.Session:
+        if self._session is None:
+            raise RuntimeError("the bus is not open: call open() first")
+        return self._session
 
     def open(self) -> None:
         self._session = zenoh.open(zenoh_config(self._config, self._robot))
@@ -98,7 +104,7 @@ class Bus:
                     return
             on_sample(sample.payload.to_bytes(), str(sample.encoding))
 
-        self._declared.append(self._session.declare_subscriber(self.key(suffix), callback))
+        self._declared.append(self._open_session.declare_subscriber(self.key(suffix), callback))
 
     def serve(self, suffix: str, handler: QueryHandler) -> None:
         """Answer gets on ``suffix``: ``handler(payload or None, encoding)`` returns the reply map. When
@@ -112,22 +118,22 @@ class Bus:
             except queue.Full:
                 self.queries_dropped += 1
 
-        self._declared.append(self._session.declare_queryable(key, enqueue))
+        self._declared.append(self._open_session.declare_queryable(key, enqueue))
 
     def other_holders(self, suffix: str, timeout: float) -> list[str]:
         """Keys of liveliness tokens under ``suffix`` held by anyone (before we declare ours)."""
-        replies = self._session.liveliness().get(self.key(suffix), timeout=timeout)
+        replies = self._open_session.liveliness().get(self.key(suffix), timeout=timeout)
         return [str(reply.ok.key_expr) for reply in replies if reply.ok is not None]
 
     def publish(self, suffix: str, message: dict) -> None:
         publisher = self._publishers.get(suffix)
         if publisher is None:
-            publisher = self._session.declare_publisher(self.key(suffix), encoding=MSGPACK)
+            publisher = self._open_session.declare_publisher(self.key(suffix), encoding=MSGPACK)
             self._publishers[suffix] = publisher
         publisher.put(encode_payload(message))
 
     def hold_token(self, suffix: str) -> None:
-        self._tokens[suffix] = self._session.liveliness().declare_token(self.key(suffix))
+        self._tokens[suffix] = self._open_session.liveliness().declare_token(self.key(suffix))
 
     def withdraw_token(self, suffix: str) -> None:
         token = self._tokens.pop(suffix, None)
@@ -139,7 +145,7 @@ class Bus:
             token = str(sample.key_expr)
             (on_join if sample.kind == zenoh.SampleKind.PUT else on_leave)(token)
 
-        subscriber = self._session.liveliness().declare_subscriber(self.key(suffix_pattern), callback, history=True)
+        subscriber = self._open_session.liveliness().declare_subscriber(self.key(suffix_pattern), callback, history=True)
         self._declared.append(subscriber)
 
     def close(self) -> None:

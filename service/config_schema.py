@@ -11,11 +11,14 @@ import dataclasses
 import math
 import types
 import typing
-from typing import Any, TypeVar, get_args, get_origin, get_type_hints
+from typing import TYPE_CHECKING, Any, TypeVar, get_args, get_origin, get_type_hints
 
 from policies.config_fields import bounded  # noqa: F401 - re-exported for the service's configs
 
-T = TypeVar("T")
+if TYPE_CHECKING:  # typeshed's protocol for "any dataclass"; it does not exist at run time
+    from _typeshed import DataclassInstance
+
+T = TypeVar("T", bound="DataclassInstance")
 
 
 class ConfigError(ValueError):
@@ -48,7 +51,8 @@ def build(cls: type[T], data: Any, key: str = "") -> T:
 def _convert(hint: Any, value: Any, key: str, meta: typing.Mapping[str, Any]) -> Any:
     origin = get_origin(hint)
     if dataclasses.is_dataclass(hint):
-        return build(hint, value, key)
+        # A type hint is a class, never a dataclass instance, so the narrowing to the class is safe.
+        return build(typing.cast("type[DataclassInstance]", hint), value, key)
     if origin in (typing.Union, types.UnionType):
         options = get_args(hint)
         if value is None and type(None) in options:

@@ -51,7 +51,7 @@ from policies.cgda.wax import WaxCircle
 
 DEFAULT_DATA = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "cgda-icra2018"
 
-THESIS = {
+THESIS: dict[str, dict[str, float]] = {  # table -> figure -> the thesis' value (counts are whole numbers)
     "table4_sst": {"evaluations": 539, "discrepancy": 7.25, "painted": 94.4},
     "table4_fi_pso": {"painted": 87.88},
     "table3_sst": {"evaluations": 9679},

@@ -37,6 +37,7 @@ def constrained(config: CgdaConfig, kind: str, value: float | None) -> CgdaConfi
 
 def table_sweep(number: str, teo: Teo, config: CgdaConfig, reps: int, seed: int) -> None:
     task_name, kind, values, thesis = SWEEPS[number]
+    task: WaxCircle | PaintWall
     if task_name == "wax":
         task = WaxCircle(config.wax)
         stop = replace(config.optimizer.stop, tolerance=config.wax.tolerance, max_generations=config.wax.max_generations)

@@ -55,7 +55,8 @@ def _evaluation_shapes() -> dict:
     try:
         from policies.npst3.evaluation.shapes import evaluation_shapes
     except ImportError:
-        from policies.npst3.evaluate import content_shapes as evaluation_shapes
+        # the older module layout; its function has the same signature
+        from policies.npst3.evaluate import content_shapes as evaluation_shapes  # type: ignore[no-redef]
     return evaluation_shapes()
 
 

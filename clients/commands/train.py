@@ -82,9 +82,11 @@ def run_train(args: argparse.Namespace) -> int:
                          resume=args.resume, snapshot_dir=args.snapshots, snapshot_every=args.snapshot_every,
                          device=args.device, progress=not args.no_progress)
     result = train_style(config, data, loss_network)
-    policy = load_policy(result.weights_path)
+    weights_path = result.weights_path
+    assert weights_path is not None  # train_style writes the weights whenever weights_dir is set: --weights always is
+    policy = load_policy(weights_path)
     figures, _ = style_fidelity(policy, data.windows, loss_network)
-    meta_path = result.weights_path.with_suffix(".json")
+    meta_path = weights_path.with_suffix(".json")
     meta = json.loads(meta_path.read_text())
     meta["evaluation"] = {"content_mean_mm": round(figures.content_mean_mm, 2),
                           "content_max_mm": round(figures.content_max_mm, 2),
@@ -93,7 +95,7 @@ def run_train(args: argparse.Namespace) -> int:
                           "step_p99_ms": round(figures.step_p99_ms, 3),
                           "note": "quick figures written by `npst train`; `npst eval styles` adds recognisability"}
     meta_path.write_text(json.dumps(meta, indent=2, sort_keys=True) + "\n")
-    print(f"wrote {result.weights_path} ({result.episodes} episodes, {result.steps} steps, {result.seconds:.0f} s): "
+    print(f"wrote {weights_path} ({result.episodes} episodes, {result.steps} steps, {result.seconds:.0f} s): "
           f"content mean {figures.content_mean_mm:.1f} mm, endpoint {figures.endpoint_mm:.1f} mm, "
           f"velocity distance {figures.velocity_distance_mm:.2f} mm/step")
     return 0

@@ -89,12 +89,14 @@ class PolicyStage:
         if styled is None or strength <= 0.0:
             return operator_position, operator_velocity
         key = (id(operator_position), id(styled), strength)
-        if key != self._blend_key:  # blend once per new input, so the caller can tell nothing changed
+        blend = self._blend
+        if blend is None or key != self._blend_key:  # blend once per new input, so the caller can tell nothing changed
             position, velocity = styled
-            self._blend = (operator_position + strength * (position - operator_position),
-                           operator_velocity + strength * (velocity - operator_velocity))
+            blend = (operator_position + strength * (position - operator_position),
+                     operator_velocity + strength * (velocity - operator_velocity))
+            self._blend = blend
             self._blend_key = key
-        return self._blend
+        return blend
 
     # --- style requests (any thread) ------------------------------------------------------
     @property
