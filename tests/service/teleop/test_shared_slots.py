@@ -100,3 +100,16 @@ def test_a_snapshot_crosses_the_slot_into_the_same_state_message():
     assert crossed.last_seq == 2**40 and crossed.status == original.status
     assert [(f.name, f.position.tolist(), f.rotation.tolist()) for f in crossed.link_frames] == \
         [(f.name, f.position.tolist(), f.rotation.tolist()) for f in original.link_frames]
+
+
+def test_latencies_come_out_with_the_seqs_of_their_commands():
+    from service.teleop.control_slots import RingLatencies
+
+    latencies = RingLatencies(SharedRing(SPAWN, 40, margin=8), SharedRing(SPAWN, 40, margin=8))
+    for seq in range(100):
+        latencies.add(seq / 1000.0, None if seq == 99 else seq)
+    values, seqs, count = latencies.since_with_seqs(90)
+    assert count == 100 and values.tolist() == [s / 1000.0 for s in range(90, 100)]
+    assert seqs[:-1].tolist() == list(range(90, 99)) and np.isnan(seqs[-1])
+    values, seqs, _ = latencies.since_with_seqs(0)  # only the newest size - margin, still in step
+    assert len(values) == len(seqs) == 32 and (np.round(values[:-1] * 1000) == seqs[:-1]).all()
