@@ -84,7 +84,7 @@ class Daemon:
             self._refuse_duplicates()
             if self.recorder is not None:
                 self.recorder.start()
-                self._recorder_notices()
+                self._recorder_notices(self.recorder)
             self.mode.start()
             self.mode.declare(self.bus)
         except BaseException:
@@ -203,15 +203,15 @@ class Daemon:
                 for event in events:
                     self.recorder.event(event)
                 self.mode.record(self.recorder)
-                self._recorder_notices()
+                self._recorder_notices(self.recorder)
             except Exception as error:  # noqa: BLE001 - recording is not worth the arm: control goes on
                 self._stop_recording(f"recording failed: {error!r}")
 
-    def _recorder_notices(self) -> None:
+    def _recorder_notices(self, recorder: Recorder) -> None:
         """Retention deletions and the free-space check, reported as events."""
-        for notice in self.recorder.take_notices():
+        for notice in recorder.take_notices():
             self.events.put("recording", notice)
-        problem = self.recorder.disk_problem()
+        problem = recorder.disk_problem()
         if problem is not None:
             self._stop_recording(problem)
 
@@ -219,7 +219,8 @@ class Daemon:
         recorder, self.recorder = self.recorder, None
         self.events.put("error", f"{reason}; recording stopped, control goes on")
         try:
-            recorder.close()
+            # Called only while recording; a None would fail into the except below like any close failure.
+            recorder.close()  # type: ignore[union-attr]
         except Exception as error:  # noqa: BLE001 - closing a broken sink may fail too
             log.error("closing the recording failed: %s", error)
 
