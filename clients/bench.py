@@ -398,7 +398,7 @@ class _StateLog:
     """Every state message with its arrival time, from a session of its own (the callback only appends)."""
 
     def __init__(self, endpoint: str, key: str) -> None:
-        self.samples: list[tuple[float, dict]] = []
+        self.samples: list[tuple[float, bytes]] = []  # (arrival, msgpack payload), decoded in between()
         self._session = zenoh.open(client_config([endpoint]))
         self._subscriber = self._session.declare_subscriber(
             key, lambda sample: self.samples.append((time.monotonic(), sample.payload.to_bytes())))
@@ -564,14 +564,16 @@ def bench_soak(minutes: float, config_path: str | None) -> int:
         print(f"npst bench soak: {minutes:g} min; operator at 50 Hz reconnecting every 20 s, 50 hostile payloads/s, "
               f"a style switch every 10 s; a row every {report_every:.0f} s")
         print("   min   RSS MB  tick p50/p99 us  RTF    overruns  recording MB  accepted  rejected  status")
+        process = daemon.process
+        assert process is not None  # started on entering the with
         started = time.monotonic()
         previous = watcher.state(timeout=10.0)
         previous_at = time.monotonic()
         try:
-            while time.monotonic() - started < seconds and daemon.process.poll() is None:
+            while time.monotonic() - started < seconds and process.poll() is None:
                 time.sleep(min(report_every, max(0.0, seconds - (time.monotonic() - started))))
                 state, now = watcher.state(fresh=True, timeout=10.0), time.monotonic()
-                row = {"minute": (now - started) / 60.0, "rss": _rss_of(daemon.process.pid),
+                row = {"minute": (now - started) / 60.0, "rss": _rss_of(process.pid),
                        "p50": state["tick_us"].get("p50", 0.0), "p99": state["tick_us"].get("p99", 0.0),
                        "rtf": (state["sim_time"] - previous["sim_time"]) / (now - previous_at),
                        "overruns": state["overruns"] - previous["overruns"], "recording": _folder_mb(Path(folder)),
