@@ -204,7 +204,7 @@ class CommandStream:
         return arrivals
 
 
-def _measure_phase(control, seconds: float) -> dict:
+def _measure_phase(control, seconds: float, period: float) -> dict:
     """Every tick's compute time and every command's latency during ``seconds`` (read once a second,
     so neither ring wraps between reads), and the overruns."""
     ticks: list[float] = []
@@ -220,7 +220,8 @@ def _measure_phase(control, seconds: float) -> dict:
         ticks.extend(new_ticks.tolist())
         latencies.update(zip(seqs.astype(int).tolist(), new_latencies.tolist()))
     snapshot = control.snapshot()
-    return {"window": (begin, time.monotonic()), "ticks": _percentiles(ticks, 1e6),
+    long_ticks = int(np.sum(np.asarray(ticks) > period)) if ticks else 0
+    return {"window": (begin, time.monotonic()), "ticks": _percentiles(ticks, 1e6), "long_ticks": long_ticks,
             "overruns": snapshot.overruns - overruns_before,
             "latencies": latencies, "rtf": snapshot.real_time_factor,
             "policy_steps": control.stage.steps - steps_before}
@@ -259,12 +260,12 @@ def bench_loop(seconds: float, config_path: str | None) -> int:
         try:
             stream.start()
             time.sleep(1.0)
-            phases = {"policy idle (style none)": _measure_phase(control, seconds)}
+            phases = {"policy idle (style none)": _measure_phase(control, seconds, 1.0 / rate)}
             styles = [s for s in mode.stage.state.available if s != "none"]
             if styles:
                 mode.stage.request(styles[0], 1.0)
                 time.sleep(0.5)
-                phases[f"policy busy (style {styles[0]})"] = _measure_phase(control, seconds)
+                phases[f"policy busy (style {styles[0]})"] = _measure_phase(control, seconds, 1.0 / rate)
         finally:
             arrivals = stream.stop()
             daemon.stop()
@@ -279,7 +280,8 @@ def bench_loop(seconds: float, config_path: str | None) -> int:
         phase["latency"] = _percentiles([d for d, _ in used]) if used else None
         phase["raw"] = _percentiles([r for _, r in used]) if used else None
         print(f"  {name}: real-time factor {phase['rtf']:.3f}, policy steps {phase['policy_steps']}, overruns "
-              f"{phase['overruns']} of {ticks['n']} ticks ({100 * phase['overruns'] / ticks['n']:.2f} %)")
+              f"{phase['overruns']} of {ticks['n']} ticks ({100 * phase['overruns'] / ticks['n']:.2f} %; "
+              f"{phase['long_ticks']} ticks took longer than a period to compute)")
         print(_format("  tick compute", ticks, "us"))
         if raw_of:
             print(_format("  raw Zenoh, every command", _percentiles(list(raw_of.values())), "ms"))
