@@ -2,7 +2,9 @@
 
 Threads: ``control`` ticks the mode's physics in real time; ``io`` publishes state and events and
 feeds the recorder; Zenoh's own threads only hand data over. Style inference and planning run in the
-mode's own worker process or thread.
+mode's own worker process or thread. The teleop mode runs its 1 kHz loop in a control process of its
+own by default (``control.isolation``): its ``control`` thread here then passes on what that process
+sends, and fails if the process dies.
 
 Both threads are supervised: an exception (or a control fault) brakes the arm to rest, publishes an
 error event, withdraws ``alive``, and the daemon exits non-zero. A failing recorder (disk full, a
