@@ -135,8 +135,7 @@ class ControlProcess:
         if message[0] != "ready":
             self._kill()
             raise ControlProcessFailed(message[1])
-        self.stage.current = message[1]
-        self._receive_all()  # the events of its start (style weights missing, ...)
+        self.stage.current = message[1]  # its events (style weights missing, ...) follow over the link
 
     @property
     def pid(self) -> int | None:
