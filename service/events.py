@@ -32,10 +32,15 @@ class EventQueue:
         self.dropped = 0
 
     def put(self, kind: str, message: str, **data: object) -> None:
-        if kind not in ESSENTIAL_KINDS and self._queue.qsize() >= self._capacity:
+        """An event that happens now (stamped with the wall time of this call)."""
+        self.put_event(Event(kind, message, data))
+
+    def put_event(self, event: Event) -> None:
+        """An event as it was made, stamp included: one passed on from another process's queue."""
+        if event.kind not in ESSENTIAL_KINDS and self._queue.qsize() >= self._capacity:
             self.dropped += 1
             return
-        self._queue.put(Event(kind, message, data))
+        self._queue.put(event)
 
     def drain(self) -> list[Event]:
         events = []

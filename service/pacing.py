@@ -72,7 +72,8 @@ class PacedLoop:
     """
 
     def __init__(self, period: float) -> None:
-        self.clock = RealTimeClock(period)
+        self.period = period
+        self.clock = RealTimeClock(period)  # replaced when ``run`` starts: figures of 0 until then
 
     @property
     def overruns(self) -> int:
@@ -83,6 +84,9 @@ class PacedLoop:
         return self.clock.real_time_factor
 
     def run(self, stop: threading.Event, mode: PacedMode) -> None:
+        # The clock starts with the loop: the time a mode takes to get ready after building its loop
+        # would otherwise count as an overrun and lower the real-time factor.
+        self.clock = RealTimeClock(self.period)
         while not stop.is_set():
             self.clock.wait()
             if mode.faulted:

@@ -1,9 +1,10 @@
 """Entry point of the control process: the 1 kHz loop on its main thread, a link thread beside it.
 
-The main thread only ticks: commands come from shared memory, snapshots, tick times and latencies
-go to shared memory, and nothing it does waits on the daemon. The link thread answers the daemon's
-requests (style, fault, stop) and every ``process_link_period_s`` passes on events, style changes,
-policy steps and the fault reason; it sleeps in ``poll`` in between, holding no lock the loop needs.
+The main thread only ticks, in the paced loop every mode runs in (``ControlLoop.run``): commands
+come from shared memory, snapshots, tick times and latencies go to shared memory, and nothing it
+does waits on the daemon. The link thread answers the daemon's requests (style, fault, stop) and
+every ``process_link_period_s`` passes on events (with their own wall time), style changes, policy
+steps and the fault reason; it sleeps in ``poll`` in between, holding no lock the loop needs.
 SIGINT is ignored: a Ctrl-C reaches the whole process group, and the daemon stops this process
 itself once it has stopped taking commands. If the daemon's end of the pipe closes, the loop stops.
 """

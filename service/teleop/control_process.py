@@ -7,8 +7,9 @@ fork) owns the robot, the IK, the smoother and the policy stage with its worker.
 
 - Commands and counters go to it, and snapshots, tick times and latencies come back, through
   shared memory that neither side waits on (``control_slots``).
-- Events, style changes, policy steps and fault reasons come back over a pipe, which the daemon's
-  control thread reads; style requests and faults go the other way and carry the request's id.
+- Events (each with the wall time it happened at), style changes, policy steps and fault reasons
+  come back over a pipe, which the daemon's control thread reads; style requests and faults go the
+  other way and carry the request's id.
 - A control process that dies faults the mode: the daemon's control thread raises, so the daemon
   reports, withdraws ``alive`` and exits 1 as for any failed thread.
 """
@@ -215,7 +216,7 @@ class ControlProcess:
         kind = message[0]
         if kind == "events":
             for event in message[1]:
-                self._events.put(event.kind, event.message, **event.data)
+                self._events.put_event(event)  # stamped when it happened, not when it got here
         elif kind == "style":
             self.stage.current = message[1]
         elif kind == "policy_step":

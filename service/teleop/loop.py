@@ -1,11 +1,13 @@
 """The real-time control loop: operator target -> policy stage -> Ruckig -> IK -> joint actuators.
 
-One ``tick`` is one physics step. ``run`` paces ticks against the monotonic clock (a wall-clock
-step can neither disable nor trip the watchdog) and keeps the statistics the daemon reports (tick
-compute time, overruns, real-time factor).
+One ``tick`` is one physics step. ``run`` ticks the loop in :class:`service.pacing.PacedLoop`, the
+paced loop and failure path every mode shares: ticks follow the monotonic clock (a wall-clock step can
+neither disable nor trip the watchdog), and a tick that raises faults the loop. The loop keeps the
+statistics the daemon reports (tick compute time here, overruns and real-time factor from the pacing).
 
-After a fault the arm is braked, never let coast nor stopped dead: through Ruckig while the
-Cartesian pipeline still works, else joint by joint within the joint acceleration limits.
+After a fault the arm is braked, never let coast nor stopped dead (:meth:`ControlLoop.hold_on_fault`):
+through Ruckig while the Cartesian pipeline still works, else joint by joint within the joint
+acceleration limits.
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ from ruckig import ControlInterface, InputParameter, OutputParameter, Ruckig
 
 from service.config import DaemonConfig, JointLimits
 from service.events import EventQueue
-from service.pacing import RealTimeClock
+from service.pacing import PacedLoop
 from service.robots.base import LinkFrame, RobotBackend
 from service.robots.ik import DifferentialIK
 from service.robots.panda import MujocoPanda
@@ -179,12 +181,11 @@ class ControlLoop:
         self.smoother = CartesianSmoother(config.robot.cartesian, config.robot.workspace, self.dt)
         self.statistics: TickRecorder = TickStatistics(config.control.tick_stats_window)
         self.latencies: LatencyRecorder = LatencyLog()
+        self.pacing = PacedLoop(self.dt)
         self._on_snapshot = on_snapshot  # called on the control thread with each snapshot (a control process copies it out)
         self.status = Status.IDLE
         self.sim_time = 0.0
         self.ticks = 0
-        self.overruns = 0
-        self.real_time_factor = 0.0
         self._raw_snapshot: RawSnapshot | None = None
         self._built_snapshot: tuple | None = None
         self._snapshot_every = max(1, round(1.0 / (config.control.state_rate_hz * self.dt)))
@@ -209,9 +210,11 @@ class ControlLoop:
         self._take_snapshot()
 
     # --- one physics step -----------------------------------------------------------------
-    def tick(self, now: float) -> None:
-        """One physics step at monotonic time ``now`` (the clock the inbox stamps ``received`` with)."""
+    def tick(self, now: float | None = None) -> None:
+        """One physics step at monotonic time ``now`` (the clock the inbox stamps ``received`` with;
+        read from it when not given, as the paced loop ticks)."""
         started = time.perf_counter()
+        now = time.monotonic() if now is None else now
         self._now = now
         command = self.inbox.latest
         if command is not None and command is not self._command:
@@ -236,8 +239,9 @@ class ControlLoop:
         self._last_compute = time.perf_counter() - started
         self.statistics.add(self._last_compute)
 
-    def fault(self, reason: str) -> None:
-        """Stop obeying commands and brake the arm to rest (any thread may call this)."""
+    def fault(self, reason: str, detail: str = "") -> None:
+        """Stop obeying commands and brake the arm to rest (any thread may call this). ``detail``, the
+        traceback of a failed tick, is not published: the error event's message names the error."""
         if self.status in (Status.FAULT, Status.STOPPED):
             return
         self.fault_reason = reason
@@ -247,13 +251,20 @@ class ControlLoop:
         self.status = Status.FAULT
 
     @property
+    def faulted(self) -> bool:
+        """From the moment :meth:`fault` has set the status: the paced loop then ticks :meth:`hold_on_fault`."""
+        return self.status == Status.FAULT
+
+    @property
     def at_rest(self) -> bool:
         # the IK may still settle its posture (null space) slowly once the set-point is at rest
         return float(np.abs(self.robot.joint_velocities()).max()) < self.config.robot.joints.at_rest_speed
 
-    def _hold_after_fault(self) -> None:
-        """Brake to rest and stay there until the daemon restarts: with Ruckig while the Cartesian
-        pipeline works, else per joint within its acceleration limit."""
+    def hold_on_fault(self, now: float | None = None) -> None:
+        """One physics step once faulted, at monotonic time ``now`` (read when not given): brake to rest
+        and stay there until the daemon restarts, with Ruckig while the Cartesian pipeline works, else
+        per joint within its acceleration limit."""
+        self._now = time.monotonic() if now is None else now
         if self._joint_brake is None:
             try:
                 if not self.smoother.stopping:
@@ -350,20 +361,17 @@ class ControlLoop:
         return snapshot
 
     # --- real-time pacing -------------------------------------------------------------------
+    @property
+    def overruns(self) -> int:
+        return self.pacing.overruns
+
+    @property
+    def real_time_factor(self) -> float:
+        return self.pacing.real_time_factor
+
     def run(self, stop: threading.Event) -> None:
-        """Tick at the physics rate until ``stop`` is set."""
-        clock = RealTimeClock(self.dt)
-        while not stop.is_set():
-            clock.wait()
-            if self.status == Status.FAULT:
-                self._now = time.monotonic()
-                self._hold_after_fault()
-            else:
-                try:
-                    self.tick(time.monotonic())
-                except Exception as error:  # noqa: BLE001 - a bug must stop the arm, not end the thread
-                    self.fault(f"control tick failed: {error!r}")
-            self.overruns, self.real_time_factor = clock.overruns, clock.real_time_factor
+        """Tick at the physics rate until ``stop`` is set; then STOPPED, in a last snapshot."""
+        self.pacing.run(stop, self)
         self.status = Status.STOPPED
         self._take_snapshot()
 

@@ -201,3 +201,32 @@ def test_the_control_process_runs_at_the_configured_real_time_priority_or_says_w
             assert scheduling_policies(os.getpid()) == {os.SCHED_OTHER}  # the daemon's own threads stay ordinary
         finally:
             daemon.stop()
+
+
+def test_events_of_the_control_process_keep_the_time_they_happened_at(tmp_path):
+    import threading
+
+    from service.events import EventQueue
+    from service.teleop.control_process import ControlProcess
+    from service.teleop.inbox import CommandInbox
+
+    config = config_for()
+    config.policy.styles = ["angry"]
+    config.policy.weights_dir = str(tmp_path)  # no weights there: the control process says so as it starts
+    events = EventQueue()
+    inbox = CommandInbox(config.robot.workspace, config.command, events, config.control.operator_policy)
+    control = ControlProcess(config, inbox, events)
+    control.start()
+    started = time.time()  # the event was made before the control process said it was ready
+    stop = threading.Event()
+    runner = threading.Thread(target=control.run, args=(stop,))
+    runner.start()
+    try:
+        received = []
+        assert wait_for(lambda: received.extend(events.drain()) or any("not loaded" in e.message for e in received))
+        (missing,) = [e for e in received if "not loaded" in e.message]
+        assert missing.kind == "error" and missing.wall_time < started
+    finally:
+        stop.set()
+        runner.join(10.0)
+        control.stop()

@@ -124,7 +124,39 @@ def test_an_internal_error_holds_the_arm_and_reports_a_fault():
     runner.join()
     assert loop.ticks > 100  # still simulating after the fault
     assert np.allclose(loop.robot.joint_positions(), held, atol=1e-3)
-    assert any(e.kind == "error" and "simulated IK bug" in e.message for e in loop.events.drain())
+    events = [(e.kind, e.message) for e in loop.events.drain()]
+    assert events == [("status", "idle -> tracking"),
+                      ("error", "fault, braking the arm to rest: control tick failed: RuntimeError('simulated IK bug')"),
+                      ("status", "tracking -> fault")]
+    assert loop.fault_reason == "control tick failed: RuntimeError('simulated IK bug')"
+    assert loop.status == loop.latest_snapshot.status == Status.STOPPED
+
+
+def test_the_paced_run_tracks_in_real_time_and_ends_stopped_with_its_figures_in_the_last_snapshot():
+    import threading
+    import time
+
+    loop = build_loop()
+    time.sleep(0.2)  # built, then made ready: that wait is no overrun and does not lower the real-time factor
+    stop = threading.Event()
+    runner = threading.Thread(target=loop.run, args=(stop,))
+    runner.start()
+    goal = [0.55, 0.1, 0.45]
+    deadline = time.monotonic() + 1.0
+    while time.monotonic() < deadline:
+        loop.inbox.offer(packed(goal), "")  # received now, on the clock the loop ticks with
+        time.sleep(0.01)
+    tracking = loop.status
+    stop.set()
+    runner.join()
+    assert tracking == Status.TRACKING
+    assert np.linalg.norm(loop.robot.tool_position() - goal) < 0.01
+    assert 800 <= loop.ticks <= 1100 and loop.ticks == loop.pacing.clock.ticks
+    last = loop.latest_snapshot
+    assert last.status == Status.STOPPED and not loop.faulted
+    assert last.overruns == loop.overruns == loop.pacing.overruns
+    assert last.real_time_factor == loop.real_time_factor > 0.8
+    assert last.command_age < 0.1  # the paced tick reads the monotonic clock itself
 
 
 def test_latency_log_hands_each_latency_out_once_and_stays_bounded():
@@ -175,7 +207,7 @@ def test_wall_clock_steps_neither_disable_the_watchdog_nor_trip_it():
 def _joint_accelerations_while(loop, ticks):
     velocities = []
     for _ in range(ticks):
-        loop._hold_after_fault()
+        loop.hold_on_fault()
         velocities.append(loop.robot.joint_velocities().copy())
     return np.abs(np.diff(np.array(velocities), axis=0) / loop.dt).max(axis=0)
 
@@ -205,7 +237,7 @@ def test_a_fault_with_a_working_pipeline_brakes_through_ruckig_within_cartesian_
     loop.fault("another thread failed")
     setpoints = []
     for _ in range(1500):
-        loop._hold_after_fault()
+        loop.hold_on_fault()
         setpoints.append(loop.smoother.position.copy())
     acceleration = np.diff(np.array(setpoints), n=2, axis=0) / loop.dt ** 2
     assert np.abs(acceleration).max() <= loop.config.robot.cartesian.max_acceleration * 1.01
