@@ -213,8 +213,8 @@ class ControlLoop:
     def tick(self, now: float | None = None) -> None:
         """One physics step at monotonic time ``now`` (the clock the inbox stamps ``received`` with;
         read from it when not given, as the paced loop ticks)."""
-        started = time.perf_counter()
         now = time.monotonic() if now is None else now
+        started = time.perf_counter()
         self._now = now
         command = self.inbox.latest
         if command is not None and command is not self._command:
