@@ -101,7 +101,7 @@ recording:
   directory: recordings
   rate_hz: 50.0
   trail_seconds: 5.0                # history shown in the Trails view
-  flush_interval_s: 1.0
+  flush_interval_s: 0.4             # a SIGKILL loses at most about twice this of the recording
   flush_timeout_s: 5.0              # longest wait for an unreachable live viewer at a flush
   rotate_after_s: 600.0             # new segment file every 10 min of sim time: bounded index and memory
   max_total_mb: 10000.0             # retention: delete the oldest .rrd files in the directory beyond this; 0: off

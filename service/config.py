@@ -200,8 +200,9 @@ class RecordingConfig:
     rate_hz: float = bounded(50.0, min=1.0, max=1000.0)
     trail_seconds: float = bounded(5.0, min=0.1, max=600.0)
     """How much history of the targets and the end effector the Trails view shows."""
-    flush_interval_s: float = bounded(1.0, min=0.05, max=60.0)
-    """Time between flushes of Rerun's batcher: larger chunks keep the file's index small."""
+    flush_interval_s: float = bounded(0.4, min=0.05, max=60.0)
+    """Time between flushes of the buffered columns and of Rerun's batcher: what a SIGKILL can lose is
+    at most about twice this; larger chunks keep the file's index smaller."""
     flush_timeout_s: float = bounded(5.0, min=0.1, max=600.0)
     """Longest wait for a live viewer (--rerun-connect) when flushing; the file never waits on it."""
     rotate_after_s: float = bounded(600.0, min=1.0, max=86_400.0)

@@ -67,6 +67,11 @@ class Recording:
         all_times = [t for s in self.series.values() for t in s.times]
         return (max(all_times) - min(all_times)) if all_times else 0.0
 
+    @property
+    def end_s(self) -> float:
+        """The last sim time anything was recorded at (what a SIGKILL leaves readable)."""
+        return max((t for s in self.series.values() for t in s.times), default=0.0)
+
 
 def segments(path: Path) -> list[Path]:
     """The file and the segments a long run rotated into (``name.part2.rrd``, ...), in order.

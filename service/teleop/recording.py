@@ -158,6 +158,7 @@ def summarise(recording: Recording) -> dict:
         "mode": MODE,
         "tracking_error_by_style_mm": _by_style(recording),
         "duration_s": recording.duration_s,
+        "end_s": recording.end_s,
         "accepted": int(recording.last(ACCEPTED)),
         "rejected": int(recording.last(REJECTED)),
         "rejected_by_reason": rejected_by_reason,

@@ -69,7 +69,7 @@ def test_after_sigkill_review_reads_the_recording_up_to_its_last_second(tmp_path
     daemon.process.send_signal(signal.SIGKILL)
     daemon.process.wait()
     summary = summarise(record)
-    assert summary["duration_s"] > killed_at - 1.0
+    assert summary["end_s"] > killed_at - 1.0
     assert summary["accepted"] > 20
 
 
