@@ -45,3 +45,11 @@ def verify(path: Path) -> None:
     result = subprocess.run([RERUN, "rrd", "verify", str(path)], capture_output=True, text=True,
                             env=dict(os.environ, RERUN_ANALYTICS="0"), timeout=60)
     assert result.returncode == 0, result.stdout + result.stderr
+
+
+def send_for(client, seconds: float, target=(0.5, 0.1, 0.45), period: float = 0.01) -> None:
+    """Send ``target`` through ``client`` every ``period`` for ``seconds``."""
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        client.send(list(target))
+        time.sleep(period)

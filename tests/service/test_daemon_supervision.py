@@ -1,6 +1,5 @@
 """The daemon's threads are supervised; a failing recorder never takes control down (real Zenoh, real files)."""
 
-import signal
 import time
 
 import pytest
@@ -9,7 +8,7 @@ from clients.api import NpstClient, free_local_endpoint
 from service.config import DaemonConfig
 from service.daemon import Daemon
 from service.teleop.state import Status
-from tests.helpers import wait_for
+from tests.helpers import send_for, wait_for
 
 
 def config_for(tmp_path=None, isolation="process", **recording) -> DaemonConfig:
@@ -25,19 +24,6 @@ def config_for(tmp_path=None, isolation="process", **recording) -> DaemonConfig:
     return config
 
 
-@pytest.fixture()
-def restore_signals():
-    saved = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
-    yield
-    for signum, handler in saved.items():
-        signal.signal(signum, handler)
-
-
-def drive(client, seconds):
-    deadline = time.monotonic() + seconds
-    while time.monotonic() < deadline:
-        client.send([0.5, 0.1, 0.45])
-        time.sleep(0.01)
 
 
 @pytest.mark.parametrize("isolation", ["process", "thread"])
@@ -47,7 +33,7 @@ def test_a_failing_io_thread_faults_the_arm_withdraws_alive_and_exits_non_zero(r
     try:
         with NpstClient(connect=daemon.config.zenoh.listen) as client:
             client.wait_for_daemon(5.0)
-            drive(client, 0.3)
+            send_for(client, 0.3)
             assert daemon.mode.status == Status.TRACKING
 
             def broken():
@@ -61,7 +47,7 @@ def test_a_failing_io_thread_faults_the_arm_withdraws_alive_and_exits_non_zero(r
             assert daemon.mode.status == Status.FAULT and daemon.mode.at_rest
             assert not client.daemon_alive(timeout=0.5)
             client.watch()
-            drive(client, 0.1)
+            send_for(client, 0.1)
             assert daemon.mode.status == Status.FAULT  # commands are no longer obeyed
             daemon.stop()
             assert wait_for(lambda: any("daemon failed" in e["message"] for e in client.events()))
@@ -77,7 +63,7 @@ def test_disk_full_stops_the_recording_and_control_goes_on(tmp_path):
         with NpstClient(connect=daemon.config.zenoh.listen) as client:
             client.wait_for_daemon(5.0)
             client.watch()
-            drive(client, 0.5)
+            send_for(client, 0.5)
             assert client.state(fresh=True)["status_name"] == "tracking"
             assert client.daemon_alive()
     finally:
@@ -98,12 +84,12 @@ def test_a_recording_write_error_stops_the_recording_only(tmp_path):
         with NpstClient(connect=daemon.config.zenoh.listen) as client:
             client.wait_for_daemon(5.0)
             client.watch()
-            drive(client, 0.2)
+            send_for(client, 0.2)
             errors = []
             assert wait_for(lambda: errors.extend(e for e in client.events() if e["kind"] == "error") or errors,
                             timeout=5.0)
             assert "recording failed" in errors[0]["message"] and daemon.recorder is None
-            drive(client, 0.2)
+            send_for(client, 0.2)
             assert client.state(fresh=True)["status_name"] == "tracking"
     finally:
         daemon.stop()

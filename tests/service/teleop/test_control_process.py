@@ -13,7 +13,7 @@ from clients.api import NpstClient, free_local_endpoint
 from service.config import DaemonConfig
 from service.daemon import Daemon
 from service.teleop.state import Status
-from tests.helpers import wait_for
+from tests.helpers import send_for, wait_for
 
 
 def config_for(isolation: str = "process") -> DaemonConfig:
@@ -25,19 +25,6 @@ def config_for(isolation: str = "process") -> DaemonConfig:
     return config
 
 
-@pytest.fixture()
-def restore_signals():
-    saved = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
-    yield
-    for signum, handler in saved.items():
-        signal.signal(signum, handler)
-
-
-def drive(client, seconds, target=(0.5, 0.1, 0.45)):
-    deadline = time.monotonic() + seconds
-    while time.monotonic() < deadline:
-        client.send(list(target))
-        time.sleep(0.01)
 
 
 def spawned_children(pid: int) -> list[int]:
@@ -67,7 +54,7 @@ def test_the_loop_tracks_commands_from_the_bus_and_styles_are_asked_of_its_stage
         with NpstClient(connect=daemon.config.zenoh.listen) as client:
             client.wait_for_daemon(5.0)
             client.watch()
-            drive(client, 1.5, (0.55, 0.1, 0.45))
+            send_for(client, 1.5, (0.55, 0.1, 0.45))
             assert daemon.mode.status == Status.TRACKING
             state = client.state(fresh=True)
             assert state["accepted"] == daemon.mode.inbox.accepted > 100
@@ -89,7 +76,7 @@ def test_a_dead_control_process_faults_the_daemon_withdraws_alive_and_exits_non_
         with NpstClient(connect=daemon.config.zenoh.listen) as client:
             client.wait_for_daemon(5.0)
             client.watch()
-            drive(client, 0.3)
+            send_for(client, 0.3)
             os.kill(daemon.mode.control.pid, signal.SIGKILL)
             started = time.monotonic()
             daemon.wait(duration=10.0)  # returns by itself
@@ -112,14 +99,14 @@ def test_a_fault_from_the_daemon_brakes_the_arm_in_the_control_process():
     try:
         with NpstClient(connect=daemon.config.zenoh.listen) as client:
             client.wait_for_daemon(5.0)
-            drive(client, 0.3, (0.7, 0.35, 0.3))
+            send_for(client, 0.3, (0.7, 0.35, 0.3))
             daemon.mode.fault("test: another thread failed")
             assert daemon.mode.faulted and not daemon.mode.at_rest  # not before the control process has it
             assert wait_for(lambda: daemon.mode.snapshot.status == Status.FAULT and daemon.mode.at_rest)
             assert daemon.mode.fault_reason == "test: another thread failed"
             accepted = daemon.mode.inbox.accepted
             resting = daemon.mode.snapshot.ee_position
-            drive(client, 0.3, (0.4, -0.2, 0.5))
+            send_for(client, 0.3, (0.4, -0.2, 0.5))
             assert daemon.mode.inbox.accepted > accepted  # taken in, never obeyed
             assert max(abs(a - b) for a, b in zip(daemon.mode.snapshot.ee_position, resting)) < 1e-3
     finally:
