@@ -6,11 +6,15 @@ import os
 import subprocess
 import sys
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import msgpack
 
+from clients.api import NpstClient
 from service.config import DaemonConfig
+from service.daemon import Daemon
 from service.events import EventQueue
 from service.teleop.loop import ControlLoop, build_panda_loop
 
@@ -53,3 +57,16 @@ def send_for(client, seconds: float, target=(0.5, 0.1, 0.45), period: float = 0.
     while time.monotonic() < deadline:
         client.send(list(target))
         time.sleep(period)
+
+
+@contextmanager
+def serving(config: DaemonConfig) -> Iterator[tuple[Daemon, NpstClient]]:
+    """A started daemon and a client that has seen it alive; the daemon is stopped on the way out."""
+    daemon = Daemon(config)
+    daemon.start()
+    try:
+        with NpstClient(connect=config.zenoh.listen) as client:
+            client.wait_for_daemon(5.0)
+            yield daemon, client
+    finally:
+        daemon.stop()

@@ -13,7 +13,7 @@ from clients.api import NpstClient, free_local_endpoint
 from service.config import DaemonConfig
 from service.daemon import Daemon
 from service.teleop.state import Status
-from tests.helpers import send_for, wait_for
+from tests.helpers import send_for, serving, wait_for
 
 
 def config_for(isolation: str = "process") -> DaemonConfig:
@@ -48,69 +48,51 @@ def gone(pid: int) -> bool:
 
 
 def test_the_loop_tracks_commands_from_the_bus_and_styles_are_asked_of_its_stage():
-    daemon = Daemon(config_for())
-    daemon.start()
-    try:
-        with NpstClient(connect=daemon.config.zenoh.listen) as client:
-            client.wait_for_daemon(5.0)
-            client.watch()
-            send_for(client, 1.5, (0.55, 0.1, 0.45))
-            assert daemon.mode.status == Status.TRACKING
-            state = client.state(fresh=True)
-            assert state["accepted"] == daemon.mode.inbox.accepted > 100
-            assert max(abs(a - b) for a, b in zip(state["ee_position"], (0.55, 0.1, 0.45))) < 0.01
-            refused = client.style("proud")
-            assert not refused["ok"] and "unknown style" in refused["error"]
-            assert client.style(strength=0.25)["strength"] == 0.25 == daemon.mode.stage.state.strength
-            assert wait_for(lambda: any(e["kind"] == "style" for e in client.events()))
-            assert wait_for(lambda: client.state(fresh=True)["strength"] == 0.25)
-    finally:
-        daemon.stop()
+    with serving(config_for()) as (daemon, client):
+        client.watch()
+        send_for(client, 1.5, (0.55, 0.1, 0.45))
+        assert daemon.mode.status == Status.TRACKING
+        state = client.state(fresh=True)
+        assert state["accepted"] == daemon.mode.inbox.accepted > 100
+        assert max(abs(a - b) for a, b in zip(state["ee_position"], (0.55, 0.1, 0.45))) < 0.01
+        refused = client.style("proud")
+        assert not refused["ok"] and "unknown style" in refused["error"]
+        assert client.style(strength=0.25)["strength"] == 0.25 == daemon.mode.stage.state.strength
+        assert wait_for(lambda: any(e["kind"] == "style" for e in client.events()))
+        assert wait_for(lambda: client.state(fresh=True)["strength"] == 0.25)
     assert daemon.exit_code == 0 and daemon.mode.status == Status.STOPPED
 
 
 def test_a_dead_control_process_faults_the_daemon_withdraws_alive_and_exits_non_zero(restore_signals):
-    daemon = Daemon(config_for())
-    daemon.start()
-    try:
-        with NpstClient(connect=daemon.config.zenoh.listen) as client:
-            client.wait_for_daemon(5.0)
-            client.watch()
-            send_for(client, 0.3)
-            os.kill(daemon.mode.control.pid, signal.SIGKILL)
-            started = time.monotonic()
-            daemon.wait(duration=10.0)  # returns by itself
-            assert time.monotonic() - started < 5.0
-            assert daemon.exit_code == 1 and "control process ended" in daemon.failure
-            assert daemon.mode.status == Status.FAULT and daemon.mode.faulted
-            assert not client.daemon_alive(timeout=0.5)
-            daemon.stop()
-            events = []
-            assert wait_for(lambda: events.extend(client.events()) or any("daemon failed" in e["message"]
-                                                                           for e in events))
-            assert any(e["kind"] == "status" and e["data"]["status"] == "fault" for e in events)
-    finally:
+    with serving(config_for()) as (daemon, client):
+        client.watch()
+        send_for(client, 0.3)
+        os.kill(daemon.mode.control.pid, signal.SIGKILL)
+        started = time.monotonic()
+        daemon.wait(duration=10.0)  # returns by itself
+        assert time.monotonic() - started < 5.0
+        assert daemon.exit_code == 1 and "control process ended" in daemon.failure
+        assert daemon.mode.status == Status.FAULT and daemon.mode.faulted
+        assert not client.daemon_alive(timeout=0.5)
         daemon.stop()
+        events = []
+        assert wait_for(lambda: events.extend(client.events()) or any("daemon failed" in e["message"]
+                                                                       for e in events))
+        assert any(e["kind"] == "status" and e["data"]["status"] == "fault" for e in events)
 
 
 def test_a_fault_from_the_daemon_brakes_the_arm_in_the_control_process():
-    daemon = Daemon(config_for())
-    daemon.start()
-    try:
-        with NpstClient(connect=daemon.config.zenoh.listen) as client:
-            client.wait_for_daemon(5.0)
-            send_for(client, 0.3, (0.7, 0.35, 0.3))
-            daemon.mode.fault("test: another thread failed")
-            assert daemon.mode.faulted and not daemon.mode.at_rest  # not before the control process has it
-            assert wait_for(lambda: daemon.mode.snapshot.status == Status.FAULT and daemon.mode.at_rest)
-            assert daemon.mode.fault_reason == "test: another thread failed"
-            accepted = daemon.mode.inbox.accepted
-            resting = daemon.mode.snapshot.ee_position
-            send_for(client, 0.3, (0.4, -0.2, 0.5))
-            assert daemon.mode.inbox.accepted > accepted  # taken in, never obeyed
-            assert max(abs(a - b) for a, b in zip(daemon.mode.snapshot.ee_position, resting)) < 1e-3
-    finally:
-        daemon.stop()
+    with serving(config_for()) as (daemon, client):
+        send_for(client, 0.3, (0.7, 0.35, 0.3))
+        daemon.mode.fault("test: another thread failed")
+        assert daemon.mode.faulted and not daemon.mode.at_rest  # not before the control process has it
+        assert wait_for(lambda: daemon.mode.snapshot.status == Status.FAULT and daemon.mode.at_rest)
+        assert daemon.mode.fault_reason == "test: another thread failed"
+        accepted = daemon.mode.inbox.accepted
+        resting = daemon.mode.snapshot.ee_position
+        send_for(client, 0.3, (0.4, -0.2, 0.5))
+        assert daemon.mode.inbox.accepted > accepted  # taken in, never obeyed
+        assert max(abs(a - b) for a, b in zip(daemon.mode.snapshot.ee_position, resting)) < 1e-3
 
 
 def _daemon_subprocess(tmp_path) -> tuple[subprocess.Popen, str]:
