@@ -369,10 +369,15 @@ def bench_recording(sim_seconds: float, config_path: str | None) -> int:
 FLOOD_PUBLISHERS = 3
 FLOOD_RATE_HZ = 4000.0  # all publishers together: the flood measured in issue 13
 FLOOD_HELD = (0.5, 0.0, 0.45)  # the operator holds this target throughout
+FLOOD_POLICIES = ("any", "exclusive")  # under any, the flood's valid targets are obeyed; under exclusive, not
+RECOVERY_S = 1.0  # the arm must be back on the operator's target this long after the flood's last message
+SETTLE_WINDOW_S = 3.0  # how long after the flood the state log is kept to see when the arm settled
+SETTLED_MM = 5.0
 
 
-def _flooder(endpoint: str, key: str, rate_hz: float, seconds: float, seed: int, ready, go, total) -> None:
-    """A child process putting on ``key`` at ``rate_hz``: random targets and random bytes, alternately."""
+def _flooder(endpoint: str, key: str, rate_hz: float, seconds: float, seed: int, ready, go, total, last_put) -> None:
+    """A child process putting on ``key`` at ``rate_hz``: random targets and random bytes, alternately.
+    ``last_put`` ends up holding the monotonic time (one clock for all processes) of the flood's last put."""
     rng = np.random.default_rng(seed)
     with zenoh.open(client_config([endpoint])) as session:
         publisher = session.declare_publisher(key)
@@ -391,9 +396,12 @@ def _flooder(endpoint: str, key: str, rate_hz: float, seconds: float, seed: int,
             wake = start + sent * period
             if wake > now:
                 time.sleep(wake - now)
+        finished = time.monotonic()
         publisher.undeclare()
     with total.get_lock():
         total.value += sent
+    with last_put.get_lock():
+        last_put.value = max(last_put.value, finished)
 
 
 class _StateLog:
@@ -426,20 +434,39 @@ def _phase_figures(states: list[tuple[float, dict]], start: float, end: float) -
             "overruns": last["overruns"] - first["overruns"]}
 
 
+def _mm_from_held(state: dict, field: str) -> float:
+    return 1000.0 * float(np.linalg.norm(np.subtract(state[field], FLOOD_HELD)))
+
+
+def _recovery_figures(states: list[tuple[float, dict]], flood_end: float) -> dict:
+    """Where the arm (and the smoother's set-point) was ``RECOVERY_S`` after the flood's last message, by
+    the first state that arrived then, and when it settled for good within ``SETTLED_MM`` of the target."""
+    at = next((s for t, s in states if t >= flood_end + RECOVERY_S), None)
+    settled = None
+    for t, s in reversed(states):
+        if _mm_from_held(s, "ee_position") > SETTLED_MM:
+            break
+        settled = t - flood_end
+    return {"arm_mm": _mm_from_held(at, "ee_position") if at else float("nan"),
+            "setpoint_mm": _mm_from_held(at, "setpoint") if at else float("nan"),
+            "settled_s": settled, "counters": at or (states[-1][1] if states else {})}
+
+
 def _hold_target(client, stop: threading.Event, rate_hz: float = 100.0) -> None:
     while not stop.wait(1.0 / rate_hz):
         client.send(FLOOD_HELD)
 
 
-def bench_flood(seconds: float, config_path: str | None) -> int:
-    """A quiet phase, then the flood, then one second of recovery, against the same daemon process."""
+def _flood_run(seconds: float, config_path: str | None, policy: str) -> dict:
+    """A quiet phase, then the flood, then the recovery, against one daemon with ``operator_policy``."""
     import multiprocessing
     import tempfile
     from pathlib import Path
 
     context = multiprocessing.get_context("spawn")
     with tempfile.TemporaryDirectory() as folder, \
-            DaemonProcess(config=config_path, record=Path(folder) / "flood.rrd") as daemon, daemon.client() as client:
+            DaemonProcess("--set", f"control.operator_policy={policy}", config=config_path,
+                          record=Path(folder) / "flood.rrd") as daemon, daemon.client() as client:
         key = f"npst/{daemon.robot}"
         log = _StateLog(daemon.endpoint, f"{key}/state")
         client.become_operator("bench")
@@ -452,9 +479,10 @@ def bench_flood(seconds: float, config_path: str | None) -> int:
             quiet_start = time.monotonic()
             time.sleep(seconds)
             quiet_end = time.monotonic()
-            ready, go, total = context.Semaphore(0), context.Event(), context.Value("l", 0)
+            ready, go = context.Semaphore(0), context.Event()
+            total, last_put = context.Value("l", 0), context.Value("d", 0.0)
             flooders = [context.Process(target=_flooder, args=(daemon.endpoint, f"{key}/cmd", FLOOD_RATE_HZ /
-                                                              FLOOD_PUBLISHERS, seconds, i, ready, go, total))
+                                                              FLOOD_PUBLISHERS, seconds, i, ready, go, total, last_put))
                         for i in range(FLOOD_PUBLISHERS)]
             for process in flooders:
                 process.start()
@@ -464,9 +492,9 @@ def bench_flood(seconds: float, config_path: str | None) -> int:
             go.set()
             for process in flooders:
                 process.join(seconds + 30.0)
-            flood_end = time.monotonic()
-            time.sleep(1.0)
-            after = client.state(fresh=True, timeout=30.0)
+            # The flood ends with its last put, not when the flooders' processes have exited (some 0.3 s later).
+            flood_end = last_put.value or time.monotonic()
+            time.sleep(max(0.0, flood_end + SETTLE_WINDOW_S - time.monotonic()))
         finally:
             stop.set()
             operator.join()
@@ -476,29 +504,45 @@ def bench_flood(seconds: float, config_path: str | None) -> int:
             if event["kind"] == "rejected":
                 reason = event["data"]["reason"]
                 reasons[reason] = reasons.get(reason, 0) + event["data"].get("count", 1)
-        quiet = _phase_figures(log.between(quiet_start, quiet_end), quiet_start, quiet_end)
-        flood = _phase_figures(log.between(flood_start, flood_end), flood_start, flood_end)
-        distance_mm = 1000.0 * float(np.linalg.norm(np.subtract(after["ee_position"], FLOOD_HELD)))
-    print(f"npst bench flood: {FLOOD_PUBLISHERS} publishers, {FLOOD_RATE_HZ:.0f} messages/s together (half random "
-          f"targets, half random bytes; {total.value} sent in {flood_end - flood_start:.1f} s), against {seconds:.0f} s "
-          f"quiet, same daemon")
+        return {"policy": policy, "sent": total.value, "flood_s": flood_end - flood_start, "reasons": reasons,
+                "quiet": _phase_figures(log.between(quiet_start, quiet_end), quiet_start, quiet_end),
+                "flood": _phase_figures(log.between(flood_start, flood_end), flood_start, flood_end),
+                **_recovery_figures(log.between(flood_end, flood_end + SETTLE_WINDOW_S), flood_end)}
+
+
+def _print_flood_run(run: dict) -> None:
+    quiet, flood, counters = run["quiet"], run["flood"], run["counters"]
+    print(f"operator_policy {run['policy']} ({run['sent']} sent in {run['flood_s']:.1f} s)")
     for name, f in (("quiet", quiet), ("flood", flood)):
         print(f"  {name:<6} state {f['state_hz']:6.1f} Hz (longest gap {f['max_gap_s'] * 1000:6.0f} ms), real-time "
               f"factor {f['rtf']:.3f}, tick p99 {f['p99_us']:7.0f} us, overruns {f['overruns']}")
-    print(f"  daemon counters after: accepted {after['accepted']}, rejected {after['rejected']} "
-          f"({', '.join(f'{r} {n}' for r, n in sorted(reasons.items())) or 'none reported'}); flood messages that "
-          f"neither count shows were dropped by Zenoh before the inbox (downsampling, congestion)")
+    print(f"  daemon counters {RECOVERY_S:g} s after: accepted {counters.get('accepted')}, rejected "
+          f"{counters.get('rejected')} ({', '.join(f'{r} {n}' for r, n in sorted(run['reasons'].items())) or 'none'})")
+    settled = run["settled_s"]
+    print(f"  {RECOVERY_S:g} s after the last flood message: set-point {run['setpoint_mm']:.1f} mm, arm "
+          f"{run['arm_mm']:.1f} mm from the operator's target; the arm settled within {SETTLED_MM:g} mm "
+          + (f"{settled:.2f} s after" if settled is not None else f"not within {SETTLE_WINDOW_S:g} s"))
     checks = [("state rate >= 90% of quiet", flood["state_hz"] >= 0.9 * quiet["state_hz"],
                f"{flood['state_hz'] / quiet['state_hz'] * 100:.0f} %"),
               ("real-time factor >= 0.95", flood["rtf"] >= 0.95, f"{flood['rtf']:.3f}"),
               ("tick p99 <= 2x quiet", flood["p99_us"] <= 2 * quiet["p99_us"], f"{flood['p99_us'] / quiet['p99_us']:.2f}x"),
-              ("arm within 5 mm of the operator 1 s after", distance_mm <= 5.0, f"{distance_mm:.1f} mm")]
+              (f"arm within {SETTLED_MM:g} mm of the operator {RECOVERY_S:g} s after", run["arm_mm"] <= SETTLED_MM,
+               f"{run['arm_mm']:.1f} mm")]
     for name, ok, value in checks:
         print(f"  {'met   ' if ok else 'MISSED'} {name}: {value}")
+
+
+def bench_flood(seconds: float, config_path: str | None) -> int:
+    """The flood against each operator policy, each with its own daemon and quiet phase."""
+    print(f"npst bench flood: {FLOOD_PUBLISHERS} publishers, {FLOOD_RATE_HZ:.0f} messages/s together (half random "
+          f"targets, half random bytes, no operator id) for {seconds:g} s, against {seconds:g} s quiet in the same "
+          f"daemon; the operator holds {list(FLOOD_HELD)} at 100 Hz. Flood messages that neither counter shows were "
+          f"dropped by Zenoh before the inbox (downsampling, congestion)")
+    for policy in FLOOD_POLICIES:
+        _print_flood_run(_flood_run(seconds, config_path, policy))
     return 0
 
 
-# --- soak ---------------------------------------------------------------------------------
 HOSTILE_PAYLOADS = (b"\xc1\x00\xff", msgpack.packb({"pos": [float("nan"), 0.0, 0.4]}), msgpack.packb({"seq": 1}),
                     msgpack.packb({"pos": [9.0, -9.0, 9.0], "vel": [50.0, 50.0, 50.0]}), b"[" * 10_000,
                     msgpack.packb({"pos": [0.5, 0.0, 0.4], "operator": "x" * 200}))
