@@ -100,6 +100,16 @@ class Budget:
         return self.reached_target() or (limit > 0 and self.counter.evaluations >= limit)
 
 
+def evaluate_in_order(points: np.ndarray, counter: CountingObjective, budget: Budget) -> np.ndarray:
+    """The fitness of each point in turn, until the budget is exhausted (np.inf for the points after)."""
+    out = np.full(len(points), np.inf)
+    for i, x in enumerate(points):
+        out[i] = counter(x)
+        if budget.exhausted():
+            break
+    return out
+
+
 class Optimizer(ABC):
     name: str
 

@@ -18,6 +18,7 @@ from policies.cgda.optimizers.base import (
     Objective,
     OptimizationResult,
     Optimizer,
+    evaluate_in_order,
     initial_population,
     result_of,
 )
@@ -40,12 +41,7 @@ class ParticleSwarm(Optimizer):
                        rng: np.random.Generator, iteration: int, personal: np.ndarray, personal_fitness: np.ndarray,
                        best: int) -> np.ndarray:
         """The fitness of each particle; plain PSO evaluates them all (stopping early at the target)."""
-        out = np.full(len(positions), np.inf)
-        for i, x in enumerate(positions):
-            out[i] = counter(x)
-            if budget.exhausted():
-                break
-        return out
+        return evaluate_in_order(positions, counter, budget)
 
     def minimize(self, objective: Objective, box: Box, rng: np.random.Generator, stop: StopConfig,
                  target: float = float("-inf"), initial: np.ndarray | None = None) -> OptimizationResult:
@@ -57,11 +53,9 @@ class ParticleSwarm(Optimizer):
         vmax = cfg.velocity_clamp * box.width
         x = initial_population(box, rng, size, initial)
         v = (rng.random((size, box.dim)) * 2 - 1) * vmax
-        fitness = np.full(size, np.inf)
-        for i in range(size):
-            fitness[i] = counter(x[i])
-            if budget.exhausted():
-                return result_of(counter, budget, 0, [counter.best_fitness], x, fitness)
+        fitness = evaluate_in_order(x, counter, budget)
+        if budget.exhausted():
+            return result_of(counter, budget, 0, [counter.best_fitness], x, fitness)
         personal, personal_fitness = x.copy(), fitness.copy()
         best = int(np.argmin(personal_fitness))
         history = [counter.best_fitness]

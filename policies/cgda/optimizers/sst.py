@@ -18,6 +18,7 @@ from policies.cgda.optimizers.base import (
     Objective,
     OptimizationResult,
     Optimizer,
+    evaluate_in_order,
     initial_population,
     result_of,
 )
@@ -48,11 +49,9 @@ class SteadyStateTournament(Optimizer):
         counter = CountingObjective(objective)
         budget = Budget(counter, stop, target)
         population = initial_population(box, rng, size, initial)
-        fitness = np.full(size, np.inf)
-        for i in range(size):
-            fitness[i] = counter(population[i])
-            if budget.exhausted():
-                return result_of(counter, budget, 0, [counter.best_fitness], population, fitness)
+        fitness = evaluate_in_order(population, counter, budget)
+        if budget.exhausted():
+            return result_of(counter, budget, 0, [counter.best_fitness], population, fitness)
         history = [counter.best_fitness]
         budget.stagnated()
         k = min(cfg.tournament, size)
