@@ -139,3 +139,25 @@ def test_seq_backwards_and_operator_ids():
     with pytest.raises(CommandRejected) as error:
         command({"pos": [0.5, 0, 0.4], "operator": "a/b"})
     assert error.value.reason == "bad_operator"
+
+
+@pytest.mark.parametrize("policy", ["any", "exclusive"])
+def test_after_a_flood_the_operators_next_command_is_the_latest(policy):
+    """The inbox keeps no backlog of a flood, and its rate limit does not outlast the flood: once the
+    clock has moved on by one command's share of the rate, the operator's next command is the one obeyed."""
+    events = EventQueue()
+    now = {"t": 10.0}
+    inbox = CommandInbox(WORKSPACE, CONFIG, events, policy, clock=lambda: now["t"])
+    inbox.operator_joined("npst/panda/operator/op")
+    held = [0.5, 0.0, 0.45]
+    assert inbox.offer(msgpack.packb({"pos": held, "operator": "op"}), "") is not None
+    rng = np.random.default_rng(0)
+    for i in range(2000):  # far more at one instant than the token bucket holds
+        payload = rng.bytes(100) if i % 2 else msgpack.packb({"pos": rng.uniform(-1.0, 2.0, 3).tolist(), "seq": i})
+        inbox.offer(payload, "")
+    assert inbox.rejected_by_reason["rate_limited"] > 1900
+    flood_obeyed = not np.allclose(inbox.latest.position, held)
+    assert flood_obeyed == (policy == "any")  # under exclusive the flooder, no operator, is refused
+    now["t"] += 1.0 / CONFIG.max_rate_hz
+    assert inbox.offer(msgpack.packb({"pos": held, "operator": "op"}), "") is not None
+    assert np.allclose(inbox.latest.position, held) and inbox.latest.operator == "op"
