@@ -16,6 +16,10 @@ import numpy as np
 
 from service.config import IkConfig, JointLimits
 
+AT_LIMIT_RAD = 1e-6
+"""A joint this close to its (shrunk) position limit counts as at it: the braking in ``_limit_velocity``
+lands a joint on its limit exactly, so this only absorbs rounding."""
+
 NULL_SPACE_DAMPING_RATIO = 0.01
 """Damping of the position task's null-space projector, relative to ``ik.damping``: small enough that
 the lower tasks' motion leaves the tool position alone, large enough to stay finite at singularities."""
@@ -141,6 +145,7 @@ class DifferentialIK:
         self._posture = np.zeros(n)
         self._restricted_jacobian = np.zeros((3, n))
         self._previous_target = np.zeros(3)
+        self._blocked = np.zeros(n, dtype=bool)  # joints taken out of the tasks this period (at a limit)
         self._q = self._home.copy()
         self._dq = np.zeros(n)
         self.reset(self._home)
@@ -189,9 +194,34 @@ class DifferentialIK:
         """Joint displacement that, linearised, brings the tool to the target, and with what that
         leaves free moves toward the home posture and holds the orientation."""
         self._update_kinematics()
-        data, position_jacobian, rotation_jacobian = self._data, self._position_jacobian, self._rotation_jacobian
+        data = self._data
         mujoco.mj_jacSite(self._model, data, self._jacobian[:3], self._jacobian[3:], self._site)
+        # The displacement toward the target and the part of it that is the target's own motion over
+        # the last period, which needs no braking because the goal moves on with it.
+        errors = self._position_errors
+        np.subtract(target, data.site_xpos[self._site], out=errors[0])
+        errors[0] *= self._position_gain
+        np.subtract(target, self._previous_target, out=errors[1])
+        self._previous_target[:] = target
+        displacement = self._solve_tasks()
+        # A joint at a limit that the solution pushes further in stays there (the velocity limits stop
+        # it), and the other joints, moved as if it went on, then miss the target: the tool can stay stuck
+        # far from a reachable target. So such joints are taken out of the tasks and the rest solved again.
+        blocked = self._blocked
+        blocked[:] = False
+        while True:
+            pushed = (((self._q >= self._upper - AT_LIMIT_RAD) & (displacement > 0.0))
+                      | ((self._q <= self._lower + AT_LIMIT_RAD) & (displacement < 0.0))) & ~blocked
+            if not pushed.any():
+                return displacement
+            blocked |= pushed
+            self._position_jacobian[:, blocked] = 0.0
+            self._rotation_jacobian[:, blocked] = 0.0
+            displacement = self._solve_tasks()
 
+    def _solve_tasks(self) -> np.ndarray:
+        """The prioritised tasks' joint displacement for the position errors and the Jacobian in place."""
+        data, position_jacobian, rotation_jacobian = self._data, self._position_jacobian, self._rotation_jacobian
         # Position by damped least squares: G = (Jp Jp^T + l^2 I)^-1 Jp, step G^T e. The null-space
         # projector N = I - Jp^T (Jp Jp^T + eps^2 I)^-1 Jp uses a far smaller damping: whatever the
         # later tasks do must not leak into the position, or an orientation the arm cannot hold at
@@ -204,14 +234,7 @@ class DifferentialIK:
         gain_matrix, projector = self._gains[:3], self._projector
         np.matmul(position_jacobian.T, self._gains[3:], out=projector)
         np.subtract(self._identity, projector, out=projector)
-        # The displacement toward the target and the part of it that is the target's own motion over
-        # the last period, which needs no braking because the goal moves on with it.
-        errors = self._position_errors
-        np.subtract(target, data.site_xpos[self._site], out=errors[0])
-        errors[0] *= self._position_gain
-        np.subtract(target, self._previous_target, out=errors[1])
-        self._previous_target[:] = target
-        np.matmul(errors, gain_matrix, out=self._steps)
+        np.matmul(self._position_errors, gain_matrix, out=self._steps)
         displacement = self._steps[0]
 
         # The posture step toward home, within the position task's null space.

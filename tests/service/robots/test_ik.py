@@ -13,6 +13,7 @@ import pytest
 from service.config import RobotConfig, Workspace
 from service.robots.ik import DifferentialIK, braking_speed
 from service.robots.panda import MujocoPanda
+from service.teleop.smoother import CartesianSmoother
 
 DT = 0.001
 CONFIG = RobotConfig()
@@ -258,3 +259,22 @@ def test_simulated_arm_stays_within_the_real_limits_under_adversarial_targets(ik
     positions, velocities = np.array(positions), np.array(velocities)
     assert (positions >= JOINTS.lower).all() and (positions <= JOINTS.upper).all()
     assert (np.abs(velocities) <= JOINTS.max_velocity).all()
+
+
+
+@pytest.mark.parametrize("corner", [(0.75, 0.45, 0.15), (0.75, -0.45, 0.15), (0.25, 0.45, 0.75), (0.25, -0.45, 0.75)])
+def test_after_a_corner_that_presses_joints_on_their_limits_the_tool_comes_back(ik, panda, corner):
+    """Joints the solution pushes into their limits are solved around, so they cannot hold the tool far
+    from a reachable target. Fed by the smoother as in the control loop, these corners once left the
+    elbow and shoulder on their limits and the tool about 0.3 m off for good."""
+    kinematics, held = ToolKinematics(panda), np.array([0.5, 0.0, 0.45])
+    smoother = CartesianSmoother(CONFIG.cartesian, CONFIG.workspace, DT)
+    smoother.reset(kinematics.position(ik.q))
+    closest_to_a_limit = np.inf
+    for target, ticks in ((held, 1000), (np.array(corner), 1000), (held, 3000)):
+        smoother.track(target, np.zeros(3))
+        for _ in range(ticks):
+            q = ik.step(smoother.step())
+            closest_to_a_limit = min(closest_to_a_limit, np.minimum(q - LOWER, UPPER - q).min())
+    assert closest_to_a_limit < 1e-3  # it did press on a limit
+    assert np.linalg.norm(kinematics.position(q) - held) < 5e-3
