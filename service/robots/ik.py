@@ -145,7 +145,6 @@ class DifferentialIK:
         self._posture = np.zeros(n)
         self._restricted_jacobian = np.zeros((3, n))
         self._previous_target = np.zeros(3)
-        self._blocked = np.zeros(n, dtype=bool)  # joints taken out of the tasks this period (at a limit)
         self._q = self._home.copy()
         self._dq = np.zeros(n)
         self.reset(self._home)
@@ -207,14 +206,16 @@ class DifferentialIK:
         # A joint at a limit that the solution pushes further in stays there (the velocity limits stop
         # it), and the other joints, moved as if it went on, then miss the target: the tool can stay stuck
         # far from a reachable target. So such joints are taken out of the tasks and the rest solved again.
-        blocked = self._blocked
-        blocked[:] = False
-        while True:
-            pushed = (((self._q >= self._upper - AT_LIMIT_RAD) & (displacement > 0.0))
-                      | ((self._q <= self._lower + AT_LIMIT_RAD) & (displacement < 0.0))) & ~blocked
-            if not pushed.any():
+        blocked: list[int] = []
+        positions = self._q.tolist()
+        while True:  # (seven joints go faster as Python floats than through numpy calls)
+            pushed = [index for index, (wish, position, joint) in enumerate(
+                zip(displacement.tolist(), positions, self._joint_constants))
+                if ((wish > 0.0 and position >= joint.upper - AT_LIMIT_RAD)
+                    or (wish < 0.0 and position <= joint.lower + AT_LIMIT_RAD)) and index not in blocked]
+            if not pushed:
                 return displacement
-            blocked |= pushed
+            blocked += pushed  # their columns are zero from now on: the solution leaves them alone
             self._position_jacobian[:, blocked] = 0.0
             self._rotation_jacobian[:, blocked] = 0.0
             displacement = self._solve_tasks()
