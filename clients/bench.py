@@ -442,11 +442,11 @@ def _recovery_figures(states: list[tuple[float, dict]], flood_end: float) -> dic
     """Where the arm (and the smoother's set-point) was ``RECOVERY_S`` after the flood's last message, by
     the first state that arrived then, and when it settled for good within ``SETTLED_MM`` of the target."""
     at = next((s for t, s in states if t >= flood_end + RECOVERY_S), None)
-    settled = None
+    settled: float | None = 0.0  # stays 0 when the arm never left the target
     for t, s in reversed(states):
         if _mm_from_held(s, "ee_position") > SETTLED_MM:
+            settled = None if s is states[-1][1] else next(u for u, _ in states if u > t) - flood_end
             break
-        settled = t - flood_end
     return {"arm_mm": _mm_from_held(at, "ee_position") if at else float("nan"),
             "setpoint_mm": _mm_from_held(at, "setpoint") if at else float("nan"),
             "settled_s": settled, "counters": at or (states[-1][1] if states else {})}
@@ -521,7 +521,8 @@ def _print_flood_run(run: dict) -> None:
     settled = run["settled_s"]
     print(f"  {RECOVERY_S:g} s after the last flood message: set-point {run['setpoint_mm']:.1f} mm, arm "
           f"{run['arm_mm']:.1f} mm from the operator's target; the arm settled within {SETTLED_MM:g} mm "
-          + (f"{settled:.2f} s after" if settled is not None else f"not within {SETTLE_WINDOW_S:g} s"))
+          + ("throughout" if settled == 0.0 else f"{settled:.2f} s after" if settled is not None
+             else f"not within {SETTLE_WINDOW_S:g} s"))
     checks = [("state rate >= 90% of quiet", flood["state_hz"] >= 0.9 * quiet["state_hz"],
                f"{flood['state_hz'] / quiet['state_hz'] * 100:.0f} %"),
               ("real-time factor >= 0.95", flood["rtf"] >= 0.95, f"{flood['rtf']:.3f}"),

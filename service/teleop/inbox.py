@@ -89,7 +89,9 @@ class CommandInbox:
               received_wall: float | None = None) -> Command | None:
         received = self._clock() if received is None else received
         try:
-            if not self._take_token(received):  # before decoding: a flood costs a few operations each
+            with self._lock:  # Zenoh calls this from several threads: one bucket, updated by one at a time
+                admitted = self._take_token(received)
+            if not admitted:  # before decoding: a flood costs a few operations each
                 raise CommandRejected("rate_limited", f"more than {self._config.max_rate_hz:g} commands per second")
             received_wall = self._wall_clock() if received_wall is None else received_wall
             message = decode_payload(payload, encoding, self._config.max_payload_bytes)
