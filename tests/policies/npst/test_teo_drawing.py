@@ -1,0 +1,53 @@
+"""TEO draws grid-world cell paths on its wall: real MuJoCo, the project's IK and Ruckig stepper."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from policies.npst.teo_drawing import TeoBoard, TeoBoardConfig, TeoDrawer
+
+
+@pytest.fixture(scope="module")
+def drawer() -> TeoDrawer:
+    return TeoDrawer()
+
+
+def test_the_default_board_is_the_thesis_16_by_16():
+    config = TeoBoardConfig()
+    assert (config.rows, config.columns) == (16, 16)
+
+
+def test_cell_centres_map_back_to_their_cells():
+    board = TeoBoard()
+    for cell in [(0, 0), (0, 15), (15, 0), (7, 9), (15, 15)]:
+        assert board.cell_at(board.point(cell)) == cell
+    # Row 0 is the top, column 0 the robot's left (+y) as it faces the wall.
+    assert board.point((0, 0))[2] > board.point((1, 0))[2]
+    assert board.point((0, 0))[1] > board.point((0, 1))[1]
+
+
+def test_an_l_shaped_path_is_drawn_over_exactly_its_cells(drawer):
+    path = [(3, 3), (3, 4), (3, 5), (4, 5)]
+    drawing = drawer.draw(path)
+    assert drawing.measured == path
+    assert drawing.max_centre_error < drawer.config.cell_size / 4
+    assert drawing.max_path_deviation < drawer.config.cell_size / 2
+    assert drawing.simulated_s > 0.0
+    # The brush really was on the wall for part of the motion, and off it at the start and the end.
+    assert drawing.touching.any() and not drawing.touching[0] and not drawing.touching[-1]
+    on_wall = drawing.tool_points[drawing.touching]
+    assert np.all(np.abs(on_wall[:, 0] - drawer.board.centre[0]) <= drawer.config.contact_tolerance)
+
+
+def test_a_jump_is_measured_as_the_cells_the_brush_crossed(drawer):
+    # Two cells apart: the brush passes over the one in between, which the measurement must show.
+    drawing = drawer.draw([(10, 2), (10, 4)])
+    assert drawing.measured == [(10, 2), (10, 3), (10, 4)]
+    assert not drawing.matches
+
+
+@pytest.mark.parametrize("path", [[(0, 0), (-1, 0)], [(15, 15), (15, 16)], []])
+def test_a_path_leaving_the_board_is_refused(drawer, path):
+    with pytest.raises(ValueError, match="board|empty"):
+        drawer.draw(path)
