@@ -7,7 +7,8 @@ missing (IRL + DQN, checkpointed under ``--npst-checkpoints``; the ``quick`` pre
 ours: mean ± standard deviation over the NPST runs (one evaluation start and one Algorithm 8 run per
 seed), the seeds, the policy seed and the preset that produced the numbers, and the issue's targets.
 ``--record FILE.rrd`` writes the episodes (frames, Q-values of Content and of the acting policy,
-losses) and the grid-world's visit heat maps (Figure 23).
+losses) and the grid-world's visit heat maps (Figure 23). ``--draw`` has the simulated TEO draw the
+first seed's grid paths (Content's and the NPST runs') on its wall and prints the cells it reached.
 """
 
 from __future__ import annotations
@@ -36,6 +37,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--policy-seed", type=int, default=0, help="seed of the trained Content and Style policies")
     group.add_argument("--npst-checkpoints", type=Path, default=Path("checkpoints/npst"))
     group.add_argument("--threads", type=int, default=1, help="torch CPU threads (default 1)")
+    group.add_argument("--draw", action="store_true",
+                       help="grid: the simulated TEO draws the first seed's Content and NPST paths on its wall")
 
 
 def _mean_sd(values, digits: int = 2) -> str:
@@ -148,12 +151,53 @@ def run(args: argparse.Namespace) -> int:
                         if label != "Content":
                             print(f"  visits of {label} over {runs} runs (rows top to bottom; target "
                                   f"{preset.grid_target}): " + heat_summary(counts, preset.grid_target))
+            if task == "grid" and getattr(args, "draw", False):
+                draw_on_teo(result, preset, first_seed, recording)
     finally:
         if recording is not None:
             recording.close()
             print(f"\nrecording: {args.record}")
     print(f"\ndone in {time.perf_counter() - began:.1f} s")
     return 0
+
+
+DRAWN_ROWS = ("Content", "Nervous NPST", "Fall NPST")
+"""The paths TEO draws with ``--draw``: Content's and the two Generated policies' (NPST runs)."""
+
+
+def _cells(cells) -> str:
+    return "-".join(f"({r},{c})" for r, c in cells)
+
+
+def draw_on_teo(result, preset, seed: int, recording) -> None:
+    """The simulated TEO draws each of :data:`DRAWN_ROWS`' grid path of NPST seed ``seed`` on a board
+    of the preset's size on its wall; prints the intended and the measured cells."""
+    from policies.npst.teo_drawing import TeoBoardConfig, TeoDrawer
+
+    drawer = TeoDrawer(TeoBoardConfig(rows=preset.height, columns=preset.width))
+    size = drawer.config.cell_size
+    print(f"\nTEO draws the grid paths of seed {seed} on its wall ({preset.height} x {preset.width} board of "
+          f"{size * 100:.0f} cm cells at {[round(v, 2) for v in drawer.config.centre]} m; cells measured from "
+          "the simulated brush)")
+    for label in DRAWN_ROWS:
+        episode = next((e for e in result.rows[label].episodes if e.seed == seed), None)
+        if episode is None or not episode.positions:
+            print(f"  {label}: no episode of seed {seed}")
+            continue
+        try:
+            drawing = drawer.draw([(int(p[0]), int(p[1])) for p in episode.positions])
+        except ValueError as error:
+            print(f"  {label}: not drawn: {error}")
+            continue
+        print(f"  {label}: {len(drawing.measured)} cells reached / {len(drawing.intended)} intended "
+              f"({'all, in order' if drawing.matches else 'DIFFERENT'}); max centre error "
+              f"{drawing.max_centre_error * 1000:.1f} mm, max deviation {drawing.max_path_deviation * 1000:.1f} mm; "
+              f"{drawing.simulated_s:.1f} s simulated in {drawing.wall_s:.2f} s")
+        print(f"    intended {_cells(drawing.intended)}")
+        if not drawing.matches:
+            print(f"    reached  {_cells(drawing.measured)}")
+        if recording is not None:
+            recording.teo_drawing(label, drawer.board, drawing, drawer.teo.timestep)
 
 
 def heat_summary(counts: np.ndarray, target: tuple[int, int]) -> str:

@@ -8,18 +8,27 @@ Entities, one timeline ``step`` per episode:
 - ``<task>/<row>/seed<N>/l_content`` and ``.../l_style``: the two losses per step;
 - ``grid/heatmap/<row>``: visit counts over the runs (Figure 23), as a colour image, 16 x 16, the
   target outlined;
-- ``<task>/table``: the printed table as a text document.
+- ``<task>/table``: the printed table as a text document;
+- with ``--draw``, TEO drawing grid paths on its wall (world frame, metres): ``grid/teo/board`` the
+  board's cell borders, ``grid/teo/<row>/intended`` the line through the intended cell centres,
+  ``grid/teo/<row>/tool`` the brush tip's whole trajectory and ``.../drawn`` the part on the wall,
+  ``grid/teo/<row>/brush`` the tip against the timeline ``teo_time`` (simulated seconds), and
+  ``grid/teo/<row>/cells`` the intended and the measured cells as text.
 """
 
 from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from policies.npst.algorithm8 import Episode
 from policies.npst.games import CATCH_ACTIONS, GRID_ACTIONS
+
+if TYPE_CHECKING:
+    from policies.npst.teo_drawing import Drawing, TeoBoard
 
 os.environ.setdefault("RERUN_ANALYTICS", "0")
 import rerun as rr
@@ -76,6 +85,30 @@ class NpstRecording:
     def heat_map(self, label: str, counts: np.ndarray, target: tuple[int, int]) -> None:
         self.stream.set_time("step", sequence=0)
         self.stream.log(f"grid/heatmap/{_slug(label)}", rr.Image(heat_image(counts, target)))
+
+    def teo_drawing(self, label: str, board: TeoBoard, drawing: Drawing, timestep: float,
+                    every_s: float = 0.02) -> None:
+        """TEO's drawing of ``label``'s path: the board, the intended line, the brush's trajectory
+        (``timestep`` seconds between its points; the timeline ``teo_time`` gets one every ``every_s``)."""
+        base = f"grid/teo/{_slug(label)}"
+        self.stream.set_time("step", sequence=0)
+        self.stream.log("grid/teo/board", rr.LineStrips3D(board.grid_lines(), colors=[(160, 160, 160)], radii=0.0005))
+        centres = np.array([board.point(cell) for cell in drawing.intended])
+        self.stream.log(f"{base}/intended", rr.LineStrips3D([centres], colors=[(255, 64, 64)], radii=0.002))
+        self.stream.log(f"{base}/tool", rr.LineStrips3D([drawing.tool_points], colors=[(120, 120, 255)], radii=0.001))
+        self.stream.log(f"{base}/drawn", rr.Points3D(drawing.tool_points[drawing.touching], colors=[(20, 20, 20)],
+                                                     radii=0.003))
+        self.stream.log(f"{base}/cells", rr.TextDocument(
+            f"intended: {drawing.intended}\nmeasured: {drawing.measured}\n"
+            f"max centre error {drawing.max_centre_error * 1000:.1f} mm, max path deviation "
+            f"{drawing.max_path_deviation * 1000:.1f} mm, {drawing.simulated_s:.2f} s simulated"))
+        stride = max(1, int(round(every_s / timestep)))
+        for index in range(0, len(drawing.tool_points), stride):
+            self.stream.set_time("teo_time", duration=index * timestep)
+            self.stream.log(f"{base}/brush", rr.Points3D(drawing.tool_points[index:index + 1], radii=0.006,
+                                                         colors=[(20, 20, 20) if drawing.touching[index]
+                                                                 else (120, 120, 255)]))
+        self.stream.disable_timeline("teo_time")  # the later entities are on ``step`` only
 
     def text(self, entity: str, body: str) -> None:
         self.stream.set_time("step", sequence=0)

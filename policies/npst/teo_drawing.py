@@ -147,14 +147,15 @@ class TeoBoard:
             return row, col
         return None
 
-    def corners(self) -> np.ndarray:
-        """(5, 3) the board's outline, closed, for drawing it."""
-        size = self.config.cell_size
-        right = self.left - self.config.columns * size
-        bottom = self.top - self.config.rows * size
+    def grid_lines(self) -> list[np.ndarray]:
+        """The cells' borders as (2, 3) segments on the wall, for drawing the board."""
+        c = self.config
+        right = self.left - c.columns * c.cell_size
+        bottom = self.top - c.rows * c.cell_size
         x = self.centre[0]
-        return np.array([[x, self.left, self.top], [x, right, self.top], [x, right, bottom],
-                         [x, self.left, bottom], [x, self.left, self.top]])
+        lines = [np.array([[x, self.left, z], [x, right, z]]) for z in self.top - np.arange(c.rows + 1) * c.cell_size]
+        lines += [np.array([[x, y, self.top], [x, y, bottom]]) for y in self.left - np.arange(c.columns + 1) * c.cell_size]
+        return lines
 
 
 class TeoDrawer:
