@@ -116,3 +116,4 @@ class NpstRecording:
 
     def close(self) -> None:
         self.stream.flush()
+        self.stream.disconnect()  # writes the file's footer now, not when the stream is collected

@@ -2,6 +2,11 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -51,3 +56,31 @@ def test_a_jump_is_measured_as_the_cells_the_brush_crossed(drawer):
 def test_a_path_leaving_the_board_is_refused(drawer, path):
     with pytest.raises(ValueError, match="board|empty"):
         drawer.draw(path)
+
+
+def test_bench_draw_prints_the_cells_and_records_a_verified_drawing(tmp_path, capsys):
+    from clients.commands.bench_npst import draw_on_teo
+    from policies.npst.algorithm8 import Episode
+    from policies.npst.presets import QUICK_GRID
+    from policies.npst.recording import NpstRecording
+    from policies.npst.tables import Row, TaskResult
+
+    seed = 4
+    content = [(8, 0), (8, 1), (7, 1)]
+    generated = [(8, 0), (9, 0), (9, 0), (10, 0)]  # a step that stayed put (the grid's edge) is one cell
+    result = TaskResult("grid", QUICK_GRID, 0, [seed], rows={
+        "Content": Row("Content", [Episode("Content", seed, positions=content)]),
+        "Nervous NPST": Row("Nervous NPST", [Episode("Nervous NPST", seed, positions=generated)]),
+        "Fall NPST": Row("Fall NPST", [Episode("Fall NPST", seed + 1, positions=generated)]),
+    })
+    record = tmp_path / "draw.rrd"
+    recording = NpstRecording(record)
+    draw_on_teo(result, QUICK_GRID, seed, recording)
+    recording.close()
+    out = capsys.readouterr().out
+    assert "Content: 3 cells reached / 3 intended (all, in order)" in out
+    assert "Nervous NPST: 3 cells reached / 3 intended (all, in order)" in out
+    assert "Fall NPST: no episode of seed 4" in out
+    verified = subprocess.run([str(Path(sys.executable).with_name("rerun")), "rrd", "verify", str(record)],
+                              capture_output=True, text=True, env=dict(os.environ, RERUN_ANALYTICS="0"), timeout=60)
+    assert verified.returncode == 0, verified.stdout + verified.stderr
