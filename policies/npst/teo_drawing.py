@@ -63,6 +63,9 @@ class TeoBoardConfig:
     def __post_init__(self) -> None:
         if len(self.centre) != 3:
             raise ValueError(f"board centre must have 3 numbers, got {self.centre}")
+        if self.rows < 1 or self.columns < 1 or self.cell_size <= 0.0:
+            raise ValueError(f"the board needs at least one cell of positive size, got {self.rows} x "
+                             f"{self.columns} cells of {self.cell_size} m")
 
 
 @dataclass(frozen=True)

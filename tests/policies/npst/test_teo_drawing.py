@@ -23,6 +23,11 @@ def test_the_default_board_is_the_thesis_16_by_16():
     assert (config.rows, config.columns) == (16, 16)
 
 
+def test_a_board_without_cells_is_refused():
+    with pytest.raises(ValueError, match="at least one cell"):
+        TeoBoardConfig(rows=0)
+
+
 def test_cell_centres_map_back_to_their_cells():
     board = TeoBoard()
     for cell in [(0, 0), (0, 15), (15, 0), (7, 9), (15, 15)]:
