@@ -62,8 +62,10 @@ class CompliancePlane:
 
     def __call__(self, x: float, y: float) -> tuple[float, np.ndarray]:
         """(vertical compliance, sideways slide per metre up) at the tool position x, y."""
-        c, sx, sy = self._terms(np.asarray(x, dtype=float), np.asarray(y, dtype=float)) @ self.coefficients
-        return max(1e-6, float(c)), np.array([sx, sy])  # never an infinitely stiff arm, wherever the fit dips
+        # The same six terms as _terms, built from floats (this runs once per mental press).
+        x, y = float(x), float(y)
+        c, sx, sy = (np.array([1.0, x, y, x * x, x * y, y * y]) @ self.coefficients).tolist()
+        return max(1e-6, c), np.array([sx, sy])  # never an infinitely stiff arm, wherever the fit dips
 
 
 class IronTask:

@@ -204,7 +204,10 @@ class OetPlanner:
             after = executor.execute(start, q)
             if after is None:
                 return penalty
-            return float(np.linalg.norm(executor.features(after) - target))
+            # np.linalg.norm's own arithmetic (the root of the difference's dot product), without its
+            # argument handling: this runs once per evaluation.
+            difference = executor.features(after) - target
+            return math.sqrt(difference.dot(difference))
 
         evaluations = 0
         best: tuple[OptimizationResult, np.ndarray] | None = None

@@ -5,6 +5,7 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -30,15 +31,18 @@ class Box:
     def dim(self) -> int:
         return len(self.lower)
 
-    @property
+    @cached_property
     def width(self) -> np.ndarray:
+        # Cached: the optimisers read it once per mutation (a frozen box never changes).
         return self.upper - self.lower
 
     def sample(self, rng: np.random.Generator, count: int) -> np.ndarray:
         return self.lower + rng.random((count, self.dim)) * self.width
 
     def clip(self, x: np.ndarray) -> np.ndarray:
-        return np.clip(x, self.lower, self.upper)
+        # np.clip's result, without its argument handling (several microseconds per call, once per
+        # evaluated candidate).
+        return np.minimum(np.maximum(x, self.lower), self.upper)
 
     def tiled(self, times: int) -> Box:
         """The box repeated ``times`` times (a whole trajectory of waypoints at once)."""

@@ -31,9 +31,10 @@ class SteadyStateTournament(Optimizer):
         self.config = config or SstConfig()
 
     def crossover(self, a: np.ndarray, b: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-        low, high = np.minimum(a, b), np.maximum(a, b)
-        spread = (high - low) * self.config.crossover_alpha
-        return low - spread + rng.random(a.shape) * (high - low + 2 * spread)
+        low = np.minimum(a, b)
+        length = np.maximum(a, b) - low
+        spread = length * self.config.crossover_alpha
+        return low - spread + rng.random(a.shape) * (length + 2 * spread)
 
     def mutate(self, x: np.ndarray, box: Box, rng: np.random.Generator) -> None:
         gene = int(rng.integers(box.dim))
@@ -55,10 +56,11 @@ class SteadyStateTournament(Optimizer):
         history = [counter.best_fitness]
         budget.stagnated()
         k = min(cfg.tournament, size)
+        score = fitness.item  # the tournament sorts a few Python ints by it: cheaper than numpy's argsort
         for generation in range(1, stop.max_generations + 1):
             for _ in range(size):
-                chosen = rng.choice(size, size=k, replace=False)
-                order = chosen[np.argsort(fitness[chosen], kind="stable")]
+                # sorted() is stable, as argsort(kind="stable") is: ties keep the order they were drawn in.
+                order = sorted(rng.choice(size, size=k, replace=False).tolist(), key=score)
                 worst, first, second = order[-1], order[0], order[1]
                 child = self.crossover(population[first], population[second], rng)
                 if rng.random() < cfg.mutation_probability:
