@@ -324,17 +324,21 @@ class TeoMentalSimulator:
     def tool_path(self, q_from: np.ndarray, q_to: np.ndarray) -> np.ndarray:
         q_from = np.asarray(q_from, dtype=float)
         q_to = np.asarray(q_to, dtype=float)
-        travel = float(np.abs(q_to - q_from) @ self._levers)
+        step = q_to - q_from
+        travel = float(np.abs(step) @ self._levers)
         samples = max(1, int(math.ceil(travel / self._resolution)))
-        model, data, qadr, site = self.model, self.data, self._qadr, self._site
+        model, data = self.model, self.data
+        # Whole qpos rows, written with a slice per sample: cheaper than the searched joints' fancy
+        # index (CGDA runs this once per candidate waypoint).
+        rows = np.repeat(data.qpos[None, :], samples, axis=0)
+        rows[:, self._qadr] = q_from + (np.arange(1, samples + 1) / samples)[:, None] * step
         points = np.empty((samples, 3))
-        joints = q_from + np.outer(np.arange(1, samples + 1) / samples, q_to - q_from)
-        qpos, xpos = data.qpos, data.site_xpos
+        qpos, tool = data.qpos, data.site_xpos[self._site]
         kinematics = mujoco.mj_kinematics
         for k in range(samples):
-            qpos[qadr] = joints[k]
+            qpos[:] = rows[k]
             kinematics(model, data)
-            points[k] = xpos[site]
+            points[k] = tool
         self.kinematics_calls += samples
         return points
 
