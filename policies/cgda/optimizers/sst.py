@@ -31,10 +31,16 @@ class SteadyStateTournament(Optimizer):
         self.config = config or SstConfig()
 
     def crossover(self, a: np.ndarray, b: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-        low = np.minimum(a, b)
-        length = np.maximum(a, b) - low
-        spread = length * self.config.crossover_alpha
-        return low - spread + rng.random(a.shape) * (length + 2 * spread)
+        # Per gene on Python floats (the same IEEE arithmetic as numpy's, in the same order): for a few
+        # genes, a dozen numpy calls per child cost more than the arithmetic.
+        alpha = self.config.crossover_alpha
+        child = []
+        for x, y, r in zip(a.tolist(), b.tolist(), rng.random(a.shape).tolist()):
+            low = min(x, y)
+            length = max(x, y) - low
+            spread = length * alpha
+            child.append(low - spread + r * (length + 2 * spread))
+        return np.array(child)
 
     def mutate(self, x: np.ndarray, box: Box, rng: np.random.Generator) -> None:
         gene = int(rng.integers(box.dim))
