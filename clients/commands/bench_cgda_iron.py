@@ -9,6 +9,7 @@ physically simulated TEO executes through the daemon's joint executor.
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -129,4 +130,15 @@ def table_iron(bench: IronBench, action: GeneralizedAction, reps: int, seed: int
     print(f"  target force about {bench.config.iron.target_force:g} N (the generalized goals peak at "
           f"{goal_force:.1f} N); OET planning per goal: {planning_line([e.result for e in episodes['OET']])} "
           "(target <= 20 ms)")
+    print(f"  OET planning cost: {cpu_per_evaluation_us([e.result for e in episodes['OET']]):.0f} us CPU per "
+          f"evaluation; load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs (planning times grow with "
+          "what else the machine runs)")
     return episodes
+
+
+def cpu_per_evaluation_us(results: list[EpisodeResult]) -> float:
+    """The planning thread's CPU time per mental evaluation (us): the planner's cost whatever the
+    evaluation counts, comparable between runs that drew different numbers of candidates."""
+    evaluations = sum(sum(r.goal_evaluations) for r in results)
+    cpu = sum(sum(r.planning_cpu_s) for r in results)
+    return cpu / evaluations * 1e6 if evaluations else float("nan")

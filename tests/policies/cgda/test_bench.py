@@ -38,6 +38,8 @@ def test_table_10_irons_the_built_in_action_and_records_the_figures(capsys, tmp_
     out = capsys.readouterr().out
     rows = {line.split()[0]: line for line in out.splitlines() if line.strip().startswith(("FTE", "IET", "OET"))}
     assert set(rows) == {"FTE", "IET", "OET"} and "110" in rows["FTE"].split()[1]  # 10 + 10 generations of 10
+    cost = next(line for line in out.splitlines() if "OET planning cost" in line)
+    assert 0 < float(cost.split("cost: ")[1].split(" us")[0]) < 10_000 and "load average" in cost
     verify(tmp_path / "figures.rrd")
     entities = {chunk.entity_path.lstrip("/") for chunk in RrdReader(tmp_path / "figures.rrd").stream()}
     for strategy in ("fte", "iet", "oet"):
