@@ -111,8 +111,8 @@ class IronTask:
         return out
 
     def on_board(self, points: np.ndarray, surface: np.ndarray) -> np.ndarray:
-        hx, hy = self.half_size
-        return (np.abs(points[:, 0] - surface[0]) <= hx) & (np.abs(points[:, 1] - surface[1]) <= hy)
+        within = np.abs(points[:, :2] - surface[:2]) <= self.half_size
+        return within[:, 0] & within[:, 1]
 
     def advance(self, state: np.ndarray, tool_points: np.ndarray) -> np.ndarray | None:
         """The state after the sole followed ``tool_points``; None for a move into the board's side
@@ -123,9 +123,9 @@ class IronTask:
         if not below.any():
             return self.state(points[-1], 0.0, surface)
         inside = below & self.on_board(points, surface)
-        if not inside.any():
+        first = int(np.argmax(inside))  # 0 where none is inside
+        if not inside[first]:
             return self.state(points[-1], 0.0, surface)
-        first = int(np.argmax(inside))
         # Pressing already (perceived on the surface, within the contact's give) counts as from above.
         came_from_above = (points[first - 1, 2] >= surface[2]) if first > 0 else not (
             state[2] < surface[2] - self.config.contact_slack)
@@ -134,10 +134,13 @@ class IronTask:
         last = points[-1]
         if not inside[-1]:
             return self.state(last, 0.0, surface)
-        depth = surface[2] - last[2]
-        compliance, slide = self.compliance(last[0], last[1])
-        x, y = last[:2] + slide * depth
-        return self.state([x, y, surface[2]], depth / compliance, surface)
+        # On floats from here (one mental press per candidate): the same arithmetic as on the arrays.
+        last_x, last_y, last_z = last.tolist()
+        top = float(surface[2])
+        depth = top - last_z
+        compliance, slide = self.compliance(last_x, last_y)
+        slide_x, slide_y = slide.tolist()
+        return self.state([last_x + slide_x * depth, last_y + slide_y * depth, top], depth / compliance, surface)
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         top = self.surface
