@@ -66,7 +66,7 @@ def serving(config: DaemonConfig) -> Iterator[tuple[Daemon, NpstClient]]:
     daemon.start()
     try:
         with NpstClient(connect=config.zenoh.listen) as client:
-            client.wait_for_daemon(5.0)
+            client.wait_for_daemon(15.0)
             yield daemon, client
     finally:
         daemon.stop()

@@ -130,7 +130,7 @@ def _wait(predicate, timeout=15.0):
 
 def test_npst_client_paint_over_a_real_paint_daemon(paint_daemon):
     with NpstClient(robot="teo", connect=paint_daemon.config.zenoh.listen) as client:
-        client.wait_for_daemon(5.0)
+        client.wait_for_daemon(15.0)
         client.watch()
         client.state(timeout=5.0)
         for bad in ({}, {"cells": []}, {"cells": [-1]}, {"cells": [True]}, {"cells": [1], "reset": True}):

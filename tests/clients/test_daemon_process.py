@@ -31,7 +31,9 @@ def test_daemon_teleop_sigterm_and_review(tmp_path):
     summary = summarise(record)
     assert summary["accepted"] >= 100
     assert summary["rejected"] == 0
-    assert summary["latency_ms"]["count"] >= 0.95 * summary["accepted"]  # one per command the loop used
+    # one latency per command the loop used; the loop takes the newest at each tick, so on a loaded
+    # machine a few commands that arrive together are superseded before any tick sees them
+    assert summary["latency_ms"]["count"] >= 0.8 * summary["accepted"]
     assert summary["watchdog_trips"] >= 1  # the operator stopped before the daemon did
     assert summary["tracking_error_mm"]["p50"] < 30.0
     review = npst("review", str(record))

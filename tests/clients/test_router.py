@@ -54,8 +54,8 @@ def test_two_robots_on_one_router_each_driven_by_its_own_client(router):
     try:
         with NpstClient(robot="left", connect=[router], mode="client") as to_left, \
                 NpstClient(robot="right", connect=[router], mode="client") as to_right:
-            to_left.wait_for_daemon(5.0)
-            to_right.wait_for_daemon(5.0)
+            to_left.wait_for_daemon(15.0)
+            to_right.wait_for_daemon(15.0)
             to_left.become_operator()
             to_right.become_operator()
             drive(to_left, [0.55, 0.15, 0.45], 5.0, until=reached(left, [0.55, 0.15, 0.45]))

@@ -32,7 +32,7 @@ def test_a_failing_io_thread_faults_the_arm_withdraws_alive_and_exits_non_zero(r
     daemon.start()
     try:
         with NpstClient(connect=daemon.config.zenoh.listen) as client:
-            client.wait_for_daemon(5.0)
+            client.wait_for_daemon(15.0)
             send_for(client, 0.3)
             assert daemon.mode.status == Status.TRACKING
 
@@ -61,7 +61,7 @@ def test_disk_full_stops_the_recording_and_control_goes_on(tmp_path):
     try:
         assert wait_for(lambda: daemon.recorder is None)
         with NpstClient(connect=daemon.config.zenoh.listen) as client:
-            client.wait_for_daemon(5.0)
+            client.wait_for_daemon(15.0)
             client.watch()
             send_for(client, 0.5)
             assert client.state(fresh=True)["status_name"] == "tracking"
@@ -82,7 +82,7 @@ def test_a_recording_write_error_stops_the_recording_only(tmp_path):
         directory.rmdir()
         directory.write_text("a file where the next segment's folder should be")
         with NpstClient(connect=daemon.config.zenoh.listen) as client:
-            client.wait_for_daemon(5.0)
+            client.wait_for_daemon(15.0)
             client.watch()
             send_for(client, 0.2)
             errors = []

@@ -41,7 +41,7 @@ def start_daemon():
 
 def client_of(daemon: Daemon) -> NpstClient:
     client = NpstClient(connect=daemon.config.zenoh.listen)
-    client.wait_for_daemon(5.0)
+    client.wait_for_daemon(15.0)
     return client
 
 

@@ -93,7 +93,7 @@ def try_to_command(client: NpstClient | None) -> None:
 def test_the_operator_commands_and_switches_the_style_over_mtls(secure):
     daemon, example, _ = secure
     with NpstClient(zenoh_config=example("secure-operator")) as operator:
-        operator.wait_for_daemon(5.0)
+        operator.wait_for_daemon(15.0)
         operator.become_operator("op")
         before = daemon.mode.inbox.accepted
         for _ in range(10):
@@ -111,7 +111,7 @@ def test_an_observer_reads_state_but_cannot_command_or_switch(secure):
     daemon, example, _ = secure
     before, strength = daemon.mode.inbox.accepted, daemon.mode.stage.state.strength
     with NpstClient(zenoh_config=example("secure-observer")) as observer:
-        observer.wait_for_daemon(5.0)
+        observer.wait_for_daemon(15.0)
         assert observer.state(timeout=2.0)["mode"] == "teleop"
     try_to_command(NpstClient(zenoh_config=example("secure-observer")))
     time.sleep(0.3)

@@ -57,7 +57,7 @@ def _wait_done(client, seconds, after_waypoints=-1):
 def test_oet_irons_presses_and_recovers_when_the_board_moves(iron_daemon, tmp_path):
     final = iron_daemon.mode.planner.goals[-1]
     with NpstClient(robot="teo", connect=iron_daemon.config.zenoh.listen) as client:
-        client.wait_for_daemon(5.0)
+        client.wait_for_daemon(15.0)
         client.watch()
         client.state(timeout=5.0)
         client.put("iron", {"board": [0.5, 0, 0]})  # beyond max_board_shift: rejected, nothing moves

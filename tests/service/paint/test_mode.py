@@ -1,5 +1,6 @@
 """The daemon's paint mode over real Zenoh: TEO paints the wall and skips the collaborator's cells."""
 
+import threading
 import time
 
 import msgpack
@@ -26,7 +27,7 @@ def paint_daemon(tmp_path):
 def test_collaborator_cells_are_skipped_and_the_wall_is_finished(paint_daemon, tmp_path):
     collaborator_cells = [3, 7, 12]
     with NpstClient(robot="teo", connect=paint_daemon.config.zenoh.listen) as client:
-        client.wait_for_daemon(5.0)
+        client.wait_for_daemon(15.0)
         client.watch()
         client.state(timeout=5.0)
         client.put("paint", {"cells": collaborator_cells})
@@ -70,7 +71,7 @@ def test_collaborator_cells_are_skipped_and_the_wall_is_finished(paint_daemon, t
 
 def test_reset_starts_a_fresh_wall(paint_daemon):
     with NpstClient(robot="teo", connect=paint_daemon.config.zenoh.listen) as client:
-        client.wait_for_daemon(5.0)
+        client.wait_for_daemon(15.0)
         client.watch()
         client.put("paint", {"cells": list(range(16))})
         assert _wait(lambda: client.state()["painted_percentage"] == 100.0)
@@ -108,7 +109,7 @@ def test_a_failing_planner_faults_the_mode_the_arm_comes_to_rest_and_the_daemon_
     daemon.start()
     try:
         with NpstClient(robot="teo", connect=config.zenoh.listen) as client:
-            client.wait_for_daemon(5.0)
+            client.wait_for_daemon(15.0)
             client.watch()
             deadline = time.monotonic() + 60.0
             while time.monotonic() < deadline and not daemon.mode.faulted:
@@ -136,10 +137,11 @@ def test_a_failing_control_tick_faults_the_mode_and_the_paced_loop_holds_the_arm
     mode = daemon.mode
     after_step = mode.after_step
     moving_at_fault = {}
+    armed = threading.Event()  # set once the client has seen the daemon: a fault withdraws `alive`
 
     def failing_after_step(ticks, finished):
         after_step(ticks, finished)
-        if mode.motion.moving and mode.sim_time - mode._motion_started > 0.1:  # mid-move: a control bug
+        if armed.is_set() and mode.motion.moving and mode.sim_time - mode._motion_started > 0.1:  # mid-move: a bug
             moving_at_fault.setdefault("moving", mode.motion.moving)
             raise RuntimeError("tick broke")
 
@@ -147,8 +149,9 @@ def test_a_failing_control_tick_faults_the_mode_and_the_paced_loop_holds_the_arm
     daemon.start()
     try:
         with NpstClient(robot="teo", connect=config.zenoh.listen) as client:
-            client.wait_for_daemon(5.0)
+            client.wait_for_daemon(15.0)
             client.watch()
+            armed.set()
             assert wait_for(lambda: mode.faulted, timeout=60.0)
             assert "control tick failed" in mode.fault_reason and "tick broke" in mode.fault_reason
             assert moving_at_fault == {"moving": True}

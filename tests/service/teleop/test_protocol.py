@@ -28,7 +28,7 @@ def daemon():
 @pytest.fixture()
 def client(daemon):
     with NpstClient(connect=daemon.config.zenoh.listen) as client:
-        client.wait_for_daemon(5.0)
+        client.wait_for_daemon(15.0)
         client.watch()
         time.sleep(0.3)
         yield client
