@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import threading
 import time
+from collections.abc import Callable
 
 import msgpack
 import numpy as np
@@ -127,6 +128,20 @@ def core_baseline(config: DaemonConfig, seconds: float) -> np.ndarray:
     return np.asarray(times)
 
 
+def _put_at_rate(rate_hz: float, seconds: float, put: Callable[[int], None]) -> int:
+    """Call ``put(n)`` for n = 0, 1, ... every ``1 / rate_hz`` s for ``seconds`` (late calls are not
+    skipped, the next ones catch up); the number of calls."""
+    period, sent = 1.0 / rate_hz, 0
+    start = time.monotonic()
+    while (now := time.monotonic()) - start < seconds:
+        put(sent)
+        sent += 1
+        wake = start + sent * period
+        if wake > now:
+            time.sleep(wake - now)
+    return sent
+
+
 def _stream_commands(endpoints: list[str], keys: list[str], rate_hz: float, seconds: float, ready, go) -> None:
     """In a process of its own: stamped commands at ``rate_hz`` (a figure-eight), each put on every key."""
     trajectory = shape_trajectory("figure8", ShapeSpec(speed=0.15))
@@ -135,16 +150,15 @@ def _stream_commands(endpoints: list[str], keys: list[str], rate_hz: float, seco
         time.sleep(0.5)  # the peers' subscriptions reach this session
         ready.release()
         go.wait()
-        period, sent = 1.0 / rate_hz, 0
         start = time.monotonic()
-        while (now := time.monotonic()) - start < seconds:
-            sent += 1
-            payload = msgpack.packb({"pos": trajectory(now - start).tolist(), "seq": sent, "stamp": time.time()})
+
+        def put(index: int) -> None:
+            payload = msgpack.packb({"pos": trajectory(time.monotonic() - start).tolist(), "seq": index + 1,
+                                     "stamp": time.time()})
             for publisher in publishers:
                 publisher.put(payload)
-            wake = start + sent * period
-            if wake > now:
-                time.sleep(wake - now)
+
+        _put_at_rate(rate_hz, seconds, put)
         for publisher in publishers:
             publisher.undeclare()
 
@@ -383,19 +397,15 @@ def _flooder(endpoint: str, key: str, rate_hz: float, seconds: float, seed: int,
         publisher = session.declare_publisher(key)
         ready.release()
         go.wait()
-        period, sent = 1.0 / rate_hz, 0
-        start = time.monotonic()
-        while (now := time.monotonic()) - start < seconds:
-            if sent % 2:
-                payload = rng.bytes(int(rng.integers(1, 4000)))
+
+        def put(index: int) -> None:
+            if index % 2:
+                publisher.put(rng.bytes(int(rng.integers(1, 4000))))
             else:
-                payload = msgpack.packb({"pos": rng.uniform(-1.0, 2.0, 3).tolist(), "vel": rng.uniform(-9, 9, 3).tolist(),
-                                         "seq": int(rng.integers(0, 2**31))})
-            publisher.put(payload)
-            sent += 1
-            wake = start + sent * period
-            if wake > now:
-                time.sleep(wake - now)
+                publisher.put(msgpack.packb({"pos": rng.uniform(-1.0, 2.0, 3).tolist(),
+                                             "vel": rng.uniform(-9, 9, 3).tolist(), "seq": int(rng.integers(0, 2**31))}))
+
+        sent = _put_at_rate(rate_hz, seconds, put)
         finished = time.monotonic()
         publisher.undeclare()
     with total.get_lock():

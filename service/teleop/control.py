@@ -103,7 +103,7 @@ class InProcessControl:
 
     @property
     def faulted(self) -> bool:
-        return self.loop.status == Status.FAULT
+        return self.loop.faulted
 
     @property
     def fault_reason(self) -> str | None:

@@ -19,6 +19,20 @@ import traceback
 
 from service.config import DaemonConfig
 from service.events import EventQueue
+from service.teleop.control_messages import (
+    Events,
+    Failed,
+    FaultReported,
+    FaultRequest,
+    PolicyStepTaken,
+    Ready,
+    Stop,
+    Stopped,
+    StyleChanged,
+    StyleReply,
+    StyleRequest,
+    ToControl,
+)
 from service.teleop.control_slots import CommandSlot, RingLatencies, RingTickStatistics, SharedInboxView, SnapshotSlot
 from service.teleop.loop import ControlLoop, build_panda_loop
 from service.teleop.shared_slots import SharedCounters, SharedRing
@@ -70,37 +84,35 @@ class ChildLink:
             self._loop.fault(f"control link failed: {error!r}")
             raise
 
-    def _handle(self, request: tuple) -> None:
-        kind = request[0]
-        if kind == "stop":
+    def _handle(self, request: ToControl) -> None:
+        if isinstance(request, Stop):
             self._stop.set()
-        elif kind == "fault":
-            self._loop.fault(request[1])
-        elif kind == "style":
-            _, request_id, style, strength = request
+        elif isinstance(request, FaultRequest):
+            self._loop.fault(request.reason)
+        elif isinstance(request, StyleRequest):
             try:
                 error = None
-                self._loop.stage.request(style, strength)
+                self._loop.stage.request(request.style, request.strength)
             except StyleError as rejected:
                 error = str(rejected)
             self.forward()  # the style event before the answer, as when the stage was in the daemon
-            self._conn.send(("reply", request_id, error, self._loop.stage.state))
+            self._conn.send(StyleReply(request.request_id, error, self._loop.stage.state))
 
     def forward(self) -> None:
         events = self._events.drain()
         if events:
-            self._conn.send(("events", events))
+            self._conn.send(Events(events))
         stage = self._loop.stage
         style = stage.state
         if style != self._sent_style:
-            self._conn.send(("style", style))
+            self._conn.send(StyleChanged(style))
             self._sent_style = style
         if stage.steps != self._sent_steps:
             self._sent_steps = stage.steps
-            self._conn.send(("policy_step", stage.latest_step, stage.steps))
+            self._conn.send(PolicyStepTaken(stage.latest_step, stage.steps))
         reason = self._loop.fault_reason
         if reason is not None and reason != self._sent_fault:
-            self._conn.send(("fault", reason))
+            self._conn.send(FaultReported(reason))
             self._sent_fault = reason
 
 
@@ -115,9 +127,9 @@ def serve_control(conn, config: DaemonConfig, commands: CommandSlot, counters: S
         loop.statistics, loop.latencies = RingTickStatistics(tick_times), RingLatencies(latencies, latency_seqs)
         loop.stage.start(lambda: loop.latest_snapshot)
     except Exception:  # noqa: BLE001 - told to the daemon, which refuses to start
-        conn.send(("failed", traceback.format_exc(limit=5)))
+        conn.send(Failed(traceback.format_exc(limit=5)))
         sys.exit(1)
-    conn.send(("ready", loop.stage.state))
+    conn.send(Ready(loop.stage.state))
     stop = threading.Event()
     link = ChildLink(conn, loop, events, stop, config.control.process_link_period_s)
     link_thread = threading.Thread(target=link.run, name="control-link", daemon=True)
@@ -133,7 +145,7 @@ def serve_control(conn, config: DaemonConfig, commands: CommandSlot, counters: S
     link_thread.join()
     try:
         link.forward()
-        conn.send(("failed", failure) if failure else ("stopped",))
+        conn.send(Failed(failure) if failure else Stopped())
     except (OSError, EOFError):
         pass
     sys.exit(1 if failure else 0)

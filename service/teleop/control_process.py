@@ -8,7 +8,7 @@ fork) owns the robot, the IK, the smoother and the policy stage with its worker.
 - Commands and counters go to it, and snapshots, tick times and latencies come back, through
   shared memory that neither side waits on (``control_slots``).
 - Events (each with the wall time it happened at), style changes, policy steps and fault reasons
-  come back over a pipe, which the daemon's control thread reads; style requests and faults go the
+  come back over a pipe (``control_messages``), which the daemon's control thread reads; style requests and faults go the
   other way and carry the request's id.
 - A control process that dies faults the mode: the daemon's control thread raises, so the daemon
   reports, withdraws ``alive`` and exits 1 as for any failed thread.
@@ -31,6 +31,21 @@ from service.robots.base import LinkGeometry
 from service.robots.panda import LINK_BODIES, PANDA_SHAPES
 from service.teleop.command import Command
 from service.teleop.control import LATENCY_RING
+from service.teleop.control_messages import (
+    Events,
+    Failed,
+    FaultReported,
+    FaultRequest,
+    FromControl,
+    PolicyStepTaken,
+    Ready,
+    Stop,
+    Stopped,
+    StyleChanged,
+    StyleReply,
+    StyleRequest,
+    ToControl,
+)
 from service.teleop.control_slots import (
     ACCEPTED,
     OPERATORS,
@@ -77,7 +92,7 @@ class RemoteStage:
 @dataclass
 class _Waiter:
     done: threading.Event = field(default_factory=threading.Event)
-    reply: tuple | None = None
+    reply: StyleReply | None = None
 
 
 class ControlProcess:
@@ -129,14 +144,14 @@ class ControlProcess:
             message = parent.recv()
         except (EOFError, OSError):
             self._process.join(1.0)
-            message = ("failed", f"the control process exited while starting (code {self._process.exitcode})")
+            message = Failed(f"the control process exited while starting (code {self._process.exitcode})")
         except ControlProcessFailed:
             self._kill()
             raise
-        if message[0] != "ready":
+        if not isinstance(message, Ready):
             self._kill()
-            raise ControlProcessFailed(message[1])
-        self.stage.current = message[1]  # its events (style weights missing, ...) follow over the link
+            raise ControlProcessFailed(message.detail if isinstance(message, Failed) else repr(message))
+        self.stage.current = message.style  # its events (style weights missing, ...) follow over the link
 
     @property
     def pid(self) -> int | None:
@@ -164,10 +179,10 @@ class ControlProcess:
         process = self._process
         if process is None:
             return
-        self._send(("stop",))
+        self._send(Stop())
         deadline = time.monotonic() + self._config.control.process_stop_timeout_s
         while process.is_alive() and time.monotonic() < deadline:
-            if self._receive_all(wait=min(0.05, max(0.0, deadline - time.monotonic()))) == "stopped":
+            if isinstance(self._receive_all(wait=min(0.05, max(0.0, deadline - time.monotonic()))), Stopped):
                 break
         process.join(max(0.0, deadline - time.monotonic()))
         self._kill()
@@ -183,7 +198,7 @@ class ControlProcess:
             self._process.join()
 
     # --- the pipe ---------------------------------------------------------------------------
-    def _send(self, message: tuple) -> bool:
+    def _send(self, message: ToControl) -> bool:
         with self._send_lock:
             if self._conn is None:
                 return False
@@ -193,9 +208,9 @@ class ControlProcess:
             except (OSError, ValueError):  # closed or broken
                 return False
 
-    def _receive_all(self, wait: float = 0.0) -> str | None:
-        """Take every message waiting (after up to ``wait`` s for the first); the last kind taken."""
-        kind = None
+    def _receive_all(self, wait: float = 0.0) -> FromControl | None:
+        """Take every message waiting (after up to ``wait`` s for the first); the last one taken."""
+        message = None
         conn, process = self._conn, self._process
         if conn is None or process is None:
             return None
@@ -203,52 +218,50 @@ class ControlProcess:
             ready = conn.poll(wait)
             while ready:
                 message = conn.recv()
-                kind = message[0]
                 self._take(message)
                 ready = conn.poll(0)
         except (EOFError, OSError):
             process.join(0.5)
             if not self._stopping and self._death is None:
                 self._death = f"the control process ended (exit code {process.exitcode})"
-        return kind
+        return message
 
-    def _take(self, message: tuple) -> None:
-        kind = message[0]
-        if kind == "events":
-            for event in message[1]:
+    def _take(self, message: FromControl) -> None:
+        if isinstance(message, Events):
+            for event in message.events:
                 self._events.put_event(event)  # stamped when it happened, not when it got here
-        elif kind == "style":
-            self.stage.current = message[1]
-        elif kind == "policy_step":
-            self.stage.latest_step, self.stage.steps = message[1], message[2]
-        elif kind == "fault":
-            self._fault_reported = message[1]
-        elif kind == "reply":
-            waiter = self._waiters.get(message[1])
+        elif isinstance(message, StyleChanged):
+            self.stage.current = message.style
+        elif isinstance(message, PolicyStepTaken):
+            self.stage.latest_step, self.stage.steps = message.step, message.steps
+        elif isinstance(message, FaultReported):
+            self._fault_reported = message.reason
+        elif isinstance(message, StyleReply):
+            waiter = self._waiters.get(message.request_id)
             if waiter is not None:  # else its requester gave up waiting
                 waiter.reply = message
                 waiter.done.set()
-        elif kind == "failed" and not self._stopping:
-            self._death = f"the control process failed: {message[1]}"
+        elif isinstance(message, Failed) and not self._stopping:
+            self._death = f"the control process failed: {message.detail}"
 
     def style_request(self, style: str | None, strength: float | None) -> StyleState:
         """On a query thread: ask the stage, wait for its answer (at most ``process_reply_timeout_s``)."""
         request_id = next(self._request_ids)
         waiter = self._waiters[request_id] = _Waiter()
         try:
-            if not self._send(("style", request_id, style, strength)):
+            if not self._send(StyleRequest(request_id, style, strength)):
                 raise StyleError("the control process is not running")
             timeout = self._config.control.process_reply_timeout_s
             if not waiter.done.wait(timeout):
                 raise StyleError(f"the control process did not answer within {timeout:g} s; nothing was changed")
         finally:
             del self._waiters[request_id]
-        assert waiter.reply is not None  # set before done
-        _, _, error, state = waiter.reply
-        self.stage.current = state
-        if error is not None:
-            raise StyleError(error)
-        return state
+        reply = waiter.reply
+        assert reply is not None  # set before done
+        self.stage.current = reply.style
+        if reply.error is not None:
+            raise StyleError(reply.error)
+        return reply.style
 
     # --- commands (Zenoh callback threads) -------------------------------------------------
     def inbox_changed(self) -> None:
@@ -269,7 +282,7 @@ class ControlProcess:
         if self._fault_requested is not None:
             return
         self._fault_requested = reason
-        if self._death is None and self._send(("fault", reason)):
+        if self._death is None and self._send(FaultRequest(reason)):
             return
         previous = self._raw().status.name.lower()
         self._events.put("error", f"fault, the control process is gone: {reason}", code=int(Status.FAULT))
