@@ -1,6 +1,6 @@
-"""``npst train``: train one NPST3 style policy with TD3.
+"""``npst train``: train one NPST3 style policy, with TD3 or (``--preset backprop``) through the rollout.
 
-    npst train --style angry [--preset cpu|thesis] [--set KEY=VALUE ...] [--data DIR] [--resume] [--steps N] [--seed S]
+    npst train --style angry [--preset cpu|sliding|backprop|thesis] [--set KEY=VALUE ...] [--data DIR] [--resume] [--steps N] [--seed S]
     npst train --style-file demo.csv --name proud
 """
 
@@ -17,18 +17,21 @@ DEFAULT_WEIGHTS = Path(__file__).resolve().parents[2] / "policies" / "weights"
 
 
 def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
-    parser = subparsers.add_parser("train", help="train an NPST3 style policy (TD3)",
+    parser = subparsers.add_parser("train", help="train an NPST3 style policy (TD3, or backprop)",
                                    description="Train one NPST3 style policy and write <weights>/<style>.pt/.json.")
     which = parser.add_mutually_exclusive_group(required=True)
     which.add_argument("--style", help="style name; its demonstration comes from --data, else the procedural generator")
     which.add_argument("--style-file", type=Path, help="a demonstration of your own (.csv/.npy/.log/.bvh/.c3d)")
     parser.add_argument("--name", help="the style name for --style-file")
-    parser.add_argument("--preset", default="cpu", help="hyperparameter preset: cpu (default) or thesis")
+    parser.add_argument("--preset", default="cpu",
+                        help="hyperparameter preset: cpu (default), sliding, backprop (no TD3: the return's gradient "
+                             "through the rollout) or thesis")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="overrides",
                         help="override a preset field, e.g. --set offset_limit_mm=30 --set reward.endpoint=300")
     parser.add_argument("--data", type=Path, help="folder of recorded style takes (e.g. ../shared/data/npst3-styles)")
     parser.add_argument("--resume", action="store_true", help="continue from the checkpoint of this style/preset/seed")
-    parser.add_argument("--steps", type=int, help="environment steps (= TD3 updates) in total; default from the preset")
+    parser.add_argument("--steps", type=int, help="environment steps in total (TD3: = updates; backprop: "
+                                                  "iterations x batch x episode steps); default from the preset")
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--weights", type=Path, default=DEFAULT_WEIGHTS, help="where <style>.pt and .json go")
     parser.add_argument("--checkpoints", type=Path, default=Path("checkpoints"))
@@ -36,7 +39,8 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
     parser.add_argument("--snapshots", type=Path, metavar="DIR",
                         help="also write the actor every --snapshot-every episodes under DIR/<run>/, "
                              "to choose one with `npst eval select`")
-    parser.add_argument("--snapshot-every", type=int, default=25, metavar="EPISODES")
+    parser.add_argument("--snapshot-every", type=int, default=25, metavar="EPISODES",
+                        help="TD3: episodes; backprop: iterations")
     parser.add_argument("--autoencoder", type=Path, help="loss network weights (default: the shipped one, trained if missing)")
     parser.add_argument("--device", help="torch device (default: cuda when available)")
     parser.add_argument("--no-progress", action="store_true")
@@ -52,6 +56,7 @@ def run_train(args: argparse.Namespace) -> int:
     from policies.npst3.style_data import load_style_file, load_style_set, procedural_style_data
     from policies.npst3.train import TrainConfig, train_style
     from policies.npst3.train_ae import load_or_train_autoencoder
+    from policies.npst3.train_backprop import train_backprop
 
     try:
         preset = with_overrides(get_preset(args.preset), args.overrides)
@@ -81,7 +86,7 @@ def run_train(args: argparse.Namespace) -> int:
                          checkpoint_dir=args.checkpoints, weights_dir=args.weights, run_dir=args.runs,
                          resume=args.resume, snapshot_dir=args.snapshots, snapshot_every=args.snapshot_every,
                          device=args.device, progress=not args.no_progress)
-    result = train_style(config, data, loss_network)
+    result = (train_backprop if preset.trainer == "backprop" else train_style)(config, data, loss_network)
     weights_path = result.weights_path
     assert weights_path is not None  # train_style writes the weights whenever weights_dir is set: --weights always is
     policy = load_policy(weights_path)

@@ -20,14 +20,17 @@ Action modes:
 from __future__ import annotations
 
 import math
+from typing import TypeVar
 
 import numpy as np
+import torch
 
 from policies.npst3.presets import Preset
 
 ACTION_MODES = ("velocity", "content_offset", "content_velocity", "squashed_velocity")
 WINDOW_MODES = ("restart", "sliding")
 OFFSET_MODES = ("content_velocity", "squashed_velocity")  # modes whose offset from the content is limited
+Array = TypeVar("Array", np.ndarray, torch.Tensor)
 
 
 def max_action_mm(preset: Preset) -> float:
@@ -35,10 +38,13 @@ def max_action_mm(preset: Preset) -> float:
     return preset.action_scale * preset.robot_threshold_mm
 
 
-def squash(offset_mm: np.ndarray, limit_mm: float) -> np.ndarray:
-    """L·tanh(x / L): the identity near zero, never reaching ±L. An infinite limit is the identity."""
+def squash(offset_mm: Array, limit_mm: float) -> Array:
+    """L·tanh(x / L): the identity near zero, never reaching ±L. An infinite limit is the identity.
+    Numpy arrays and torch tensors alike (the backprop trainer differentiates through it)."""
     if math.isinf(limit_mm):
         return offset_mm
+    if isinstance(offset_mm, torch.Tensor):  # the differentiable rollout (train_backprop.py)
+        return limit_mm * torch.tanh(offset_mm / limit_mm)
     return limit_mm * np.tanh(offset_mm / limit_mm)
 
 
@@ -50,10 +56,11 @@ def held_offset_mm(limit_mm: float, action_mm: float) -> float:
     return offset
 
 
-def next_generated_point(action_mode: str, generated_last: np.ndarray, content_next: np.ndarray,
-                         action_mm: np.ndarray, content_last: np.ndarray | None = None,
-                         offset_limit_mm: float = float("inf")) -> np.ndarray:
-    """G[t+1] from G[t], C[t+1], the action and (offset modes) C[t]; see the module docstring."""
+def next_generated_point(action_mode: str, generated_last: Array, content_next: Array,
+                         action_mm: Array, content_last: Array | None = None,
+                         offset_limit_mm: float = float("inf")) -> Array:
+    """G[t+1] from G[t], C[t+1], the action and (offset modes) C[t]; see the module docstring. Numpy arrays
+    or torch tensors (then batched over the first dimension, and differentiable but for the clip's walls)."""
     if action_mode == "velocity":
         return generated_last + action_mm
     if action_mode == "content_offset":
@@ -63,6 +70,8 @@ def next_generated_point(action_mode: str, generated_last: np.ndarray, content_n
             raise ValueError(f"action_mode {action_mode!r} needs content_last")
         unlimited = generated_last - content_last + action_mm
         if action_mode == "content_velocity":
+            if isinstance(unlimited, torch.Tensor):
+                return content_next + unlimited.clamp(-offset_limit_mm, offset_limit_mm)
             return content_next + np.clip(unlimited, -offset_limit_mm, offset_limit_mm)
         return content_next + squash(unlimited, offset_limit_mm)
     raise ValueError(f"unknown action_mode {action_mode!r} (use one of {', '.join(ACTION_MODES)})")

@@ -109,6 +109,14 @@ class Preset:
     learning_starts: int = 1_000  # environment steps with random actions before updates begin
     episodes: int = 2_500
     episode_steps: int = 49
+    # -- trainer. "td3" (the thesis): TD3 on the environment (train.py). "backprop": the actor alone, trained by
+    # gradient ascent on the return of batches of episodes, differentiated through the rollout (train_backprop.py):
+    # every loss, the squash and the actor are differentiable, so the critic's estimate of that gradient is not needed
+    trainer: str = "td3"
+    backprop_iterations: int = 300  # gradient steps; each rolls out backprop_batch_episodes episodes
+    backprop_batch_episodes: int = 8
+    backprop_lr: float = 1e-3  # Adam
+    backprop_grad_clip: float = 10.0  # the gradient's global norm is clipped to this
     # -- content of the training episodes (content.py)
     # "walk": a piecewise constant-velocity walk (speed uniform in content_speed_mm, a new direction with
     # content_turn_probability, a pause with content_pause_probability). "thesis" (original code): each axis
@@ -143,6 +151,10 @@ class Preset:
         if self.action_noise_clip <= 0 or self.content_axis_step_mm < 0 or self.batch_norm_eps <= 0 or self.adam_eps <= 0:
             raise ValueError("preset fields action_noise_clip, batch_norm_eps and adam_eps must be positive, "
                              "content_axis_step_mm not negative")
+        if min(self.backprop_iterations, self.backprop_batch_episodes) < 1 or min(self.backprop_lr,
+                                                                                   self.backprop_grad_clip) <= 0:
+            raise ValueError("preset fields backprop_iterations, backprop_batch_episodes, backprop_lr and "
+                             "backprop_grad_clip must be positive")
 
 
 # the named choices of the preset's string fields (the modules that read them say what each means)
@@ -151,7 +163,7 @@ CHOICES: dict[str, tuple[str, ...]] = {
     "batch_norm_mode": ("batch", "inference"), "actor_critics": ("q1", "mean"),
     "content_process": ("walk", "thesis"), "style_sampling": ("resample", "every_tenth"),
     "gram_orientation": ("channels", "time"), "velocity_loss": ("speed", "axis"),
-    "loss_network": ("project", "thesis"), "weight_init": ("torch", "keras"),
+    "loss_network": ("project", "thesis"), "weight_init": ("torch", "keras"), "trainer": ("td3", "backprop"),
 }
 
 
@@ -236,7 +248,16 @@ SLIDING = dataclasses.replace(
     kinematic_span=10,
 )
 
-PRESETS: dict[str, Preset] = {p.name: p for p in (THESIS, CPU, SLIDING)}
+# The sliding preset's environment, reward and actor, trained by backpropagation through the rollout instead of
+# TD3. The actor stays in eval mode (batch norm as its affine map), as it then runs in the daemon.
+BACKPROP = dataclasses.replace(
+    SLIDING,
+    name="backprop",
+    trainer="backprop",
+    batch_norm_mode="inference",
+)
+
+PRESETS: dict[str, Preset] = {p.name: p for p in (THESIS, CPU, SLIDING, BACKPROP)}
 
 
 def get_preset(name: str) -> Preset:

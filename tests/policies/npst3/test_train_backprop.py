@@ -1,0 +1,128 @@
+import dataclasses
+import json
+import os
+
+import numpy as np
+import pytest
+import torch
+
+torch.set_num_threads(1)  # shared CI cores: no thread oversubscription
+
+from policies.npst3.autoencoder import Autoencoder
+from policies.npst3.environment import StyleEpisode
+from policies.npst3.losses import kinematic_target
+from policies.npst3.networks import Actor
+from policies.npst3.presets import BACKPROP
+from policies.npst3.style_data import procedural_style_data
+from policies.npst3.train import TrainConfig
+from policies.npst3.train_backprop import (
+    EpisodeBatch,
+    episode_returns,
+    rollout,
+    sample_episodes,
+    sliding_observation,
+    train_backprop,
+)
+
+os.environ["RERUN_ANALYTICS"] = "0"
+# short episodes and small networks; a window of 12 samples so that episodes of 20 steps slide
+TINY = dataclasses.replace(BACKPROP, conv_channels=(4, 4, 4), conv_kernel=3, actor_hidden=(16, 16), window_steps=12,
+                           episode_steps=20, backprop_batch_episodes=3, checkpoint_every_episodes=1,
+                           reward=dataclasses.replace(BACKPROP.reward, overflow=5.0))
+
+
+def _episode_of_environment(environment: StyleEpisode, episodes: EpisodeBatch, index: int) -> None:
+    environment.content = episodes.content[index].double().numpy()
+    environment.style = episodes.style[index].double().numpy()
+    environment.generated = episodes.start[index, None].double().numpy()
+
+
+def test_the_rollout_and_its_return_are_the_environments():
+    torch.manual_seed(0)
+    loss_network = Autoencoder(channels=8).eval()
+    windows = procedural_style_data("happy", TINY).windows[:, :TINY.window_steps]
+    windows = windows - windows[:, :1]
+    actor = Actor(TINY).eval()
+    episodes = sample_episodes(np.random.default_rng(1), TINY, windows, 2)
+    reference = kinematic_target(torch.as_tensor(windows, dtype=torch.float32), TINY.kinematic_span)
+    with torch.no_grad():
+        generated, overflow, _ = rollout(actor, TINY, episodes)
+        returns, _ = episode_returns(loss_network, TINY, episodes, generated, overflow, reference)
+
+    environment = StyleEpisode(TINY, loss_network, windows, seed=0)
+    for index in range(2):
+        environment.reset()
+        _episode_of_environment(environment, episodes, index)
+        total, done = 0.0, False
+        while not done:
+            observation = environment.observation()
+            mine = sliding_observation(episodes.content[index:index + 1],
+                                       [generated[index:index + 1, i] for i in range(len(environment.generated))],
+                                       TINY.window_steps)
+            for theirs, ours in zip(observation, mine):
+                np.testing.assert_allclose(ours[0].numpy(), theirs, atol=1e-4)
+            with torch.no_grad():
+                action = actor(*(torch.as_tensor(x, dtype=torch.float32)[None] for x in observation))[0].numpy()
+            _, reward, done, _ = environment.step(action.astype(np.float64))
+            total += reward
+        np.testing.assert_allclose(environment.generated, generated[index].numpy(), atol=1e-3)
+        assert float(returns[index]) == pytest.approx(total, rel=1e-4)
+
+
+def test_gradients_reach_every_actor_weight_through_the_rollout():
+    torch.manual_seed(0)
+    loss_network = Autoencoder(channels=8).eval().requires_grad_(False)
+    windows = procedural_style_data("angry", TINY).windows[:, :TINY.window_steps]
+    actor = Actor(TINY).eval()
+    episodes = sample_episodes(np.random.default_rng(2), TINY, windows - windows[:, :1], 2)
+    generated, overflow, _ = rollout(actor, TINY, episodes)
+    returns, _ = episode_returns(loss_network, TINY, episodes, generated, overflow,
+                                 kinematic_target(torch.as_tensor(windows, dtype=torch.float32), TINY.kinematic_span))
+    returns.mean().backward()
+    assert all(p.grad is not None and float(p.grad.abs().sum()) > 0 for p in actor.parameters())
+
+
+def _config(tmp_path, name, **overrides):
+    values = dict(style="calm", preset=TINY, seed=3, total_steps=3 * 3 * 20, checkpoint_dir=tmp_path / name / "ck",
+                  weights_dir=tmp_path / name / "w", run_dir=tmp_path / name / "runs", progress=False)
+    return TrainConfig(**(values | overrides))
+
+
+def test_training_raises_the_return_and_a_resumed_run_is_the_same_run(tmp_path):
+    torch.manual_seed(0)
+    loss_network = Autoencoder(channels=8).eval()
+    data = procedural_style_data("calm", TINY)
+    data = dataclasses.replace(data, windows=data.windows[:, :TINY.window_steps] - data.windows[:, :1])
+    straight = train_backprop(_config(tmp_path, "a", snapshot_dir=tmp_path / "snap", snapshot_every=1), data,
+                              loss_network)
+    assert straight.iterations == 3 and straight.episodes == 9 and straight.steps == 180 and len(straight.returns) == 3
+    assert [p.name for p in sorted((tmp_path / "snap").rglob("*.pt"))] == [
+        "calm-iteration00001.pt", "calm-iteration00002.pt", "calm-iteration00003.pt"]
+
+    train_backprop(_config(tmp_path, "b", total_steps=2 * 3 * 20), data, loss_network)  # "stopped" after 2
+    resumed = train_backprop(_config(tmp_path, "b", resume=True), data, loss_network)
+    assert resumed.returns == straight.returns
+    for a, b in zip(straight.actor.state_dict().values(), resumed.actor.state_dict().values()):
+        torch.testing.assert_close(a, b)
+    meta = json.loads(straight.weights_path.with_suffix(".json").read_text())
+    assert meta["preset"] == "backprop" and meta["trainer"] == "backprop" and meta["steps"] == 180
+
+    torch.manual_seed(3)  # the trainer's seed: its actor before the first step
+    untrained = Actor(TINY).eval()
+    trained = train_backprop(_config(tmp_path, "c", total_steps=30 * 3 * 20), data, loss_network).actor
+    fixed = sample_episodes(np.random.default_rng(7), TINY, data.windows, 6)
+    reference = kinematic_target(torch.as_tensor(data.windows, dtype=torch.float32), TINY.kinematic_span)
+
+    def mean_return(actor):
+        with torch.no_grad():
+            generated, overflow, _ = rollout(actor, TINY, fixed)
+            return float(episode_returns(loss_network, TINY, fixed, generated, overflow, reference)[0].mean())
+
+    assert mean_return(trained) > mean_return(untrained) + 1.0
+
+
+def test_backprop_needs_sliding_windows():
+    restart = dataclasses.replace(TINY, window_mode="restart", action_mode="velocity")
+    windows = procedural_style_data("calm", restart).windows
+    with pytest.raises(ValueError, match="sliding"):
+        rollout(Actor(restart), restart, sample_episodes(np.random.default_rng(0), restart, windows, 2))
