@@ -14,8 +14,8 @@ Tables (thesis values as the issue quotes them; "-" where it quotes none):
 - Table 10, iron, FTE / IET / OET with real contact force, :mod:`bench_cgda_iron`;
 - the GMR baseline beside CGDA on paint and iron, :mod:`bench_cgda_gmr`.
 
-The thesis' cells the issues quote are printed; the other cells of Tables 3, 4 and 9 (the PSO rows,
-the standard deviations) are not quoted anywhere this project can read, and print as "-".
+Every row of Tables 3, 4 and 9 prints the thesis' cells beside ours (:mod:`bench_cgda_thesis`); a cell
+that no issue quotes prints as "n/a (not in the issue)". Ours are mean ± sd over the repetitions shown.
 """
 
 from __future__ import annotations
@@ -23,11 +23,12 @@ from __future__ import annotations
 import argparse
 import time
 from dataclasses import replace
+from functools import partial
 from pathlib import Path
 
 import numpy as np
 
-from clients.commands import bench_cgda_common
+from clients.commands import bench_cgda_common, bench_cgda_thesis
 from clients.commands.bench_cgda_common import (
     FigureRecording,
     Row,
@@ -40,6 +41,7 @@ from clients.commands.bench_cgda_common import (
     stats,
     thesis_cell,
 )
+from clients.commands.bench_cgda_thesis import DEMONSTRATIONS, legend
 from policies.cgda.config import CgdaConfig, CollaboratorConfig, GeneralizationConfig
 from policies.cgda.demonstrations import DemonstrationsMissing, load_demonstrations
 from policies.cgda.experiments import EpisodeResult
@@ -51,14 +53,6 @@ from policies.cgda.wax import WaxCircle
 
 DEFAULT_DATA = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "cgda-icra2018"
 
-THESIS: dict[str, dict[str, float]] = {  # table -> figure -> the thesis' value (counts are whole numbers)
-    "table4_sst": {"evaluations": 539, "discrepancy": 7.25, "painted": 94.4},
-    "table4_fi_pso": {"painted": 87.88},
-    "table3_sst": {"evaluations": 9679},
-    "table9_oet": {"evaluations": 1603, "discrepancy": 40.19, "rit": 4.0, "painted": 89.58},
-    "paint_demos": {"d_time": 130.2, "t_min": 10.0, "n": 13},
-    "iron_demos": {"d_time": 28.1, "t_min": 3.0, "n": 9},
-}
 OPTIMIZER_LABELS = {"sst": "SST", "pso": "PSO", "affg_pso": "AFFG-PSO", "fi_pso": "FI-PSO"}
 
 
@@ -82,34 +76,38 @@ def _painted(results: list[EpisodeResult]) -> list[float]:
     return [float(r.final[0]) for r in results]
 
 
-def _paint_rows(rows: list[Row], thesis: dict | None) -> list[list[str]]:
+def _paint_rows(rows: list[Row]) -> list[list[str]]:
     out = []
     for row in rows:
-        t = (thesis or {}).get(row.label, {})
-        out.append([OPTIMIZER_LABELS.get(row.label, row.label),
-                    stats([r.evaluations for r in row.results], 0), thesis_cell(t.get("evaluations"), 0),
-                    stats([r.discrepancy for r in row.results], 2), thesis_cell(t.get("discrepancy"), 2),
-                    stats(_painted(row.results), 1), thesis_cell(t.get("painted"), 1),
+        label = OPTIMIZER_LABELS.get(row.label, row.label)
+        thesis = partial(bench_cgda_thesis.cell, "4", label)
+        out.append([label, str(len(row.results)),
+                    stats([r.evaluations for r in row.results], 0), thesis("evaluations"),
+                    stats([r.discrepancy for r in row.results], 2), thesis("discrepancy"),
+                    stats(_painted(row.results), 1), thesis("painted"),
                     f"{row.seconds / max(1, len(row.results)):.2f}"])
     return out
 
 
-PAINT_HEADER = ["optimizer", "evaluations", "thesis", "discrepancy [%]", "thesis", "painted [%]", "thesis", "s/run"]
+PAINT_HEADER = ["optimizer", "reps", "evaluations", "thesis", "discrepancy [%]", "thesis", "painted [%]", "thesis",
+                "s/run"]
 
 
-def table_paint(teo: Teo, config: CgdaConfig, reps: int, seed: int, title: str, thesis: dict | None) -> None:
+def table_paint(teo: Teo, config: CgdaConfig, reps: int, seed: int) -> list[Row]:
     wall = PaintWall(config.paint)
     rows = [offline_episodes(teo, wall, wall.action(), config, "iet", name, config.optimizer.stop, reps, seed,
                              wall.centres) for name in OPTIMIZERS]
     log_rows("table4_paint", rows)
-    print_table(title, PAINT_HEADER, _paint_rows(rows, thesis))
+    print_table(f"Table 4 - paint, IET (executed; {reps} repetitions)", PAINT_HEADER, _paint_rows(rows))
+    print(legend("4"))
     sst = rows[0].results
     print(f"  SST per run: evaluations max {max(r.evaluations for r in sst)}, painted min "
-          f"{min(_painted(sst)):.1f} %" + ("; targets: painted >= 94.4 % on average with no more evaluations than "
-                                          "the thesis' 539" if thesis else ""))
+          f"{min(_painted(sst)):.1f} %; targets: painted >= 94.4 % on average with no more evaluations than the "
+          "thesis' 539")
+    return rows
 
 
-def table_wax(teo: Teo, config: CgdaConfig, reps: int, seed: int) -> None:
+def table_wax(teo: Teo, config: CgdaConfig, reps: int, seed: int) -> list[Row]:
     wax = WaxCircle(config.wax)
     stop = replace(config.optimizer.stop, tolerance=config.wax.tolerance, max_generations=config.wax.max_generations)
     rows, episodes = [], []
@@ -117,14 +115,17 @@ def table_wax(teo: Teo, config: CgdaConfig, reps: int, seed: int) -> None:
         row = offline_episodes(teo, wax, wax.action(), config, "iet", name, stop, reps, seed)
         episodes.append(row)
         errors = [float(np.max(np.linalg.norm(r.features - wax.action().goals, axis=1))) * 100 for r in row.results]
-        thesis = THESIS["table3_sst"] if name == "sst" else {}
-        rows.append([OPTIMIZER_LABELS[name], stats([r.evaluations for r in row.results], 0),
-                     thesis_cell(thesis.get("evaluations"), 0), stats([r.discrepancy * 100 for r in row.results], 2),
-                     stats(errors, 2), f"{row.seconds / reps:.2f}"])
+        thesis = partial(bench_cgda_thesis.cell, "3", OPTIMIZER_LABELS[name])
+        rows.append([OPTIMIZER_LABELS[name], str(reps), stats([r.evaluations for r in row.results], 0),
+                     thesis("evaluations"), stats([r.discrepancy * 100 for r in row.results], 2),
+                     thesis("discrepancy"), stats(errors, 2), f"{row.seconds / reps:.2f}"])
     print_table(f"Table 3 - wax, IET, {wax.config.goals} goals on a {wax.config.diameter * 100:.0f} cm circle "
                  f"(executed; {reps} repetitions)",
-                 ["optimizer", "evaluations", "thesis", "discrepancy [cm]", "worst goal error [cm]", "s/run"], rows)
+                 ["optimizer", "reps", "evaluations", "thesis", "discrepancy [cm]", "thesis",
+                  "worst goal error [cm] (ours only)", "s/run"], rows)
+    print(legend("3"))
     log_rows("table3_wax", episodes, feature_names=("x", "y", "z"), goals=wax.action().goals)
+    return episodes
 
 
 def table_strategies(teo: Teo, config: CgdaConfig, reps: int, seed: int) -> list[Row]:
@@ -141,22 +142,22 @@ def table_strategies(teo: Teo, config: CgdaConfig, reps: int, seed: int) -> list
     log_rows("table9_paint", rows, feature_names=("painted",), goals=action.goals)
     out = []
     for row in rows:
-        t = THESIS["table9_oet"] if row.label == "OET" else {}
+        thesis = partial(bench_cgda_thesis.cell, "9", row.label)
         planning = [p for r in row.results for p in r.planning_s]
         motion = [m for r in row.results for m in r.motion_s]
         if row.label == "OET":
             rit = f"{np.median(planning) * 1e3:.1f} ms + {np.mean(motion):.2f} s"
         else:  # offline: the whole plan first, then the motions back to back
             rit = f"{np.mean(planning):.2f} s once + {np.mean(motion):.2f} s"
-        out.append([row.label, stats([r.evaluations for r in row.results], 0), thesis_cell(t.get("evaluations"), 0),
-                    stats([r.discrepancy for r in row.results], 2), thesis_cell(t.get("discrepancy"), 2), rit,
-                    thesis_cell(t.get("rit"), 1) + (" s" if t.get("rit") else ""),
-                    stats(_painted(row.results), 1), thesis_cell(t.get("painted"), 2),
+        out.append([row.label, str(len(row.results)), stats([r.evaluations for r in row.results], 0),
+                    thesis("evaluations"), stats([r.discrepancy for r in row.results], 2), thesis("discrepancy"),
+                    rit, thesis("rit"), stats(_painted(row.results), 1), thesis("painted"),
                     stats([r.waypoints for r in row.results], 1)])
     print_table(f"Table 9 - paint strategies with SST (executed; {reps} repetitions). RIT = planning (median per "
                  "waypoint for OET) + motion (mean per waypoint, simulated seconds)",
-                 ["strategy", "evaluations", "thesis", "discrepancy [%]", "thesis", "RIT", "thesis", "painted [%]",
-                  "thesis", "waypoints"], out)
+                 ["strategy", "reps", "evaluations", "thesis", "discrepancy [%]", "thesis", "RIT", "thesis",
+                  "painted [%]", "thesis", "waypoints"], out)
+    print(legend("9"))
     oet = rows[-1]
     print(f"  OET planning per waypoint: {planning_line(oet.results)}; targets: painted >= 94 % (mean "
           f"{np.mean(_painted(oet.results)):.1f} %), planning p90 <= 20 ms")
@@ -190,11 +191,11 @@ def table_data(teo: Teo, config: CgdaConfig, data: Path, reps: int, seed: int) -
         print(f"\nDemonstrations: skipped ({error}); pass --data DIR to the cgda-icra2018 folder")
         return None
     paint_action = generalize(paint, config.generalization)
-    iron_action = generalize(iron, GeneralizationConfig(t_min_s=THESIS["iron_demos"]["t_min"]))
-    rows = [["paint", str(len(paint)), f"{paint_action.d_time:.1f}", thesis_cell(THESIS["paint_demos"]["d_time"]),
-             f"{config.generalization.t_min_s:g}", str(paint_action.n), str(THESIS["paint_demos"]["n"])],
-            ["iron (arm + jr3)", str(len(iron)), f"{iron_action.d_time:.1f}", thesis_cell(THESIS["iron_demos"]["d_time"]),
-             f"{THESIS['iron_demos']['t_min']:g}", str(iron_action.n), str(THESIS["iron_demos"]["n"])]]
+    iron_action = generalize(iron, GeneralizationConfig(t_min_s=DEMONSTRATIONS["iron"]["t_min"]))
+    rows = [["paint", str(len(paint)), f"{paint_action.d_time:.1f}", thesis_cell(DEMONSTRATIONS["paint"]["d_time"]),
+             f"{config.generalization.t_min_s:g}", str(paint_action.n), str(DEMONSTRATIONS["paint"]["n"])],
+            ["iron (arm + jr3)", str(len(iron)), f"{iron_action.d_time:.1f}", thesis_cell(DEMONSTRATIONS["iron"]["d_time"]),
+             f"{DEMONSTRATIONS['iron']['t_min']:g}", str(iron_action.n), str(DEMONSTRATIONS["iron"]["n"])]]
     print_table(f"Generalization of the real demonstrations ({data})",
                  ["action", "demos", "D_time [s]", "thesis", "T_min [s]", "n", "thesis"], rows)
     wall = PaintWall(config.paint)
@@ -302,8 +303,7 @@ def run_tables(args: argparse.Namespace) -> int:
           "execute on the physically simulated TEO (Ruckig, 1 kHz)")
     reachability(teo, config)
     if "4" in tables:
-        table_paint(teo, config, reps, seed, f"Table 4 - paint, IET (executed; {reps} repetitions)",
-                    {"sst": THESIS["table4_sst"], "fi_pso": THESIS["table4_fi_pso"]})
+        table_paint(teo, config, reps, seed)
     if "3" in tables:
         table_wax(teo, config, heavy, seed)
     for number in ("5", "6", "7", "8"):

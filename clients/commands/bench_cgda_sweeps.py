@@ -1,7 +1,7 @@
 """`npst bench cgda`'s constraint sweeps (thesis Tables 5-8): SST-IET on wax and paint with the spatial
 constraint (the task's box dilated by 0.01 ... 0.3 m, or none) and with the velocity constraint (the
 largest joint step per waypoint, or none). Each cell is executed on the simulated TEO; the thesis'
-value is printed beside ours where the issue quotes it ("-" where it does not)."""
+value is printed beside ours where the issue quotes it ("n/a (not in the issue)" where it does not)."""
 
 from __future__ import annotations
 
@@ -9,17 +9,18 @@ from dataclasses import replace
 
 import numpy as np
 
-from clients.commands.bench_cgda_common import Teo, log_rows, offline_episodes, print_table, stats, thesis_cell
+from clients.commands.bench_cgda_common import Teo, log_rows, offline_episodes, print_table, stats
+from clients.commands.bench_cgda_thesis import SWEEP_EVALUATIONS, UNKNOWN
 from policies.cgda.config import CgdaConfig
 from policies.cgda.paint import PaintWall
 from policies.cgda.wax import WaxCircle
 
 DILATIONS = (0.01, 0.05, 0.1, 0.2, 0.3, None)
 SWEEPS = {
-    "5": ("wax", "spatial", DILATIONS, {0.01: 3212, 0.05: 3163, 0.1: 2993, 0.2: 4960, 0.3: 5722, None: 9679}),
-    "6": ("wax", "velocity", (5, 10, 20, 60, 80, None), {}),
-    "7": ("paint", "spatial", DILATIONS, {}),
-    "8": ("paint", "velocity", (20, 60, 80, 100, 120, None), {}),
+    "5": ("wax", "spatial", DILATIONS),
+    "6": ("wax", "velocity", (5, 10, 20, 60, 80, None)),
+    "7": ("paint", "spatial", DILATIONS),
+    "8": ("paint", "velocity", (20, 60, 80, 100, 120, None)),
 }
 
 
@@ -36,7 +37,8 @@ def constrained(config: CgdaConfig, kind: str, value: float | None) -> CgdaConfi
 
 
 def table_sweep(number: str, teo: Teo, config: CgdaConfig, reps: int, seed: int) -> None:
-    task_name, kind, values, thesis = SWEEPS[number]
+    task_name, kind, values = SWEEPS[number]
+    thesis = SWEEP_EVALUATIONS[number]
     task: WaxCircle | PaintWall
     if task_name == "wax":
         task = WaxCircle(config.wax)
@@ -59,11 +61,11 @@ def table_sweep(number: str, teo: Teo, config: CgdaConfig, reps: int, seed: int)
             discrepancy = stats([r.discrepancy for r in results], 2)
         label = "none" if value is None else (f"{value:g} m" if kind == "spatial" else f"{value:g} deg")
         log_rows(f"table{number}_{task_name}_{kind}", [replace(row, label=label.replace(" ", ""))])
-        rows.append([label, stats([r.evaluations for r in results], 0), thesis_cell(thesis.get(value), 0), discrepancy,
-                     outcome, f"{row.seconds / reps:.2f}"])
+        rows.append([label, str(reps), stats([r.evaluations for r in results], 0), thesis.get(value, UNKNOWN).text(),
+                     discrepancy, outcome, f"{row.seconds / reps:.2f}"])
     what = ("dilatation of the task's box, checked at each waypoint" if kind == "spatial"
             else "largest joint step per waypoint")
     unit = "[cm]" if task_name == "wax" else "[%]"
     print_table(f"Table {number} - {task_name}, SST-IET with the {kind} constraint ({what}; executed; {reps} "
-                f"repetitions)", [kind, "evaluations", "thesis", f"discrepancy {unit}",
+                f"repetitions)", [kind, "reps", "evaluations", "thesis", f"discrepancy {unit}",
                                   "worst goal error [cm]" if task_name == "wax" else "painted [%]", "s/run"], rows)

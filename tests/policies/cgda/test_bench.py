@@ -53,3 +53,55 @@ def test_bench_skips_what_needs_the_demonstrations(capsys):
     bench_cgda.add_arguments(parser)
     assert bench_cgda.run(parser.parse_args(["--tables", "gmr", "--data", "/nowhere"])) == 0
     assert "GMR baseline: skipped" in capsys.readouterr().out
+
+
+def _table_rows(out: str, title: str) -> dict[str, list[str]]:
+    """The rows of the printed table titled ``title...``, by their first column, cells split on 2+ spaces."""
+    import re
+
+    lines = out.split(f"\n{title}", 1)[1].splitlines()[3:]  # the title's rest, the header, its rule
+    rows = {}
+    for line in lines:
+        if not line.startswith("  ") or line.startswith("   ") or "thesis: mean ± sd as the issues" in line:
+            break
+        cells = re.split(r" {2,}", line.strip())
+        rows[cells[0]] = cells
+    return rows
+
+
+def test_tables_3_4_and_9_print_every_strategy_row_beside_the_thesis(capsys):
+    from dataclasses import replace
+
+    from clients.commands.bench_cgda_thesis import NOT_IN_ISSUE
+    from policies.cgda.config import OptimizerConfig, PaintConfig, StopConfig, StrategyConfig, WaxConfig
+
+    # A two-cell wall, two wax goals and one generation per evolution: the rows, not the results, are checked.
+    config = CgdaConfig(paint=PaintConfig(centres_y=[-0.34], centres_z=[0.58, 0.45]),
+                        wax=WaxConfig(goals=2, max_generations=1),
+                        optimizer=OptimizerConfig(stop=StopConfig(max_generations=1)),
+                        strategy=StrategyConfig(fte_max_generations=1))
+    config = replace(config, oet=replace(config.oet, max_steps_factor=1.0))
+    teo = Teo.build()
+    bench_cgda.table_paint(teo, config, 2, 0)
+    bench_cgda.table_wax(teo, config, 1, 0)
+    bench_cgda.table_strategies(teo, config, 1, 0)
+    out = capsys.readouterr().out
+
+    paint = _table_rows(out, "Table 4 - paint")
+    assert list(paint) == ["SST", "PSO", "AFFG-PSO", "FI-PSO"]
+    assert paint["SST"][1] == "2" and "±" in paint["SST"][2]  # two repetitions: mean ± sd
+    assert paint["SST"][3::2][:3] == ["539 ± n/a", "7.25 ± n/a", "94.4 ± n/a"]
+    assert paint["PSO"][3::2][:3] == paint["AFFG-PSO"][3::2][:3] == [NOT_IN_ISSUE] * 3
+    assert paint["FI-PSO"][3::2][:3] == [NOT_IN_ISSUE, NOT_IN_ISSUE, "87.88 ± n/a"]
+
+    wax = _table_rows(out, "Table 3 - wax")
+    assert list(wax) == ["SST", "PSO", "AFFG-PSO", "FI-PSO"]
+    assert wax["SST"][3] == "9679 ± n/a" and wax["SST"][5] == NOT_IN_ISSUE
+    assert all(wax[name][3] == wax[name][5] == NOT_IN_ISSUE for name in ("PSO", "AFFG-PSO", "FI-PSO"))
+
+    strategies = _table_rows(out, "Table 9 - paint strategies")
+    assert list(strategies) == ["FTE", "IE (extra)", "IET", "OET"]
+    assert strategies["OET"][3::2][:4] == ["1603 ± n/a", "40.19 ± n/a", "4.0 ± n/a s", "89.58 ± n/a"]
+    for name in ("FTE", "IE (extra)", "IET"):
+        assert strategies[name][3::2][:4] == [NOT_IN_ISSUE] * 4
+    assert out.count("thesis: mean ± sd as the issues quote them") == 3
