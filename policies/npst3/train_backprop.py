@@ -200,7 +200,7 @@ def train_backprop(config: TrainConfig, style_data: StyleData, loss_network: Aut
         gradient_norm = torch.nn.utils.clip_grad_norm_(actor.parameters(), preset.backprop_grad_clip)
         optimizer.step()
         iteration += 1
-        returns.append(float(episode_return.mean()))
+        returns.append(float(episode_return.detach().mean()))
         bar.update(1)
         bar.set_postfix(reward=f"{returns[-1]:.1f}")
 

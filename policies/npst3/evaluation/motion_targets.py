@@ -3,8 +3,10 @@
 For one run (a :class:`~policies.npst3.evaluation.rollout.Rollout`):
 
 - continuity: the largest step (distance moved in 0.1 s) into a window's first sample, over the
-  median step; where the policy opens no window after its first (sliding windows), the largest step
-  of all over the median;
+  median step; where the policy opens no window after its first (sliding windows, controls), the
+  same at the 5 s marks where a restarting policy would open one (the marks after each
+  :func:`window_ends`). The largest step of all over the median is kept beside it: it also counts the
+  speed changes a style should have, so it is a diagnostic, not the target;
 - frozen share: the steps where the offset from the operator changes by less than ``frozen_mm``;
 - pinned share: the steps where the offset is within ``pinned_mm`` of the policy's limit on any axis;
 - speed and acceleration: the Wasserstein-1 distance of their distributions at 10 Hz to the style
@@ -105,7 +107,8 @@ def window_ends(rollout: Rollout) -> np.ndarray:
 class RunFigures:
     """One run's raw figures (pooled over shapes by :func:`pool`)."""
 
-    boundary_ratio: float  # NaN where the run has no window boundary
+    boundary_ratio: float  # steps into window starts, or at the 5 s marks where there are none
+    boundary_kind: str  # "boundary" or "marks"
     largest_ratio: float
     frozen_share: float
     pinned_share: float
@@ -123,6 +126,10 @@ def run_figures(rollout: Rollout, limits_mm: np.ndarray, targets: MotionTargets 
     steps = np.linalg.norm(np.diff(executed[1:], axis=0), axis=1)  # from the first styled sample on
     median = max(float(np.median(steps)), 1e-9)
     boundaries = np.flatnonzero(rollout.window_starts)[1:]  # the first start is the run's start
+    kind = "boundary" if len(boundaries) else "marks"
+    if not len(boundaries):
+        boundaries = window_ends(rollout) + 1
+        boundaries = boundaries[boundaries < len(executed)]
     boundary_steps = np.linalg.norm(executed[boundaries] - executed[boundaries - 1], axis=1)
     offset = executed - operator
     change = np.linalg.norm(np.diff(offset[1:], axis=0), axis=1)
@@ -131,7 +138,7 @@ def run_figures(rollout: Rollout, limits_mm: np.ndarray, targets: MotionTargets 
     windows = cut_windows(executed, WINDOW, WINDOW)
     return RunFigures(
         boundary_ratio=float(boundary_steps.max() / median) if len(boundaries) else float("nan"),
-        largest_ratio=float(steps.max() / median), frozen_share=float(np.mean(change < targets.frozen_mm)),
+        boundary_kind=kind, largest_ratio=float(steps.max() / median), frozen_share=float(np.mean(change < targets.frozen_mm)),
         pinned_share=float(np.mean(pinned)), distance_mm=np.linalg.norm(offset, axis=1),
         end_distance_mm=np.linalg.norm(offset[ends], axis=1), speeds=speeds(executed),
         accelerations=accelerations(executed), operator_speeds=speeds(operator),
@@ -141,7 +148,8 @@ def run_figures(rollout: Rollout, limits_mm: np.ndarray, targets: MotionTargets 
 @dataclass
 class MotionFigures:
     continuity_ratio: float
-    continuity_kind: str  # "boundary" (steps into a window start) or "largest" (no window starts)
+    continuity_kind: str  # "boundary" (steps into a window start) or "marks" (no window starts: at the 5 s marks)
+    largest_ratio: float  # the largest step of all over the median, the worst run's (a diagnostic)
     frozen_share: float
     pinned_share: float
     speed_w1_mm: float
@@ -185,12 +193,14 @@ def pool(runs: list[RunFigures], take_windows_mm: np.ndarray) -> MotionFigures:
     if not runs:
         raise ValueError("no runs to pool")
     boundary = [r.boundary_ratio for r in runs if not math.isnan(r.boundary_ratio)]
+    kinds = {r.boundary_kind for r in runs}
     take_speeds, take_accelerations = speeds(take_windows_mm), accelerations(take_windows_mm)
     join = lambda key: np.concatenate([getattr(r, key) for r in runs])  # noqa: E731
     take_ldj = log_dimensionless_jerk(take_windows_mm)
     return MotionFigures(
-        continuity_ratio=max(boundary) if boundary else max(r.largest_ratio for r in runs),
-        continuity_kind="boundary" if boundary else "largest",
+        continuity_ratio=max(boundary) if boundary else float("nan"),
+        continuity_kind="boundary" if "boundary" in kinds else "marks",
+        largest_ratio=max(r.largest_ratio for r in runs),
         frozen_share=float(np.mean([r.frozen_share for r in runs])),
         pinned_share=float(np.mean([r.pinned_share for r in runs])),
         speed_w1_mm=wasserstein_1(join("speeds"), take_speeds),

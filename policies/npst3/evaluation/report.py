@@ -62,8 +62,8 @@ def _cell(value: str, ok: bool) -> str:
 def format_motion(motion: dict[str, MotionFigures], title: str, targets: MotionTargets = MOTION_TARGETS) -> str:
     header = (f"{'style':8}{'continuity':>16}{'frozen':>11}{'pinned':>11}{'speed W1':>14}{'accel W1':>14}"
               f"{'content':>13}{'endpoint':>13}{'LDJ [take range]':>27}  all")
-    lines = [title, f"targets: continuity <= {targets.continuity_ratio} (b: window boundary / median step, l: largest "
-                    f"/ median, no boundaries), frozen <= {100 * targets.frozen_share:.0f}%, pinned <= "
+    lines = [title, f"targets: continuity <= {targets.continuity_ratio} (b: window boundary / median step; m: the same at "
+                    f"the 5 s marks, for policies with no window starts), frozen <= {100 * targets.frozen_share:.0f}%, pinned <= "
                     f"{100 * targets.pinned_share:.0f}%, W1 <= {targets.distribution_ratio} x the operator's, content <= "
                     f"{targets.content_mean_mm:.0f} mm, endpoint <= {targets.endpoint_mm:.0f} mm, LDJ within the take's",
              header]
@@ -83,6 +83,8 @@ def format_motion(motion: dict[str, MotionFigures], title: str, targets: MotionT
     lines.append("(W1 columns: the distance to the style take over the unstyled operator's; "
                  + ", ".join(f"{s} speed {m.speed_w1_mm:.1f}/{m.speed_w1_operator_mm:.1f} mm" for s, m in motion.items())
                  + ")")
+    lines.append("(largest step of all over the median, a diagnostic that also counts a style's own speed changes: "
+                 + ", ".join(f"{s} {m.largest_ratio:.2f}" for s, m in motion.items()) + ")")
     return "\n".join(lines)
 
 

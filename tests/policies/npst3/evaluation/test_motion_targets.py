@@ -48,6 +48,10 @@ def test_a_frozen_offset_pinned_at_the_limit_and_a_jump_at_a_window_start():
     assert figures.boundary_ratio > 4.0 and figures.pinned_share == 0.0
     assert list(window_ends(_rollout(jumped, operator, [1, 50]))) == [49]
     assert list(window_ends(_rollout(jumped, operator, [1]))) == [49, 98]  # no window starts: every 5 s
+    sliding = run_figures(_rollout(jumped, operator, [1]), np.full(100, 30.0))  # the jump is at a 5 s mark
+    assert sliding.boundary_kind == "marks" and sliding.boundary_ratio > 4.0
+    smooth = run_figures(_rollout(pinned, operator, [1]), np.full(100, 30.0))
+    assert smooth.boundary_ratio == pytest.approx(1.0)
 
 
 def test_pooled_figures_and_their_checks():
@@ -58,7 +62,7 @@ def test_pooled_figures_and_their_checks():
     assert same.speed_ratio == pytest.approx(1.0) and same.content_mean_mm == 0.0
     checks = same.checks()
     assert not checks["speed"] and not checks["frozen"] and checks["content"] and checks["pinned"]
-    assert same.continuity_kind == "largest" and not same.meets()
+    assert same.continuity_kind == "marks" and same.largest_ratio >= same.continuity_ratio and not same.meets()
     assert set(same.to_dict()["checks"]) == set(checks)
     with pytest.raises(ValueError, match="positive"):
         MotionTargets(frozen_share=0.0)

@@ -5,7 +5,7 @@ from policies.npst3.evaluation.report import format_motion, pooled
 
 
 def _figures(frozen: float) -> MotionFigures:
-    return MotionFigures(1.2, "boundary", frozen, 0.0, 1.0, 4.0, 1.0, 4.0, 20.0, 10.0, -12.0, (-13.0, -11.0))
+    return MotionFigures(1.2, "boundary", 1.4, frozen, 0.0, 1.0, 4.0, 1.0, 4.0, 20.0, 10.0, -12.0, (-13.0, -11.0))
 
 
 def test_motion_table_marks_each_target():
