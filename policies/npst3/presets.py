@@ -255,6 +255,7 @@ BACKPROP = dataclasses.replace(
     name="backprop",
     trainer="backprop",
     batch_norm_mode="inference",
+    backprop_iterations=600,  # docs/experiments.md
 )
 
 PRESETS: dict[str, Preset] = {p.name: p for p in (THESIS, CPU, SLIDING, BACKPROP)}
