@@ -49,7 +49,7 @@ from policies.cgda.generalization import generalize
 from policies.cgda.iron import load_iron_demonstrations
 from policies.cgda.optimizers import OPTIMIZERS
 from policies.cgda.paint import PaintWall
-from policies.cgda.wax import WaxCircle
+from policies.cgda.wax import WaxCircle, wax_optimizer
 
 DEFAULT_DATA = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "cgda-icra2018"
 
@@ -109,10 +109,10 @@ def table_paint(teo: Teo, config: CgdaConfig, reps: int, seed: int) -> list[Row]
 
 def table_wax(teo: Teo, config: CgdaConfig, reps: int, seed: int) -> list[Row]:
     wax = WaxCircle(config.wax)
-    stop = replace(config.optimizer.stop, tolerance=config.wax.tolerance, max_generations=config.wax.max_generations)
+    config = replace(config, optimizer=wax_optimizer(config.optimizer, config.wax))
     rows, episodes = [], []
     for name in OPTIMIZERS:
-        row = offline_episodes(teo, wax, wax.action(), config, "iet", name, stop, reps, seed)
+        row = offline_episodes(teo, wax, wax.action(), config, "iet", name, config.optimizer.stop, reps, seed)
         episodes.append(row)
         errors = [float(np.max(np.linalg.norm(r.features - wax.action().goals, axis=1))) * 100 for r in row.results]
         thesis = partial(bench_cgda_thesis.cell, "3", OPTIMIZER_LABELS[name])

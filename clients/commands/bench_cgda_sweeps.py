@@ -13,7 +13,7 @@ from clients.commands.bench_cgda_common import Teo, log_rows, offline_episodes, 
 from clients.commands.bench_cgda_thesis import SWEEP_EVALUATIONS, UNKNOWN
 from policies.cgda.config import CgdaConfig
 from policies.cgda.paint import PaintWall
-from policies.cgda.wax import WaxCircle
+from policies.cgda.wax import WaxCircle, wax_optimizer
 
 DILATIONS = (0.01, 0.05, 0.1, 0.2, 0.3, None)
 SWEEPS = {
@@ -42,8 +42,8 @@ def table_sweep(number: str, teo: Teo, config: CgdaConfig, reps: int, seed: int)
     task: WaxCircle | PaintWall
     if task_name == "wax":
         task = WaxCircle(config.wax)
-        stop = replace(config.optimizer.stop, tolerance=config.wax.tolerance, max_generations=config.wax.max_generations)
-        cells = None
+        config = replace(config, optimizer=wax_optimizer(config.optimizer, config.wax))
+        stop, cells = config.optimizer.stop, None
     else:
         task = PaintWall(config.paint)
         stop, cells = config.optimizer.stop, task.centres
@@ -61,11 +61,15 @@ def table_sweep(number: str, teo: Teo, config: CgdaConfig, reps: int, seed: int)
             discrepancy = stats([r.discrepancy for r in results], 2)
         label = "none" if value is None else (f"{value:g} m" if kind == "spatial" else f"{value:g} deg")
         log_rows(f"table{number}_{task_name}_{kind}", [replace(row, label=label.replace(" ", ""))])
-        rows.append([label, str(reps), stats([r.evaluations for r in results], 0), thesis.get(value, UNKNOWN).text(),
+        rows.append([label, str(reps), stats([r.evaluations for r in results], 0),
+                     stats([r.allowed_evaluations for r in results], 0), thesis.get(value, UNKNOWN).text(),
                      discrepancy, outcome, f"{row.seconds / reps:.2f}"])
     what = ("dilatation of the task's box, checked at each waypoint" if kind == "spatial"
             else "largest joint step per waypoint")
     unit = "[cm]" if task_name == "wax" else "[%]"
     print_table(f"Table {number} - {task_name}, SST-IET with the {kind} constraint ({what}; executed; {reps} "
-                f"repetitions)", [kind, "reps", "evaluations", "thesis", f"discrepancy {unit}",
+                f"repetitions)", [kind, "reps", "evaluations", "allowed", "thesis", f"discrepancy {unit}",
                                   "worst goal error [cm]" if task_name == "wax" else "painted [%]", "s/run"], rows)
+    print("  evaluations: every candidate, the forbidden ones (death penalty, not executed) included; allowed: only "
+          "the candidates the constraint let through, which is all the original code's constrained fitness "
+          "functions count (docs/experiments.md)")

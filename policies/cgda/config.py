@@ -161,6 +161,10 @@ class WaxConfig:
     """(ours) Metres of DTW discrepancy a goal may add before its evolution stops."""
     max_generations: int = bounded(100, min=1, max=1_000_000)
     """(ours) Per goal."""
+    pso_velocity_clamp: float = bounded(5.0 / 115.0, min=1e-6, max=10.0)
+    """The PSOs' velocity clamp on this task, as a fraction of each dimension's range: the original code's
+    ``maxVelocity`` of 5 deg over the [-15, 100] deg box. Paint keeps ``PsoConfig.velocity_clamp`` (1.0):
+    reaching a 3 cm circle needs small steps, the wall's face cells large ones (docs/experiments.md)."""
 
 
 @dataclass

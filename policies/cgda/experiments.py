@@ -39,10 +39,18 @@ class EpisodeResult:
     """Evaluations spent on each goal (OET: on each waypoint; FTE: one entry)."""
     planning_cpu_s: list[float] = field(default_factory=list)
     """OET: the planning thread's CPU time per waypoint (``planning_s`` is wall-clock)."""
+    forbidden: int = 0
+    """Offline: of ``evaluations``, the candidates a constraint forbade (death penalty, not executed)."""
 
     @property
     def waypoints(self) -> int:
         return len(self.features)
+
+    @property
+    def allowed_evaluations(self) -> int:
+        """The evaluations of candidates that the constraints allowed: the original code's count for
+        constrained runs (its constrained fitness functions count only those)."""
+        return self.evaluations - self.forbidden
 
     @property
     def rit_s(self) -> list[float]:
@@ -67,7 +75,7 @@ def run_offline(strategy: str, executor: MentalExecutor, action: GeneralizedActi
         wasted += not step.changed
     return EpisodeResult(strategy, trajectory.evaluations, np.array(features), _discrepancy(features, action.goals),
                          [trajectory.planning_s], motions, wasted, final=world.features(),
-                         goal_evaluations=list(trajectory.goal_evaluations))
+                         goal_evaluations=list(trajectory.goal_evaluations), forbidden=trajectory.forbidden)
 
 
 def run_oet(planner: OetPlanner, world: ExecutedWorld, collaborator: SimulatedCollaborator | None = None,

@@ -11,7 +11,9 @@
   fitness is no worse than the replayed prefix's discrepancy (plus ``tolerance``), or at its budget.
 
 Every candidate evaluation is one mental execution (the constraints' death penalty stands in for the
-ones that are forbidden) and counts as an evaluation.
+ones that are forbidden) and counts as an evaluation. The forbidden ones are also counted apart
+(``Plan.forbidden``): the original code's constrained fitness functions count only the candidates a
+constraint allows (docs/experiments.md, Table 5).
 """
 
 from __future__ import annotations
@@ -41,6 +43,8 @@ class Plan:
     planning_s: float
     goal_fitness: list[float] = field(default_factory=list)
     goal_evaluations: list[int] = field(default_factory=list)
+    forbidden: int = 0
+    """Of ``evaluations``, the candidates a constraint forbade (given the death penalty, not executed)."""
 
     def discrepancy(self, goals: np.ndarray) -> float:
         return dtw(self.features, goals)
@@ -48,6 +52,17 @@ class Plan:
 
 def _box(executor: MentalExecutor) -> Box:
     return Box(executor.simulator.lower, executor.simulator.upper)
+
+
+@dataclass
+class _Forbidden:
+    """How many candidate evaluations got the death penalty."""
+
+    count: int = 0
+
+    def penalty(self, executor: MentalExecutor) -> float:
+        self.count += 1
+        return executor.penalty
 
 
 def plan_iet(executor: MentalExecutor, action: GeneralizedAction, optimizer: Optimizer, stop: StopConfig,
@@ -61,7 +76,7 @@ def plan_iet(executor: MentalExecutor, action: GeneralizedAction, optimizer: Opt
     fitness_per_goal: list[float] = []
     evaluations_per_goal: list[int] = []
     evaluations = 0
-    penalty = executor.penalty
+    forbidden = _Forbidden()
     last_population = None
     for j in range(action.n):
         prefix = 0.0 if rows.row is None else float(rows.row[j - 1])
@@ -69,7 +84,7 @@ def plan_iet(executor: MentalExecutor, action: GeneralizedAction, optimizer: Opt
         def fitness(q: np.ndarray, state: WorldState = state, j: int = j) -> float:
             after = executor.execute(state, q)
             if after is None:
-                return penalty
+                return forbidden.penalty(executor)
             return float(rows.peek(executor.features(after))[j])
 
         seeds = None
@@ -93,7 +108,7 @@ def plan_iet(executor: MentalExecutor, action: GeneralizedAction, optimizer: Opt
         features.append(observed)
         fitness_per_goal.append(result.fitness)
     return Plan("iet", np.array(waypoints), np.array(features), evaluations, time.perf_counter() - began,
-                fitness_per_goal, evaluations_per_goal)
+                fitness_per_goal, evaluations_per_goal, forbidden.count)
 
 
 def plan_ie(executor: MentalExecutor, action: GeneralizedAction, optimizer: Optimizer, stop: StopConfig,
@@ -104,14 +119,14 @@ def plan_ie(executor: MentalExecutor, action: GeneralizedAction, optimizer: Opti
     fitness_per_goal: list[float] = []
     evaluations_per_goal: list[int] = []
     evaluations = 0
-    penalty = executor.penalty
+    forbidden = _Forbidden()
     for j in range(action.n):
         goal = action.goals[j]
 
         def fitness(q: np.ndarray, goal: np.ndarray = goal) -> float:
             after = executor.execute(start, q)
             if after is None:
-                return penalty
+                return forbidden.penalty(executor)
             return float(np.linalg.norm(executor.features(after) - goal))
 
         result = optimizer.minimize(fitness, box, rng, stop, target=stop.tolerance)
@@ -123,7 +138,7 @@ def plan_ie(executor: MentalExecutor, action: GeneralizedAction, optimizer: Opti
     states, _ = executor.execute_all(start, joint_waypoints)
     features = np.array([executor.features(s) for s in states]) if states else np.zeros((0, action.goals.shape[1]))
     return Plan("ie", joint_waypoints, features, evaluations, time.perf_counter() - began, fitness_per_goal,
-                evaluations_per_goal)
+                evaluations_per_goal, forbidden.count)
 
 
 def plan_fte(executor: MentalExecutor, action: GeneralizedAction, optimizer: Optimizer, stop: StopConfig,
@@ -131,12 +146,12 @@ def plan_fte(executor: MentalExecutor, action: GeneralizedAction, optimizer: Opt
     began = time.perf_counter()
     box = _box(executor)
     dof, n = box.dim, action.n
-    penalty = executor.penalty
+    forbidden = _Forbidden()
 
     def fitness(flat: np.ndarray) -> float:
         states, allowed = executor.execute_all(start, flat.reshape(n, dof))
         if not allowed:
-            return penalty
+            return forbidden.penalty(executor)
         return dtw(np.array([executor.features(s) for s in states]), action.goals)
 
     result = optimizer.minimize(fitness, box.tiled(n), rng, stop, target=stop.tolerance)
@@ -144,7 +159,7 @@ def plan_fte(executor: MentalExecutor, action: GeneralizedAction, optimizer: Opt
     states, _ = executor.execute_all(start, waypoints)
     features = np.array([executor.features(s) for s in states]) if states else np.zeros((0, action.goals.shape[1]))
     return Plan("fte", waypoints, features, result.evaluations, time.perf_counter() - began, [result.fitness],
-                [result.evaluations])
+                [result.evaluations], forbidden.count)
 
 
 PLANNERS = {"fte": plan_fte, "ie": plan_ie, "iet": plan_iet}

@@ -5,9 +5,11 @@ The task's state is the tool position at the end of the last motion; the feature
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
-from policies.cgda.config import WaxConfig
+from policies.cgda.config import OptimizerConfig, WaxConfig
 from policies.cgda.generalization import GeneralizedAction, action_from_goals
 
 
@@ -41,3 +43,9 @@ class WaxCircle:
         n = self.config.goals
         angles = 2 * np.pi * np.arange(1, n + 1) / n
         return action_from_goals(self.point(0.0)[0], self.point(angles))
+
+
+def wax_optimizer(optimizer: OptimizerConfig, wax: WaxConfig) -> OptimizerConfig:
+    """``optimizer`` with the wax task's own stop rule (per goal) and PSO velocity clamp."""
+    return replace(optimizer, stop=replace(optimizer.stop, tolerance=wax.tolerance, max_generations=wax.max_generations),
+                   pso=replace(optimizer.pso, velocity_clamp=wax.pso_velocity_clamp))

@@ -45,3 +45,36 @@ def test_unknown_strategy_is_rejected(executor):
     with pytest.raises(ValueError, match="unknown strategy"):
         plan("xyz", executor, executor.task.action(), make_optimizer(), StopConfig(), np.random.default_rng(0),
              executor.initial(np.zeros(3)))
+
+
+@pytest.mark.parametrize("strategy", ["fte", "ie", "iet"])
+def test_each_strategy_counts_the_candidates_a_constraint_forbade(strategy):
+    from policies.cgda.config import ConstraintConfig, SpatialConstraintConfig
+    from policies.cgda.constraints import build_constraints
+
+    wall = PaintWall()
+    # a box 1 cm around the wall: most random joint candidates put the brush outside it
+    constraints = build_constraints(ConstraintConfig(spatial=SpatialConstraintConfig(enabled=True, dilation=0.01)),
+                                    wall.bounds())
+    constrained = MentalExecutor(TeoMentalSimulator(), wall, constraints)
+    penalty = constraints.death_penalty
+    seen = []
+
+    def counted(name):  # the real optimiser, keeping each candidate's fitness as it saw it
+        optimizer = make_optimizer(name=name)
+        minimize = optimizer.minimize
+
+        def wrapped(objective, *args, **kwargs):
+            return minimize(lambda x: seen.append(objective(x)) or seen[-1], *args, **kwargs)
+
+        optimizer.minimize = wrapped  # type: ignore[method-assign]
+        return optimizer
+
+    result = plan(strategy, constrained, wall.action(), counted("sst"), StopConfig(max_generations=2),
+                  np.random.default_rng(3), constrained.initial(np.zeros(3)))
+    assert len(seen) == result.evaluations
+    assert 0 < result.forbidden == sum(value == penalty for value in seen) <= result.evaluations
+
+    free = plan(strategy, MentalExecutor(TeoMentalSimulator(), wall), wall.action(), make_optimizer(),
+                StopConfig(max_generations=2), np.random.default_rng(3), constrained.initial(np.zeros(3)))
+    assert free.forbidden == 0

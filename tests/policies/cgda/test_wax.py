@@ -23,3 +23,14 @@ def test_wax_state_is_the_last_tool_position():
     assert np.allclose(upper - lower, [0.0, 0.3, 0.3])
     assert np.all(np.isnan(wax.empty()))
     assert wax.point(np.pi / 2)[0] == pytest.approx(wax.centre + [0, 0, 0.15])
+
+
+def test_wax_runs_its_own_stop_rule_and_pso_velocity_clamp():
+    from policies.cgda.config import OptimizerConfig, WaxConfig
+    from policies.cgda.wax import wax_optimizer
+
+    paint = OptimizerConfig()
+    wax = wax_optimizer(paint, WaxConfig())
+    assert wax.stop.tolerance == 0.005 and wax.stop.max_generations == 100
+    assert wax.pso.velocity_clamp * 115 == pytest.approx(5.0)  # 5 deg of the [-15, 100] deg box per step
+    assert paint.pso.velocity_clamp == 1.0 and wax.sst == paint.sst and wax.name == paint.name
