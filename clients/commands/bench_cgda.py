@@ -4,7 +4,7 @@ The ``bench`` parent command belongs elsewhere; it wires this target with :func:
 :func:`run`. Every episode plans with mental executions on their own MuJoCo data and then executes on a
 separate, physically simulated TEO (Ruckig-smoothed, 1 kHz), whose real tool path paints the wall.
 
-Tables (thesis values as the issue quotes them; "-" where it quotes none):
+Tables (thesis values as the issues quote them; "n/a (not in the issue)" where they quote none):
 - Table 4, paint, IET with SST / PSO / AFFG-PSO / FI-PSO: evaluations, discrepancy, painted %;
 - Table 3, wax (x, y, z on a 30 cm circle), IET with the four optimisers;
 - Tables 5-8, the constraint sweeps (wax and paint, spatial and velocity), :mod:`bench_cgda_sweeps`;
