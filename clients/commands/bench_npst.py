@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import logging
 import math
+import os
 import time
 from pathlib import Path
 
@@ -36,7 +37,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--npst-tasks", default="catch,grid", help="comma-separated: catch, grid")
     group.add_argument("--policy-seed", type=int, default=0, help="seed of the trained Content and Style policies")
     group.add_argument("--npst-checkpoints", type=Path, default=Path("checkpoints/npst"))
-    group.add_argument("--threads", type=int, default=1, help="torch CPU threads (default 1)")
+    group.add_argument("--threads", type=int, default=1, help="torch CPU threads per process (default 1)")
+    group.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1),
+                       help="worker processes for the trainings and the NPST runs (default: 2, or 1 on one core; "
+                            "1: all in this process); the results do not depend on it")
     group.add_argument("--draw", action="store_true",
                        help="grid: the simulated TEO draws the first seed's Content and NPST paths on its wall")
 
@@ -103,10 +107,9 @@ def describe(result) -> str:
 def run(args: argparse.Namespace) -> int:
     import torch
 
-    from policies.npst.dqn import load_or_train
     from policies.npst.presets import POLICIES, get_preset
-    from policies.npst.recording import NpstRecording, visit_counts
-    from policies.npst.tables import measure, targets
+    from policies.npst.recording import NpstRecording
+    from policies.npst.workers import job_pool, pool_map, train_missing
 
     torch.set_num_threads(max(1, args.threads))
     quick = bool(getattr(args, "quick", False))
@@ -116,49 +119,67 @@ def run(args: argparse.Namespace) -> int:
     began = time.perf_counter()
     print(f"npst bench npst: {'quick' if quick else 'full'} run, preset '{preset_name}', policy seed {args.policy_seed}, "
           f"first NPST seed {first_seed}; policies missing under {args.npst_checkpoints} are trained first")
+    try:
+        presets = {task: get_preset(preset_name, task) for task in tasks}
+    except ValueError as error:
+        log.error("%s", error)
+        return 2
     recording = NpstRecording(args.record) if args.record else None
     try:
-        for task in tasks:
-            try:
-                preset = get_preset(preset_name, task)
-            except ValueError as error:
-                log.error("%s", error)
-                return 2
-            started = time.perf_counter()
-            policies = {p: load_or_train(preset, p, args.policy_seed, args.npst_checkpoints, progress=True)
-                        for p in POLICIES}
-            trained_in = time.perf_counter() - started
-            runs = args.npst_runs or preset.npst_runs
-            result = measure(task, policies, runs, first_seed, keep_frames=2 if recording else 0)
-            table = format_table(result)
-            print(f"\n{TABLE_TITLES[task]} (policies ready in {trained_in:.0f} s, measured in "
-                  f"{time.perf_counter() - started - trained_in:.0f} s)")
-            print(table)
-            print(describe(result))
-            for text, met in targets(result):
-                print(f"  [{'met' if met else 'MISSED'}] {text}")
-            if recording is not None:
-                recording.text(f"{task}/table", f"{TABLE_TITLES[task]}\n\n{table}\n\n{describe(result)}")
-                for row in result.rows.values():
-                    for episode in row.episodes:
-                        if episode.frames:
-                            recording.episode(task, episode)
-                if task == "grid":
-                    shape = (preset.height, preset.width)
-                    for label in ROW_ORDER:
-                        counts = visit_counts(result.rows[label].episodes, shape)
-                        recording.heat_map(label, counts, preset.grid_target)
-                        if label != "Content":
-                            print(f"  visits of {label} over {runs} runs (rows top to bottom; target "
-                                  f"{preset.grid_target}): " + heat_summary(counts, preset.grid_target))
-            if task == "grid" and getattr(args, "draw", False):
-                draw_on_teo(result, preset, first_seed, recording)
+        with job_pool(args.jobs, args.threads) as pool:
+            if pool is not None:
+                started = time.perf_counter()
+                print(f"training the missing policies in {args.jobs} worker processes")
+                train_missing(pool, [(presets[t], p) for t in tasks for p in POLICIES], args.policy_seed,
+                              args.npst_checkpoints)
+                print(f"all policies ready in {time.perf_counter() - started:.0f} s")
+            for task in tasks:
+                measure_task(args, presets[task], first_seed, pool_map(pool), recording)
     finally:
         if recording is not None:
             recording.close()
             print(f"\nrecording: {args.record}")
     print(f"\ndone in {time.perf_counter() - began:.1f} s")
     return 0
+
+
+def measure_task(args: argparse.Namespace, preset, first_seed: int, map_function, recording) -> None:
+    """One task's table (training what is still missing here), its recording and TEO's drawing."""
+    from policies.npst.dqn import load_or_train
+    from policies.npst.presets import POLICIES
+    from policies.npst.recording import visit_counts
+    from policies.npst.tables import measure, targets
+
+    task = preset.task
+    started = time.perf_counter()
+    policies = {p: load_or_train(preset, p, args.policy_seed, args.npst_checkpoints, progress=True)
+                for p in POLICIES}
+    trained_in = time.perf_counter() - started
+    runs = args.npst_runs or preset.npst_runs
+    result = measure(task, policies, runs, first_seed, 2 if recording else 0, map_function)
+    table = format_table(result)
+    print(f"\n{TABLE_TITLES[task]} (policies ready in {trained_in:.0f} s, measured in "
+          f"{time.perf_counter() - started - trained_in:.0f} s)")
+    print(table)
+    print(describe(result))
+    for text, met in targets(result):
+        print(f"  [{'met' if met else 'MISSED'}] {text}")
+    if recording is not None:
+        recording.text(f"{task}/table", f"{TABLE_TITLES[task]}\n\n{table}\n\n{describe(result)}")
+        for row in result.rows.values():
+            for episode in row.episodes:
+                if episode.frames:
+                    recording.episode(task, episode)
+        if task == "grid":
+            shape = (preset.height, preset.width)
+            for label in ROW_ORDER:
+                counts = visit_counts(result.rows[label].episodes, shape)
+                recording.heat_map(label, counts, preset.grid_target)
+                if label != "Content":
+                    print(f"  visits of {label} over {runs} runs (rows top to bottom; target "
+                          f"{preset.grid_target}): " + heat_summary(counts, preset.grid_target))
+    if task == "grid" and getattr(args, "draw", False):
+        draw_on_teo(result, preset, first_seed, recording)
 
 
 DRAWN_ROWS = ("Content", "Nervous NPST", "Fall NPST")

@@ -32,6 +32,7 @@ over the states the run acted in; L_style as ||w_G - w_S||_2 when G acts, averag
 from __future__ import annotations
 
 import copy
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -60,6 +61,7 @@ class Episode:
     q_policy: list[np.ndarray] = field(default_factory=list)
     q_content: list[np.ndarray] = field(default_factory=list)
     frames: list[np.ndarray] = field(default_factory=list)
+    seconds: float = 0.0  # wall time of the episode (of the whole run, for an NPST run)
 
     @property
     def mean_content(self) -> float:
@@ -143,6 +145,7 @@ def state_bank(preset: Preset, content: nn.Module, seed: int) -> list[np.ndarray
 def npst_run(preset: Preset, content: nn.Module, style: nn.Module, seed: int, label: str = "NPST",
              keep_frames: bool = False, style_norm: str = "unsquared") -> tuple[Episode, nn.Module]:
     """Algorithm 8 from the evaluation start of ``seed``; returns the run's episode and the final G."""
+    began = time.perf_counter()
     torch.manual_seed(seed)
     rng = np.random.default_rng([seed, 8])
     generated = copy.deepcopy(style)
@@ -188,4 +191,5 @@ def npst_run(preset: Preset, content: nn.Module, style: nn.Module, seed: int, la
             episode.frames.append(game.frame())
         episode.won, episode.steps = bool(game.won), game.steps
     generated.eval()
+    episode.seconds = time.perf_counter() - began
     return episode, generated

@@ -141,12 +141,12 @@ def train_policy(preset: Preset, policy: str, seed: int = 0, directory: Path = D
     mdp = latent_mdp(preset, policy)
     demos = demonstrate(preset, policy, mdp, seed)
     irl = maxent_irl(mdp, demos, preset, preset.iterations_for(policy), seed)
-    reward = irl.normalised
+    reward = irl.normalised * (1.0 if policy == "content" else preset.style_reward_scale)
     game = make_game(preset)
     torch.manual_seed(seed * 10 + POLICY_INDEX[policy])  # each policy its own initial weights
     net = QNetwork(preset, game.n_actions)
     target = copy.deepcopy(net) if preset.target_sync else net
-    optimiser = torch.optim.Adam(net.parameters(), lr=preset.lr)
+    optimiser = torch.optim.Adam(net.parameters(), lr=preset.lr, foreach=True)  # the same steps as the default, faster
     rng = np.random.default_rng([seed, 3])
     obs_shape = preset.observation_shape
     replay = Replay(preset.replay, obs_shape)

@@ -41,6 +41,7 @@ class Preset:
     irl_iterations: tuple[tuple[str, int], ...] = ()  # per policy; catch: content 5, styles 2; grid: 5 each
     irl_hidden: tuple[int, ...] = (32, 32)  # reward network over phi(s) (ours)
     irl_value_iterations: int = 100  # soft value iteration sweeps (gamma 0.9: 0.9^100 ~ 3e-5)
+    style_reward_scale: float = 1.0  # the styles' normalised IRL rewards times this before the DQN (ours; see FAST_GRID)
     # -- DQN
     conv: tuple[tuple[int, int, int], ...] = ((32, 8, 4), (64, 4, 2), (64, 3, 1))  # (channels, kernel, stride)
     pool: int = 2  # max-pool after the first convolution (ceil mode: the last rows, the paddle's, stay in)
@@ -102,10 +103,16 @@ FAST_CHANGES = {
 # takes it away (about 3 in weight space on these networks), so G would act as S throughout. A shorter
 # first step lets the content steps through at about the same L_style; the grid takes ten iterations
 # per step, so each is shorter again (docs/experiments.md has the measured wins per step length).
-FAST_CATCH = THESIS_CATCH.replace(name="fast", training_epochs=1_000, lbfgs_step=0.1, **FAST_CHANGES)
+FAST_CATCH = THESIS_CATCH.replace(name="fast", training_epochs=1_000, lbfgs_step=0.05, **FAST_CHANGES)
+# On the grid the styles earn their reward on nearly every step, Content once, at the target: their
+# Q-values are about 1 / (1 - gamma) = 10 against Content's 0.2 at the start, and one episode of content
+# steps from G = S could not bring G's down to Content's scale, let alone to its 0.02 gaps between
+# moves (0 % wins). The styles' rewards times 1 - gamma put a reward earned on every step on Content's
+# scale (docs/experiments.md). Content's moves then differ by a few hundredths in Q, and one episode
+# of content steps at lr 0.01 leaves G's argmax off Content's: lr 0.05, chosen on NPST seeds 100-109.
 FAST_GRID = THESIS_GRID.replace(name="fast", training_epochs=800, exploration_epochs=50, **{
     **FAST_CHANGES, "epsilon_start": 0.9, "conv": ((16, 3, 2),), "hidden": 64, "lr": 3e-3, "gamma": 0.9,
-    "double": True, "lbfgs_step": 0.03})
+    "double": True, "lbfgs_step": 0.03, "style_reward_scale": 0.1, "npst_lr": 0.05})
 QUICK_CATCH = FAST_CATCH.replace(name="quick", training_epochs=400, exploration_epochs=30)
 QUICK_GRID = FAST_GRID.replace(name="quick", training_epochs=300, exploration_epochs=30)
 

@@ -18,10 +18,11 @@ from typing import Any
 
 import numpy as np
 
-from policies.npst.algorithm8 import Episode, npst_run, play
+from policies.npst.algorithm8 import Episode, play
 from policies.npst.dqn import TrainedPolicy
 from policies.npst.networks import weight_distance
 from policies.npst.presets import STYLES, Preset
+from policies.npst.workers import MapFunction, npst_episodes
 
 # Tables 13 and 14 as the issue quotes them (means over 10 NPST runs); None where the thesis has "-".
 # A value is a number, None, or (for Content's L_style) one distance per style.
@@ -71,8 +72,11 @@ class TaskResult:
 
 
 def measure(task: str, policies: dict[str, TrainedPolicy], runs: int, first_seed: int = 0,
-            keep_frames: int = 0) -> TaskResult:
-    """Every row of the task's table; ``keep_frames`` runs per row keep their frames for the recording."""
+            keep_frames: int = 0, map_function: MapFunction = map) -> TaskResult:
+    """Every row of the task's table; ``keep_frames`` runs per row keep their frames for the recording.
+
+    The NPST runs go through ``map_function`` (:func:`~policies.npst.workers.pool_map`: worker processes).
+    """
     content = policies["content"]
     preset = content.preset
     seeds = list(range(first_seed, first_seed + runs))
@@ -89,12 +93,10 @@ def measure(task: str, policies: dict[str, TrainedPolicy], runs: int, first_seed
                     for i, s in enumerate(seeds)]
         result.rows[label] = Row(label, episodes, None, [e.mean_content for e in episodes], time.perf_counter() - began)
     for style in STYLES:
-        began = time.perf_counter()
         label = f"{style.capitalize()} NPST"
-        episodes = [npst_run(preset, content.net, policies[style].net, s, label, i < keep_frames)[0]
-                    for i, s in enumerate(seeds)]
+        episodes = npst_episodes(map_function, preset, content.net, policies[style].net, seeds, label, keep_frames)
         result.rows[label] = Row(label, episodes, [e.mean_style for e in episodes], [e.mean_content for e in episodes],
-                                 (time.perf_counter() - began) / len(seeds))
+                                 float(np.mean([e.seconds for e in episodes])))
     return result
 
 
@@ -110,9 +112,13 @@ def targets(result: TaskResult) -> list[tuple[str, bool]]:
         assert npst.l_content is not None and npst.l_style is not None and alone.l_content is not None
         out.append((f"{style} NPST: L_content {np.mean(npst.l_content):.3g} < the style's {np.mean(alone.l_content):.3g}",
                     np.mean(npst.l_content) < np.mean(alone.l_content)))
-        out.append((f"{style} NPST: L_style {np.mean(npst.l_style):.3g} far below Content's {content_style[style]:.3g} "
-                    "(under a tenth)", np.mean(npst.l_style) < 0.1 * content_style[style]))
-        thesis_wins = THESIS[result.task][f"{style.capitalize()} NPST"]["wins"]
+        # absolute L_style depends on the parameter count; its ratio to Content's does not
+        thesis = THESIS[result.task]
+        thesis_ratio = thesis[f"{style.capitalize()} NPST"]["l_style"] / thesis["Content"]["l_style"][STYLES.index(style)]
+        ratio = np.mean(npst.l_style) / content_style[style]
+        out.append((f"{style} NPST: L_style {np.mean(npst.l_style):.3g} is {ratio:.3f} of Content's {content_style[style]:.3g}"
+                    f", at most the thesis' ratio {thesis_ratio:.3f}", ratio <= thesis_ratio))
+        thesis_wins = thesis[f"{style.capitalize()} NPST"]["wins"]
         out.append((f"{style} NPST: wins {np.mean(npst.wins):.0f} % >= the thesis' {thesis_wins} %",
                     np.mean(npst.wins) >= thesis_wins))
     return out

@@ -42,3 +42,14 @@ def test_epsilon_schedule():
     assert epsilon(preset, 0) == 1.0 and epsilon(preset, 99) == 1.0  # exploration epochs: random actions
     assert epsilon(preset, 100) == 0.1
     assert abs(epsilon(preset, 1099) - 1e-5) < 1e-12
+
+
+def test_the_grid_styles_rewards_are_scaled_and_contents_is_not(tmp_path):
+    preset = _tiny("grid")
+    assert preset.style_reward_scale == 0.1
+    content = train_policy(preset, "content", 0, tmp_path, resume=False, progress=False, epochs=1)
+    fall = train_policy(preset, "fall", 0, tmp_path, resume=False, progress=False, epochs=1)
+    unscaled = train_policy(preset.replace(style_reward_scale=1.0), "fall", 0, tmp_path / "u", resume=False,
+                            progress=False, epochs=1)
+    assert content.reward.max() == 1.0 and unscaled.reward.max() == 1.0
+    assert np.allclose(fall.reward, 0.1 * unscaled.reward)
