@@ -15,9 +15,9 @@ def test_thesis_preset_is_table_15():
     assert (r.content, r.style, r.position, r.endpoint, r.velocity) == (100, 1, 0.1, 1, 20)
 
 
-def test_both_presets_by_name_and_round_trip():
-    assert set(PRESETS) == {"thesis", "cpu", "sliding"}
-    for preset in (THESIS, CPU):
+def test_every_preset_by_name_and_round_trip():
+    assert set(PRESETS) == {"thesis", "cpu", "sliding", "backprop"}
+    for preset in PRESETS.values():
         assert get_preset(preset.name) is preset
         assert preset_from_dict(preset_to_dict(preset)) == preset
     with pytest.raises(ValueError, match="unknown preset"):
