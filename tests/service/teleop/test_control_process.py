@@ -52,8 +52,10 @@ def test_the_loop_tracks_commands_from_the_bus_and_styles_are_asked_of_its_stage
         client.watch()
         send_for(client, 1.5, (0.55, 0.1, 0.45))
         assert daemon.mode.status == Status.TRACKING
+        # the last commands may still be on the bus, or accepted after this state was published
+        assert wait_for(lambda: client.state(fresh=True)["accepted"] == daemon.mode.inbox.accepted)
         state = client.state(fresh=True)
-        assert state["accepted"] == daemon.mode.inbox.accepted > 100
+        assert state["accepted"] > 100
         assert max(abs(a - b) for a, b in zip(state["ee_position"], (0.55, 0.1, 0.45))) < 0.01
         refused = client.style("proud")
         assert not refused["ok"] and "unknown style" in refused["error"]
