@@ -24,6 +24,7 @@ import numpy as np
 
 TABLE_TITLES = {"catch": "Table 13 - catch-ball", "grid": "Table 14 - grid-world"}
 ROW_ORDER = ("Content", "Nervous style", "Fall style", "Nervous NPST", "Fall NPST")
+DEFAULT_BOARD_CONFIG = Path(__file__).resolve().parents[2] / "config" / "teo-board.yaml"
 
 log = logging.getLogger(__name__)
 
@@ -43,6 +44,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                             "1: all in this process); the results do not depend on it")
     group.add_argument("--draw", action="store_true",
                        help="grid: the simulated TEO draws the first seed's Content and NPST paths on its wall")
+    group.add_argument("--board-config", type=Path, default=DEFAULT_BOARD_CONFIG, metavar="FILE.yaml",
+                       help="--draw's board on TEO's wall: cell size, centre, lift, IK (default "
+                            "config/teo-board.yaml; its size is the grid game's)")
 
 
 def _mean_sd(values, digits: int = 2) -> str:
@@ -121,6 +125,11 @@ def run(args: argparse.Namespace) -> int:
           f"first NPST seed {first_seed}; policies missing under {args.npst_checkpoints} are trained first")
     try:
         presets = {task: get_preset(preset_name, task) for task in tasks}
+        if getattr(args, "draw", False) and "grid" in presets:  # a bad board file fails now, not after the runs
+            from policies.npst.teo_drawing import load_board_config
+
+            grid = presets["grid"]
+            load_board_config(args.board_config, rows=grid.height, columns=grid.width)
     except ValueError as error:
         log.error("%s", error)
         return 2
@@ -179,7 +188,7 @@ def measure_task(args: argparse.Namespace, preset, first_seed: int, map_function
                     print(f"  visits of {label} over {runs} runs (rows top to bottom; target "
                           f"{preset.grid_target}): " + heat_summary(counts, preset.grid_target))
     if task == "grid" and getattr(args, "draw", False):
-        draw_on_teo(result, preset, first_seed, recording)
+        draw_on_teo(result, preset, first_seed, recording, getattr(args, "board_config", DEFAULT_BOARD_CONFIG))
 
 
 DRAWN_ROWS = ("Content", "Nervous NPST", "Fall NPST")
@@ -190,12 +199,12 @@ def _cells(cells) -> str:
     return "-".join(f"({r},{c})" for r, c in cells)
 
 
-def draw_on_teo(result, preset, seed: int, recording) -> None:
-    """The simulated TEO draws each of :data:`DRAWN_ROWS`' grid path of NPST seed ``seed`` on a board
-    of the preset's size on its wall; prints the intended and the measured cells."""
-    from policies.npst.teo_drawing import TeoBoardConfig, TeoDrawer
+def draw_on_teo(result, preset, seed: int, recording, board_config: Path = DEFAULT_BOARD_CONFIG) -> None:
+    """The simulated TEO draws each of :data:`DRAWN_ROWS`' grid path of NPST seed ``seed`` on the board
+    of ``board_config``, sized as the preset's game, on its wall; prints the intended and the measured cells."""
+    from policies.npst.teo_drawing import TeoDrawer, load_board_config
 
-    drawer = TeoDrawer(TeoBoardConfig(rows=preset.height, columns=preset.width))
+    drawer = TeoDrawer(load_board_config(board_config, rows=preset.height, columns=preset.width))
     size = drawer.config.cell_size
     print(f"\nTEO draws the grid paths of seed {seed} on its wall ({preset.height} x {preset.width} board of "
           f"{size * 100:.0f} cm cells at {[round(v, 2) for v in drawer.config.centre]} m; cells measured from "

@@ -21,13 +21,15 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import mujoco
 import numpy as np
 
 from policies.cgda.motion import JointMotion, MotionLimits
 from policies.config_fields import bounded
-from service.config import IkConfig, JointLimits
+from service.config import IkConfig, JointLimits, read_yaml
+from service.config_schema import ConfigError, build
 from service.robots.ik import DifferentialIK
 from service.robots.teo import JOINT_NAMES, TeoBackend, TeoConfig, TeoMentalSimulator
 
@@ -113,6 +115,21 @@ def _distance_to_polyline(points: np.ndarray, vertices: np.ndarray) -> np.ndarra
     along = np.clip(np.einsum("ksj,sj->ks", points[:, None, :] - starts[None], direction) / length2, 0.0, 1.0)
     nearest = starts[None] + along[..., None] * direction[None]
     return np.linalg.norm(points[:, None, :] - nearest, axis=2).min(axis=1)
+
+
+def load_board_config(path: str | Path, rows: int, columns: int) -> TeoBoardConfig:
+    """The board of a YAML file (``config/teo-board.yaml``'s keys, every one optional) sized
+    ``rows`` x ``columns``, the grid game's; a file that names another size is an error."""
+    data = read_yaml(path)
+    if data is None:
+        data = {}
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: the board config must be a mapping, got {type(data).__name__}")
+    for key, wanted in (("rows", rows), ("columns", columns)):
+        if key in data and data[key] != wanted:
+            raise ConfigError(f"{path}: board {key} is {data[key]}, but the grid game has {wanted}; "
+                              f"leave {key} out (the game's size is used)")
+    return build(TeoBoardConfig, {**data, "rows": rows, "columns": columns}, "board")
 
 
 class TeoBoard:

@@ -45,3 +45,11 @@ def test_bench_is_wired_into_the_cli():
     assert args.target == "npst" and args.quick and args.record == Path("x.rrd")
     args = build_parser().parse_args(["train-discrete", "--task", "grid", "--policy", "fall"])
     assert args.task == "grid" and args.policy == "fall" and args.preset == "fast"
+
+
+def test_a_bad_board_file_stops_the_bench_before_any_training(tmp_path):
+    board = tmp_path / "board.yaml"
+    board.write_text("cell_size: -1\n")
+    argv = ["--quick", "--draw", "--board-config", str(board), "--npst-checkpoints", str(tmp_path / "ck")]
+    assert bench_npst.main(argv) == 2
+    assert not (tmp_path / "ck").exists()

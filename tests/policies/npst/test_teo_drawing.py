@@ -10,7 +10,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from policies.npst.teo_drawing import TeoBoard, TeoBoardConfig, TeoDrawer
+from policies.npst.teo_drawing import TeoBoard, TeoBoardConfig, TeoDrawer, load_board_config
+from service.config_schema import ConfigError
+
+SHIPPED_BOARD = Path(__file__).resolve().parents[3] / "config" / "teo-board.yaml"
 
 
 @pytest.fixture(scope="module")
@@ -26,6 +29,31 @@ def test_the_default_board_is_the_thesis_16_by_16():
 def test_a_board_without_cells_is_refused():
     with pytest.raises(ValueError, match="at least one cell"):
         TeoBoardConfig(rows=0)
+
+
+def test_the_shipped_board_file_is_the_defaults_at_the_games_size():
+    assert load_board_config(SHIPPED_BOARD, rows=5, columns=5) == TeoBoardConfig(rows=5, columns=5)
+
+
+def test_a_board_file_sets_what_it_names_and_keeps_the_rest(tmp_path):
+    path = tmp_path / "board.yaml"
+    path.write_text("cell_size: 0.015\ncentre: [0.6, -0.4, 0.55]\n")
+    config = load_board_config(path, rows=16, columns=16)
+    assert (config.cell_size, config.centre, config.lift) == (0.015, [0.6, -0.4, 0.55], TeoBoardConfig().lift)
+
+
+@pytest.mark.parametrize("text, message", [
+    ("cell_size: 5.0\n", "cell_size"),  # past its bound
+    ("centre: [0.6, 0.5]\n", "centre"),  # two numbers
+    ("brush: 1\n", "brush"),  # unknown key
+    ("rows: 8\n", "grid game has 16"),  # another size than the game's
+    ("- 1\n", "mapping"),
+])
+def test_a_bad_board_file_is_refused_with_the_key_named(tmp_path, text, message):
+    path = tmp_path / "board.yaml"
+    path.write_text(text)
+    with pytest.raises(ConfigError, match=message):
+        load_board_config(path, rows=16, columns=16)
 
 
 def test_cell_centres_map_back_to_their_cells():
