@@ -5,8 +5,10 @@ import torch
 
 from policies.npst3.evaluation.controls import OperatorControl, make_control
 from policies.npst3.evaluation.rollout import roll_out
+from policies.npst3.networks import Actor
 from policies.npst3.online import OnlineStyleTransfer
 from policies.npst3.policy_file import load_policy
+from policies.npst3.presets import CPU
 from tests.helpers import REPO
 
 WEIGHTS = REPO / "policies" / "weights"
@@ -40,12 +42,28 @@ def test_the_smoother_and_the_simulated_panda_follow_the_operator_with_a_lag():
     assert not np.allclose(executed.executed_mm, smoothed.executed_mm[:20])  # the arm is not the set-point
 
 
-def test_a_shipped_policy_runs_online_with_window_starts_recorded():
-    torch.set_num_threads(1)
-    policy = load_policy(WEIGHTS / "calm.pt")
+def _assert_runs_online_within_its_offset_limit(policy: Actor) -> np.ndarray:
+    """Roll a policy out on a line; return the steps where its windows started."""
     rollout = roll_out(OnlineStyleTransfer(policy), _line(110), "ideal")
-    starts = np.flatnonzero(rollout.window_starts)
-    assert starts[0] == 1 and len(starts) >= 2 and np.all(np.diff(starts) == starts[1] - starts[0])
     assert rollout.window_steps_in.max() >= 40
     offset = np.abs(rollout.executed_mm - rollout.operator_mm)
     assert offset.max() <= max(policy.offset_limits_mm) + 1e-6
+    return np.flatnonzero(rollout.window_starts)
+
+
+def test_a_shipped_policy_runs_online_and_records_its_window_starts():
+    torch.set_num_threads(1)
+    policy = load_policy(WEIGHTS / "calm.pt")
+    starts = _assert_runs_online_within_its_offset_limit(policy)
+    if OnlineStyleTransfer(policy).sliding:
+        assert starts.tolist() == [1]  # a sliding window opens once and never restarts
+    else:
+        assert len(starts) >= 2
+
+
+def test_a_restarting_policy_records_a_window_start_every_window():
+    torch.manual_seed(0)
+    actor = Actor(CPU).eval()  # an untrained real actor: only the window bookkeeping is under test
+    actor.info = {"style": "calm", "preset": CPU}
+    starts = _assert_runs_online_within_its_offset_limit(actor)
+    assert starts[0] == 1 and len(starts) >= 2 and np.all(np.diff(starts) == starts[1] - starts[0])
