@@ -23,6 +23,14 @@ def _row(label: str, values: np.ndarray, overall: float, width: int) -> str:
     return f"{label:{width}}{cells}{100 * overall:7.0f}%"
 
 
+FORCED_CHOICE_NOT_JUDGED = "not judged: it gives each style once, so it needs policies of two styles or more"
+
+
+def forced_choice_judged(evaluation: StyleEvaluation) -> bool:
+    """Whether the forced choice ran: with one policy there is no choice to make, only an empty matrix."""
+    return len(evaluation.styles) >= 2
+
+
 def format_judges(evaluation: StyleEvaluation) -> str:
     styles = evaluation.judge_styles
     judged = [styles.index(s) for s in evaluation.styles]  # the margins count the styles with a policy
@@ -34,6 +42,9 @@ def format_judges(evaluation: StyleEvaluation) -> str:
     for name, matrix in evaluation.judges.items():
         lines.append(_row(f"{name}: takes, held out", diagonal(evaluation.held_out[name]),
                           pooled(evaluation.held_out[name]), width))
+        if name == "forced-choice" and not forced_choice_judged(evaluation):
+            verdicts.append(f"{name}: {FORCED_CHOICE_NOT_JUDGED} (got {', '.join(evaluation.styles)})")
+            continue
         policy = diagonal(matrix)
         lines.append(_row(f"{name}: policies", policy, pooled(matrix), width))
         best_control = np.zeros(len(styles))
@@ -126,7 +137,7 @@ def format_evaluation(evaluation: StyleEvaluation) -> str:
     parts = [f"NPST3 style evaluation on the {shapes} shapes ({', '.join(evaluation.shape_names)}; "
              f"{evaluation.settings.steps} samples at 10 Hz each)",
              format_judges(evaluation)]
-    if forced is not None:
+    if forced is not None and forced_choice_judged(evaluation):
         parts.append(format_confusion(np.round(forced).astype(np.int64), evaluation.judge_styles,
                                       "Forced choice, each style given once (cf. thesis Figure 28: 55% by 73 volunteers)"))
     parts += [format_motion(evaluation.motion, f"Motion targets (executed end effector, path "

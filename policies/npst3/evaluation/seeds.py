@@ -3,7 +3,8 @@ reported as mean ± sd per style, with the median seed's verdict (not only the b
 
 A seed's forced choice is made among it and the main evaluation's policies of the other styles (their
 runs on the same shapes, through the main evaluation's path); DTW and Laban judge its windows alone.
-Seeds are ranked by their judges' mean diagonal, and the median seed is the lower middle one.
+Seeds are ranked by their judges' mean diagonal, and the median seed is the lower middle one. Equal
+means are ordered by file name, and the report names the seeds tied with the median.
 """
 
 from __future__ import annotations
@@ -62,6 +63,12 @@ class StyleSeeds:
         ranked = sorted(self.seeds, key=lambda s: (s.judged, s.name))
         return ranked[(len(ranked) - 1) // 2]
 
+    @property
+    def tied_with_median(self) -> list[str]:
+        """The other seeds whose judges' mean equals the median's: the file-name order chose between them."""
+        median = self.median
+        return [s.name for s in self.seeds if s is not median and np.isclose(s.judged, median.judged)]
+
     def spread(self, judge: str) -> tuple[float, float]:
         values = [s.diagonals[judge] for s in self.seeds]
         return float(np.mean(values)), float(np.std(values))
@@ -108,6 +115,8 @@ def format_seeds(seeds: dict[str, StyleSeeds], path: str, judge_target: float = 
         verdict = "meets the targets" if not misses and judged else (
             "misses " + ", ".join(misses + ([] if judged else ["judges"])))
         total = len(seeds[style].seeds[0].motion.checks())
+        tied = ", ".join(Path(n).name for n in result.tied_with_median)
+        tie = f" (tied with {tied}, chosen by file name)" if tied else ""
         lines.append(f"{style:8}{len(result.seeds):>6}{cells}{f'{np.mean(met):.1f} of {total}':>13}  "
-                     f"{Path(median.name).name}: {verdict}")
+                     f"{Path(median.name).name}{tie}: {verdict}")
     return "\n".join(lines)

@@ -73,3 +73,14 @@ def test_style_fidelity_and_bad_settings():
         EvaluationSettings(steps=10)
     with pytest.raises(ValueError, match="no demonstration"):
         evaluate_styles({"proud": policy}, style_set(None, CPU, ("calm",)), net)
+
+
+def test_one_style_is_not_given_a_forced_choice_figure():
+    net = Autoencoder(channels=8).eval()
+    styles = ("happy", "calm", "sad", "angry")
+    settings = EvaluationSettings(steps=50, path="ideal", sweep_path="ideal", strengths=(0.5,))
+    evaluation = evaluate_styles(_policies(("sad",), net), style_set(None, CPU, styles), net, settings)
+    assert evaluation.judges["forced-choice"].sum() == 0  # one output: nothing to choose between
+    text = format_evaluation(evaluation)
+    assert "forced-choice: not judged" in text and "(got sad)" in text and "Figure 28" not in text
+    assert "dtw: diagonal" in text and "forced-choice: diagonal" not in text

@@ -33,10 +33,12 @@ def test_seeds_of_a_style_are_reported_with_their_median(tmp_path):
     seeds = evaluate_seeds(grouped, data, judges, reference, shapes, "ideal")
     calm = seeds["calm"]
     assert len(calm.seeds) == 2 and calm.spread("dtw")[1] == pytest.approx(0.0)  # the same file twice
-    assert calm.median.name.endswith("calm-seed1.pt")
+    assert calm.median.name.endswith("calm-seed1.pt")  # the same scores: file-name order decides, and says so
+    assert [Path(n).name for n in calm.tied_with_median] == ["calm-seed2.pt"] and seeds["sad"].tied_with_median == []
     assert all(0.0 <= v <= 1.0 for v in calm.seeds[0].diagonals.values())
     text = format_seeds(seeds, "ideal")
-    assert "median seed" in text and "calm-seed1.pt" in text and "± 0%" in text
+    assert "median seed" in text and "calm-seed1.pt (tied with calm-seed2.pt, chosen by file name)" in text
+    assert "± 0%" in text and "sad-episode1.pt:" in text
     with pytest.raises(ValueError, match="no policy files"):
         policy_files(_empty(tmp_path))
     with pytest.raises(FileNotFoundError):
