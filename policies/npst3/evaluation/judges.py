@@ -1,8 +1,10 @@
 """The judges of ``npst eval styles``, fitted on the takes, and what they make of motion windows.
 
-Three judges, none of them a training reward: DTW matching of speed profiles (:mod:`.dtw_judge`,
-on the raw motion), Laban Effort by nearest centroid (:mod:`.laban_judge`) and the thesis'
-forced choice over velocity spectra (:mod:`.forced_choice`). Each is cross-fitted over blocks of
+Four judges, none of them a training reward: DTW matching of speed profiles (:mod:`.dtw_judge`,
+on the raw motion), Laban Effort by nearest centroid (:mod:`.laban_judge`), the thesis' forced
+choice over velocity spectra (:mod:`.forced_choice`), and the path's shape (:mod:`.geometry_judge`).
+The first three read speeds, accelerations and jerks, which the ``v`` and ``kinematic`` reward terms
+match to the takes; the geometry judge reads only what no reward term does. Each is cross-fitted over blocks of
 the takes in time (:mod:`.folds`): its held-out accuracy counts only take windows it was not built
 from. New motion is judged by the judge built from all the take windows.
 
@@ -21,10 +23,11 @@ import numpy as np
 from policies.npst3.evaluation.dtw_judge import build_dtw_judge
 from policies.npst3.evaluation.folds import time_folds
 from policies.npst3.evaluation.forced_choice import build_spectrum_judge, forced_choice_confusion
+from policies.npst3.evaluation.geometry_judge import build_geometry_judge
 from policies.npst3.evaluation.laban_judge import build_laban_judge
 from policies.npst3.evaluation.parameters import JUDGE_PARAMETERS, JudgeParameters
 
-JUDGE_NAMES = ("dtw", "laban", "forced-choice")
+JUDGE_NAMES = ("dtw", "laban", "forced-choice", "geometry")
 
 
 class Judge(Protocol):
@@ -44,6 +47,8 @@ def build_judge(name: str, windows_by_style: dict[str, np.ndarray], parameters: 
         return build_laban_judge(windows_by_style, parameters.laban)
     if name == "forced-choice":
         return build_spectrum_judge(windows_by_style, parameters.forced_choice, parameters.rate_hz)
+    if name == "geometry":
+        return build_geometry_judge(windows_by_style, parameters.geometry)
     raise ValueError(f"unknown judge {name!r} (use one of {', '.join(JUDGE_NAMES)})")
 
 

@@ -37,6 +37,20 @@ class LabanJudgeParameters:
 
 
 @dataclass(frozen=True)
+class GeometryJudgeParameters:
+    """The path's turning and thickness, compared with each style's median by nearest centroid. Its two
+    descriptors were chosen among five shape descriptors (also directness over 5 s and over 1 s, and
+    flatness) by held-out accuracy on the takes alone, before any policy was judged with it."""
+
+    min_step_mm: float = 0.2  # steps shorter than this (2 mm/s at 10 Hz) have no direction to turn from
+    min_spread_mm2: float = 1e-6  # a window that does not move has thickness 0
+
+    def __post_init__(self) -> None:
+        if self.min_step_mm <= 0 or self.min_spread_mm2 <= 0:
+            raise ValueError("geometry min_step_mm and min_spread_mm2 must be positive")
+
+
+@dataclass(frozen=True)
 class ForcedChoiceParameters:
     """The thesis' questionnaire protocol (Figure 28), automated: each style is given exactly once among
     one output per style for the same content; the cost of giving a style to an output is the distance
@@ -61,6 +75,7 @@ class JudgeParameters:
     dtw: DtwJudgeParameters = field(default_factory=DtwJudgeParameters)
     laban: LabanJudgeParameters = field(default_factory=LabanJudgeParameters)
     forced_choice: ForcedChoiceParameters = field(default_factory=ForcedChoiceParameters)
+    geometry: GeometryJudgeParameters = field(default_factory=GeometryJudgeParameters)
 
     def __post_init__(self) -> None:
         if self.rate_hz <= 0:

@@ -43,7 +43,7 @@ def test_evaluation_judges_policies_beside_controls_and_formats_everything():
     policies = _policies(styles, net)
     settings = EvaluationSettings(steps=50, path="ideal", sweep_path="ideal", strengths=(0.5,))
     evaluation = evaluate_styles(policies, style_set(None, CPU, styles), net, settings)
-    assert set(evaluation.judges) == {"dtw", "laban", "forced-choice"}
+    assert set(evaluation.judges) == {"dtw", "laban", "forced-choice", "geometry"}
     assert set(evaluation.controls) == {"operator", "oscillator", "jitter"}
     for matrix in evaluation.judges.values():
         assert matrix.shape == (4, 4) and matrix.sum() == pytest.approx(4 * 6)  # 6 shapes x 1 window x 4 styles
