@@ -103,7 +103,10 @@ FAST_CHANGES = {
 # takes it away (about 3 in weight space on these networks), so G would act as S throughout. A shorter
 # first step lets the content steps through at about the same L_style; the grid takes ten iterations
 # per step, so each is shorter again (docs/experiments.md has the measured wins per step length).
-FAST_CATCH = THESIS_CATCH.replace(name="fast", training_epochs=1_000, lbfgs_step=0.05, **FAST_CHANGES)
+# On catch-ball, with the fast policies, the fall style is strong enough that one episode of content steps
+# at the thesis' lr 0.01 leaves G falling (0-10 % wins at any step length); lr 0.02 is the most wins that
+# keeps G's L_content clearly under the style's (docs/experiments.md).
+FAST_CATCH = THESIS_CATCH.replace(name="fast", training_epochs=1_000, lbfgs_step=0.02, npst_lr=0.02, **FAST_CHANGES)
 # On the grid the styles earn their reward on nearly every step, Content once, at the target: their
 # Q-values are about 1 / (1 - gamma) = 10 against Content's 0.2 at the start, and one episode of content
 # steps from G = S could not bring G's down to Content's scale, let alone to its 0.02 gaps between
@@ -113,7 +116,9 @@ FAST_CATCH = THESIS_CATCH.replace(name="fast", training_epochs=1_000, lbfgs_step
 FAST_GRID = THESIS_GRID.replace(name="fast", training_epochs=800, exploration_epochs=50, **{
     **FAST_CHANGES, "epsilon_start": 0.9, "conv": ((16, 3, 2),), "hidden": 64, "lr": 3e-3, "gamma": 0.9,
     "double": True, "lbfgs_step": 0.03, "style_reward_scale": 0.1, "npst_lr": 0.05})
-QUICK_CATCH = FAST_CATCH.replace(name="quick", training_epochs=400, exploration_epochs=30)
+# quick keeps the Algorithm 8 steps chosen with its own, less trained policies
+QUICK_CATCH = FAST_CATCH.replace(name="quick", training_epochs=400, exploration_epochs=30, npst_lr=0.01,
+                                 lbfgs_step=0.05)
 QUICK_GRID = FAST_GRID.replace(name="quick", training_epochs=300, exploration_epochs=30)
 
 PRESETS = {("thesis", "catch"): THESIS_CATCH, ("thesis", "grid"): THESIS_GRID,
