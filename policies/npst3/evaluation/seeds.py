@@ -89,6 +89,8 @@ def evaluate_seeds(grouped: dict[str, dict[str, Actor]], style_data: dict[str, S
             for judge_name, judge in judges.judges.items():
                 if judge_name == "forced-choice":
                     offered = dict(reference_windows) | {style: runs.windows}
+                    if len(offered) < 2:
+                        continue  # one output alone: no choice to make, and no figure to average in
                 else:
                     offered = {style: runs.windows}
                 matrix = judge_confusion(judge, offered, judges.parameters)

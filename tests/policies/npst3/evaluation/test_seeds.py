@@ -39,6 +39,9 @@ def test_seeds_of_a_style_are_reported_with_their_median(tmp_path):
     text = format_seeds(seeds, "ideal")
     assert "median seed" in text and "calm-seed1.pt (tied with calm-seed2.pt, chosen by file name)" in text
     assert "± 0%" in text and "sad-episode1.pt:" in text
+    alone = evaluate_seeds({"sad": grouped["sad"]}, data, judges, {"sad": reference["sad"]}, shapes, "ideal")["sad"]
+    assert set(alone.seeds[0].diagonals) == {"dtw", "laban", "geometry"}  # no forced choice with one style
+    assert "nan" not in format_seeds({"sad": alone}, "ideal")
     with pytest.raises(ValueError, match="no policy files"):
         policy_files(_empty(tmp_path))
     with pytest.raises(FileNotFoundError):
