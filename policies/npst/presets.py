@@ -117,9 +117,9 @@ FAST_GRID = THESIS_GRID.replace(name="fast", training_epochs=800, exploration_ep
     **FAST_CHANGES, "epsilon_start": 0.9, "conv": ((16, 3, 2),), "hidden": 64, "lr": 3e-3, "gamma": 0.9,
     "double": True, "lbfgs_step": 0.03, "style_reward_scale": 0.1, "npst_lr": 0.05})
 # quick keeps the Algorithm 8 steps chosen with its own, less trained policies
-QUICK_CATCH = FAST_CATCH.replace(name="quick", training_epochs=400, exploration_epochs=30, npst_lr=0.01,
+QUICK_CATCH = FAST_CATCH.replace(name="quick", training_epochs=300, exploration_epochs=30, npst_lr=0.01,
                                  lbfgs_step=0.05)
-QUICK_GRID = FAST_GRID.replace(name="quick", training_epochs=300, exploration_epochs=30)
+QUICK_GRID = FAST_GRID.replace(name="quick", training_epochs=225, exploration_epochs=30)
 
 PRESETS = {("thesis", "catch"): THESIS_CATCH, ("thesis", "grid"): THESIS_GRID,
            ("fast", "catch"): FAST_CATCH, ("fast", "grid"): FAST_GRID,
