@@ -11,8 +11,9 @@ The episodes, the reward and the actor are the environment's (environment.py): a
 rollout's return is StyleEpisode's for the same actor and episode. Every hyperparameter is a preset field
 (``backprop_*``, presets.py). Per iteration: draw a batch of episodes, roll the actor out on all of them at
 once, sum their rewards, step Adam on minus the mean return (global gradient norm clipped), then log,
-snapshot and checkpoint. A run is fully determined by (preset, style data, loss network, seed), and a run
-stopped and resumed gives the same weights as one that never stopped.
+snapshot and checkpoint. On one machine a run is fully determined by (preset, style data, loss network, seed),
+and a run stopped and resumed gives the same weights as one that never stopped. On another machine the float
+kernels round differently and 600 iterations through the rollout amplify it: expect other weights (README).
 """
 
 from __future__ import annotations
