@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from policies.npst3.evaluation.centroids import centroid_distances, fit_centroids
 from policies.npst3.evaluation.parameters import ForcedChoiceParameters
 
 MAX_EXHAUSTIVE = 8  # 8! = 40320 assignments per group; more styles than this are refused
@@ -49,19 +50,13 @@ class SpectrumJudge:
 
     def costs(self, windows: np.ndarray) -> np.ndarray:
         """(N, len(styles)): distance of each window's band powers to each style's median."""
-        x = band_powers(windows, self.parameters, self.rate_hz)
-        return np.linalg.norm((x[:, None, :] - self.centroids[None]) / self.scale, axis=2)
+        return centroid_distances(band_powers(windows, self.parameters, self.rate_hz), self.centroids, self.scale)
 
 
 def build_spectrum_judge(windows_by_style: dict[str, np.ndarray], parameters: ForcedChoiceParameters,
                          rate_hz: float) -> SpectrumJudge:
-    empty = [s for s, w in windows_by_style.items() if len(w) == 0]
-    if empty:
-        raise ValueError(f"no take windows for style(s) {', '.join(empty)}")
-    powers = [band_powers(w, parameters, rate_hz) for w in windows_by_style.values()]
-    centroids = np.stack([np.median(p, axis=0) for p in powers])
-    spread = np.mean([np.subtract(*np.percentile(p, [75, 25], axis=0)) for p in powers], axis=0)
-    return SpectrumJudge(tuple(windows_by_style), centroids, np.maximum(spread, 1e-6), parameters, rate_hz)
+    styles, centroids, scale = fit_centroids(windows_by_style, lambda w: band_powers(w, parameters, rate_hz))
+    return SpectrumJudge(styles, centroids, scale, parameters, rate_hz)
 
 
 def assignment_shares(costs: np.ndarray, tie_tolerance: float) -> np.ndarray:

@@ -24,9 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from policies.npst3.evaluation.centroids import centroid_distances, fit_centroids
 from policies.npst3.evaluation.parameters import GeometryJudgeParameters
-
-DESCRIPTORS = ("turning", "thickness")
 
 
 def geometry_descriptors(windows: np.ndarray, parameters: GeometryJudgeParameters) -> np.ndarray:
@@ -58,16 +57,10 @@ class GeometryJudge:
 
     def costs(self, windows: np.ndarray) -> np.ndarray:
         """(N, len(styles)): scaled Euclidean distance to each style's median descriptors."""
-        x = geometry_descriptors(windows, self.parameters)
-        return np.linalg.norm((x[:, None, :] - self.centroids[None]) / self.scale, axis=2)
+        return centroid_distances(geometry_descriptors(windows, self.parameters), self.centroids, self.scale)
 
 
 def build_geometry_judge(windows_by_style: dict[str, np.ndarray],
                          parameters: GeometryJudgeParameters) -> GeometryJudge:
-    empty = [s for s, w in windows_by_style.items() if len(w) == 0]
-    if empty:
-        raise ValueError(f"no take windows for style(s) {', '.join(empty)}")
-    described = [geometry_descriptors(w, parameters) for w in windows_by_style.values()]
-    centroids = np.stack([np.median(d, axis=0) for d in described])
-    spread = np.mean([np.subtract(*np.percentile(d, [75, 25], axis=0)) for d in described], axis=0)
-    return GeometryJudge(tuple(windows_by_style), centroids, np.maximum(spread, 1e-6), parameters)
+    styles, centroids, scale = fit_centroids(windows_by_style, lambda w: geometry_descriptors(w, parameters))
+    return GeometryJudge(styles, centroids, scale, parameters)

@@ -4,8 +4,8 @@ Four judges, none of them a training reward: DTW matching of speed profiles (:mo
 on the raw motion), Laban Effort by nearest centroid (:mod:`.laban_judge`), the thesis' forced
 choice over velocity spectra (:mod:`.forced_choice`), and the path's shape (:mod:`.geometry_judge`).
 The first three read speeds, accelerations and jerks, which the ``v`` and ``kinematic`` reward terms
-match to the takes; the geometry judge reads only what no reward term does. Each is cross-fitted over blocks of
-the takes in time (:mod:`.folds`): its held-out accuracy counts only take windows it was not built
+match to the takes; the geometry judge reads turning and thickness, which no term matches (turning is
+bounded by the accelerations, see its module). Each is cross-fitted over blocks of the takes in time (:mod:`.folds`): its held-out accuracy counts only take windows it was not built
 from. New motion is judged by the judge built from all the take windows.
 
 A judge's confusion matrix has the intended style in rows and the one recognised in columns.
@@ -28,6 +28,11 @@ from policies.npst3.evaluation.laban_judge import build_laban_judge
 from policies.npst3.evaluation.parameters import JUDGE_PARAMETERS, JudgeParameters
 
 JUDGE_NAMES = ("dtw", "laban", "forced-choice", "geometry")
+
+
+def forced_choice_possible(styles_offered: int) -> bool:
+    """The forced choice gives each offered style once: one output alone cannot be told from anything."""
+    return styles_offered >= 2
 
 
 class Judge(Protocol):
@@ -67,7 +72,7 @@ def judge_confusion(judge: Judge, windows_by_intended: dict[str, np.ndarray],
         counts = {len(w) for w in windows_by_intended.values()}
         if len(counts) > 1:
             raise ValueError(f"forced choice needs as many windows for every style, got {sorted(counts)}")
-        if len(offered) < 2 or counts == {0}:
+        if not forced_choice_possible(len(offered)) or counts == {0}:
             return matrix
         costs = np.stack([judge.costs(w)[:, offered] for w in windows_by_intended.values()], axis=1)
         matrix[np.ix_(offered, offered)] = forced_choice_confusion(costs, parameters.forced_choice.tie_tolerance)

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from policies.npst3.evaluation.centroids import centroid_distances, fit_centroids
 from policies.npst3.evaluation.parameters import LabanJudgeParameters
 
 EFFORTS = ("weight", "time", "space", "flow")
@@ -55,15 +56,11 @@ class LabanJudge:
 
     def costs(self, windows: np.ndarray) -> np.ndarray:
         """(N, len(styles)): scaled Euclidean distance to each style's median Effort."""
-        x = _compared(effort_descriptors(windows, self.parameters), self.parameters)
-        return np.linalg.norm((x[:, None, :] - self.centroids[None]) / self.scale, axis=2)
+        return centroid_distances(_compared(effort_descriptors(windows, self.parameters), self.parameters),
+                                  self.centroids, self.scale)
 
 
 def build_laban_judge(windows_by_style: dict[str, np.ndarray], parameters: LabanJudgeParameters) -> LabanJudge:
-    empty = [s for s, w in windows_by_style.items() if len(w) == 0]
-    if empty:
-        raise ValueError(f"no take windows for style(s) {', '.join(empty)}")
-    compared = [_compared(effort_descriptors(w, parameters), parameters) for w in windows_by_style.values()]
-    centroids = np.stack([np.median(c, axis=0) for c in compared])
-    spread = np.mean([np.subtract(*np.percentile(c, [75, 25], axis=0)) for c in compared], axis=0)
-    return LabanJudge(tuple(windows_by_style), centroids, np.maximum(spread, 1e-6), parameters)
+    styles, centroids, scale = fit_centroids(
+        windows_by_style, lambda w: _compared(effort_descriptors(w, parameters), parameters))
+    return LabanJudge(styles, centroids, scale, parameters)

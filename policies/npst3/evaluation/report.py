@@ -6,7 +6,7 @@ import numpy as np
 
 from policies.npst3.evaluation.classifier import format_confusion
 from policies.npst3.evaluation.evaluate import StyleEvaluation
-from policies.npst3.evaluation.judges import diagonal
+from policies.npst3.evaluation.judges import diagonal, forced_choice_possible
 from policies.npst3.evaluation.motion_targets import MOTION_TARGETS, MotionFigures, MotionTargets
 from policies.npst3.evaluation.parameters import JUDGE_PARAMETERS
 
@@ -27,8 +27,8 @@ FORCED_CHOICE_NOT_JUDGED = "not judged: it gives each style once, so it needs po
 
 
 def forced_choice_judged(evaluation: StyleEvaluation) -> bool:
-    """Whether the forced choice ran: with one policy there is no choice to make, only an empty matrix."""
-    return len(evaluation.styles) >= 2
+    """Whether the forced choice ran on the policies (it leaves an empty matrix where it could not)."""
+    return forced_choice_possible(len(evaluation.styles))
 
 
 def format_judges(evaluation: StyleEvaluation) -> str:

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from policies.npst3.evaluation.evaluate import policy_runs
-from policies.npst3.evaluation.judges import FittedJudges, diagonal, judge_confusion
+from policies.npst3.evaluation.judges import FittedJudges, diagonal, forced_choice_possible, judge_confusion
 from policies.npst3.evaluation.motion_targets import MotionFigures, pool
 from policies.npst3.networks import Actor
 from policies.npst3.style_data import StyleData
@@ -89,8 +89,8 @@ def evaluate_seeds(grouped: dict[str, dict[str, Actor]], style_data: dict[str, S
             for judge_name, judge in judges.judges.items():
                 if judge_name == "forced-choice":
                     offered = dict(reference_windows) | {style: runs.windows}
-                    if len(offered) < 2:
-                        continue  # one output alone: no choice to make, and no figure to average in
+                    if not forced_choice_possible(len(offered)):
+                        continue  # no figure to average in
                 else:
                     offered = {style: runs.windows}
                 matrix = judge_confusion(judge, offered, judges.parameters)
