@@ -83,6 +83,26 @@ def velocity_loss(generated_step: torch.Tensor, style_step: torch.Tensor, rt: fl
     raise ValueError(f"velocity loss must be 'speed' or 'axis', got {form!r}")
 
 
+def speed_quantile_loss(generated: torch.Tensor, style: torch.Tensor, lengths: torch.Tensor | int,
+                        rt: float) -> torch.Tensor:
+    """L_v "quantiles": the mean squared difference, in RT units, of the sorted speeds of G's and S's first
+    ``lengths`` samples, (B, T, 3) windows -> (B,).
+
+    The per-step forms compare G's newest step with S's step at the same index. The policy never sees S, and S
+    is a random demonstration window, so their optimum is the demonstration's mean speed at every step: a steady
+    oscillation. Sorted, the speeds are compared as distributions (a Wasserstein-2 distance): the window must hold
+    the demonstration's slow and fast steps, in whatever order."""
+    count = generated.shape[1] - 1
+    lengths = torch.as_tensor(lengths, device=generated.device).reshape(-1, 1)
+    valid = torch.arange(count, device=generated.device)[None] < lengths - 1  # (B or 1, T - 1)
+    valid = valid.expand(generated.shape[0], count)
+    beyond = torch.finfo(generated.dtype).max / 4  # sorts after every real speed; masked out below
+    sorted_speeds = [torch.where(valid, torch.diff(x, dim=1).norm(dim=2), beyond).sort(dim=1).values
+                     for x in (generated, style)]
+    squared = torch.where(valid, ((sorted_speeds[0] - sorted_speeds[1]) / rt) ** 2, 0.0)
+    return squared.sum(dim=1) / valid.sum(dim=1).clamp(min=1)
+
+
 def log_kinematics(trajectories: torch.Tensor, length: int | None = None) -> torch.Tensor:
     """log(1 + |Δᵏx|) for k = 1..3 of each sample of (B, T, 3) mm trajectories, cut to ``length``: (B, 3, T-1),
     with NaN where the k-th difference does not exist yet."""
@@ -171,7 +191,8 @@ def differentiable_step_losses(loss_network: Autoencoder, content: torch.Tensor,
         style=style_loss(fs, fg, form.gram),
         p=p,
         ep=p if final else torch.zeros_like(p),
-        v=velocity_loss(generated[:, now] - generated[:, before], style[:, now] - style[:, before], rt, form.velocity),
+        v=(speed_quantile_loss(generated, style, length, rt) if form.velocity == "quantiles" else
+           velocity_loss(generated[:, now] - generated[:, before], style[:, now] - style[:, before], rt, form.velocity)),
         kinematic=kinematic_loss(generated, length,
                                  kinematic_target(style) if kinematic_reference is None else kinematic_reference),
     )

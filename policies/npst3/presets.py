@@ -136,7 +136,8 @@ class Preset:
     # "channels": Gram = Fᵀ·F over time, channels x channels (256 x 256); "time" (original code): F·Fᵀ of the
     # pooled 25 x 256 features, time x time (25 x 25)
     gram_orientation: str = "channels"
-    # "speed": L_v = (|ΔG| - |ΔS|)² of the speeds; "axis" (original code): the per-axis mean of (|ΔG_k| - |ΔS_k|)²
+    # "speed": L_v = (|ΔG| - |ΔS|)² of the speeds; "axis" (original code): the per-axis mean of (|ΔG_k| - |ΔS_k|)²;
+    # "quantiles" (not in the thesis): the window's sorted speeds against S's (losses.speed_quantile_loss)
     velocity_loss: str = "speed"
     kinematic_span: int = 1  # samples whose kinematic mean and spread the kinematic loss compares (losses.py)
     checkpoint_every_episodes: int = 50
@@ -162,7 +163,7 @@ CHOICES: dict[str, tuple[str, ...]] = {
     "conv_padding": ("valid", "same"), "critic_action_path": ("concat", "dense"),
     "batch_norm_mode": ("batch", "inference"), "actor_critics": ("q1", "mean"),
     "content_process": ("walk", "thesis"), "style_sampling": ("resample", "every_tenth"),
-    "gram_orientation": ("channels", "time"), "velocity_loss": ("speed", "axis"),
+    "gram_orientation": ("channels", "time"), "velocity_loss": ("speed", "axis", "quantiles"),
     "loss_network": ("project", "thesis"), "weight_init": ("torch", "keras"), "trainer": ("td3", "backprop"),
 }
 

@@ -14,6 +14,7 @@ from policies.npst3.losses import (
     log_kinematics,
     position_loss,
     reward,
+    speed_quantile_loss,
     step_losses,
     velocity_loss,
 )
@@ -40,6 +41,34 @@ def test_point_losses_are_in_rt_units():
     torch.testing.assert_close(position_loss(a, b, 300.0), torch.tensor([1.0 / 3.0]))
     torch.testing.assert_close(velocity_loss(torch.tensor([[0.0, 30.0, 0]]), torch.tensor([[0.0, 0, 0]]), 300.0),
                                torch.tensor([0.01]))
+
+
+def _path(steps: torch.Tensor) -> torch.Tensor:
+    return torch.cat([torch.zeros(steps.shape[0], 1, 3), steps.cumsum(dim=1)], dim=1)
+
+
+def test_the_speed_quantile_loss_compares_speed_distributions_not_their_order():
+    torch.manual_seed(1)
+    steps = torch.randn(1, 49, 3) * 5
+    style = _path(steps)
+    shuffled = _path(steps[:, torch.randperm(49)])
+    turned = _path(steps @ torch.linalg.qr(torch.randn(3, 3))[0])  # the same speeds in other directions
+    assert float(speed_quantile_loss(shuffled, style, 50, 300.0)) == pytest.approx(0.0, abs=1e-10)
+    assert float(speed_quantile_loss(turned, style, 50, 300.0)) == pytest.approx(0.0, abs=1e-10)
+    # the per-step form asks each step for the style's speed at that index, so reordering costs there
+    per_step = velocity_loss(shuffled[0, 1:] - shuffled[0, :-1], style[0, 1:] - style[0, :-1], 300.0)
+    assert float(per_step.mean()) > 1e-5
+    # a steady motion at the style's mean speed costs, its speed spread missing
+    speeds = steps.norm(dim=2)
+    steady = _path(torch.nn.functional.normalize(steps, dim=2) * speeds.mean())
+    expected = float(((speeds.sort(dim=1).values - speeds.mean()) / 300.0).pow(2).mean())
+    assert float(speed_quantile_loss(steady, style, 50, 300.0)) == pytest.approx(expected, rel=1e-4)
+    # only the first `length` samples count, as for the other losses
+    later = style.clone()
+    later[:, 10:] += torch.randn(1, 40, 3) * 100
+    torch.testing.assert_close(speed_quantile_loss(later, style, torch.tensor([10]), 300.0),
+                               speed_quantile_loss(style, style, torch.tensor([10]), 300.0))
+    assert float(speed_quantile_loss(later, style, 11, 300.0)) > 0
 
 
 def test_step_losses_and_reward():

@@ -37,19 +37,21 @@ def _episode_of_environment(environment: StyleEpisode, episodes: EpisodeBatch, i
     environment.generated = episodes.start[index, None].double().numpy()
 
 
-def test_the_rollout_and_its_return_are_the_environments():
+@pytest.mark.parametrize("velocity_loss", ["speed", "quantiles"])
+def test_the_rollout_and_its_return_are_the_environments(velocity_loss):
+    preset = dataclasses.replace(TINY, velocity_loss=velocity_loss)
     torch.manual_seed(0)
     loss_network = Autoencoder(channels=8).eval()
-    windows = procedural_style_data("happy", TINY).windows[:, :TINY.window_steps]
+    windows = procedural_style_data("happy", preset).windows[:, :preset.window_steps]
     windows = windows - windows[:, :1]
-    actor = Actor(TINY).eval()
-    episodes = sample_episodes(np.random.default_rng(1), TINY, windows, 2)
-    reference = kinematic_target(torch.as_tensor(windows, dtype=torch.float32), TINY.kinematic_span)
+    actor = Actor(preset).eval()
+    episodes = sample_episodes(np.random.default_rng(1), preset, windows, 2)
+    reference = kinematic_target(torch.as_tensor(windows, dtype=torch.float32), preset.kinematic_span)
     with torch.no_grad():
-        generated, overflow, _ = rollout(actor, TINY, episodes)
-        returns, _ = episode_returns(loss_network, TINY, episodes, generated, overflow, reference)
+        generated, overflow, _ = rollout(actor, preset, episodes)
+        returns, _ = episode_returns(loss_network, preset, episodes, generated, overflow, reference)
 
-    environment = StyleEpisode(TINY, loss_network, windows, seed=0)
+    environment = StyleEpisode(preset, loss_network, windows, seed=0)
     for index in range(2):
         environment.reset()
         _episode_of_environment(environment, episodes, index)
@@ -58,7 +60,7 @@ def test_the_rollout_and_its_return_are_the_environments():
             observation = environment.observation()
             mine = sliding_observation(episodes.content[index:index + 1],
                                        [generated[index:index + 1, i] for i in range(len(environment.generated))],
-                                       TINY.window_steps)
+                                       preset.window_steps)
             for theirs, ours in zip(observation, mine):
                 np.testing.assert_allclose(ours[0].numpy(), theirs, atol=1e-4)
             with torch.no_grad():
