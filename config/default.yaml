@@ -76,8 +76,6 @@ control:
   isolation: process                # process: the 1 kHz loop, robot and style stage in a control process of their
                                     # own (Zenoh, publishing, recording cannot delay it) | thread: all in one process
   process_start_timeout_s: 180.0    # longest wait for the control process to load the robot and the style policies
-  spin_before_tick_s: 0.0           # sleep between ticks until this long before the next, then busy-wait (keeps
-                                    # the CPU awake; costs that share of a CPU); 0: sleep all the way
   process_stop_timeout_s: 5.0       # longest wait for it to stop cleanly before it is terminated
   process_reply_timeout_s: 2.0      # longest wait for its answer to a style request (the querier gets an error)
   process_link_period_s: 0.005      # how often it hands events, style changes and policy steps to the daemon

@@ -169,9 +169,6 @@ class ControlConfig:
     """SCHED_FIFO priority of the control process's threads (``isolation: process``), so that ordinary
     processes cannot hold the loop off its CPU; needs CAP_SYS_NICE or an ``rtprio`` limit, else the loop runs
     with ordinary scheduling and says so. 0: ordinary scheduling. The policy worker stays ordinary."""
-    spin_before_tick_s: float = bounded(0.0, min=0.0, max=0.0005)
-    """Sleep between ticks only until this long before the next one is due, and busy-wait the rest: the CPU
-    stays awake and the tick's caches warm, at the cost of this share of a CPU per period. 0: sleep all the way."""
     thread_stop_timeout_s: float = bounded(5.0, min=0.1, max=120.0)
     """Longest wait at shutdown for each of the daemon's threads (control, I/O) to end."""
     planner_stop_timeout_s: float = bounded(10.0, min=0.1, max=600.0)

@@ -16,18 +16,10 @@ from typing import Protocol
 
 
 class RealTimeClock:
-    """Sleeps until each tick's deadline; late ticks are counted, never skipped.
+    """Sleeps until each tick's deadline; late ticks are counted, never skipped."""
 
-    ``spin_s``: sleep only until this long before the deadline and busy-wait the rest. A thread that sleeps
-    through most of every period wakes on a CPU that has dropped into an idle state and onto caches other
-    processes have used, so its tick takes longer than the same work done back to back; spinning keeps the
-    CPU awake, at the cost of that share of it."""
-
-    def __init__(self, period: float, spin_s: float = 0.0) -> None:
-        if not 0.0 <= spin_s <= period:
-            raise ValueError(f"spin_s must be within [0, period = {period}], got {spin_s}")
+    def __init__(self, period: float) -> None:
         self.period = period
-        self.spin_s = spin_s
         self.ticks = 0
         self.overruns = 0
         self.real_time_factor = 0.0
@@ -38,10 +30,7 @@ class RealTimeClock:
         """Block until the next tick is due (call once before each tick)."""
         now = time.monotonic()
         if now < self._deadline:
-            if self._deadline - now > self.spin_s:
-                time.sleep(self._deadline - now - self.spin_s)
-            while time.monotonic() < self._deadline:
-                pass
+            time.sleep(self._deadline - now)
         elif now - self._deadline > self.period:
             self.overruns += 1
             if now - self._deadline > 0.1:  # far behind (machine stalled): resynchronise, don't sprint
@@ -78,14 +67,13 @@ class PacedLoop:
 
     ``overruns`` and ``real_time_factor`` are the clock's figures (read them from any thread). Usage::
 
-        loop = PacedLoop(robot.timestep, spin_s=config.control.spin_before_tick_s)
+        loop = PacedLoop(robot.timestep)
         loop.run(stop_event, mode)   # on the control thread; returns once stop_event is set
     """
 
-    def __init__(self, period: float, spin_s: float = 0.0) -> None:
+    def __init__(self, period: float) -> None:
         self.period = period
-        self.spin_s = spin_s
-        self.clock = RealTimeClock(period, spin_s)  # replaced when ``run`` starts: figures of 0 until then
+        self.clock = RealTimeClock(period)  # replaced when ``run`` starts: figures of 0 until then
 
     @property
     def overruns(self) -> int:
@@ -98,7 +86,7 @@ class PacedLoop:
     def run(self, stop: threading.Event, mode: PacedMode) -> None:
         # The clock starts with the loop: the time a mode takes to get ready after building its loop
         # would otherwise count as an overrun and lower the real-time factor.
-        self.clock = RealTimeClock(self.period, self.spin_s)
+        self.clock = RealTimeClock(self.period)
         while not stop.is_set():
             self.clock.wait()
             if mode.faulted:

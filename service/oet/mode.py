@@ -53,7 +53,7 @@ class OetMode(DaemonMode):
         self.motion.hold(robot.joint_positions())
         self.sim_seconds = 0.0
         self.status = Status.PLANNING
-        self.pacing = PacedLoop(robot.timestep, config.control.spin_before_tick_s)
+        self.pacing = PacedLoop(robot.timestep)
         self._lock = threading.Lock()
         self._status_lock = threading.Lock()
         self._restart_planner = False

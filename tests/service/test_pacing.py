@@ -5,7 +5,7 @@ import time
 
 import pytest
 
-from service.pacing import PacedLoop, RealTimeClock
+from service.pacing import PacedLoop
 
 PERIOD = 0.002
 
@@ -101,30 +101,3 @@ def test_nothing_runs_once_stop_is_set():
     stop.set()
     loop.run(stop, mode)
     assert mode.ticks == 0 and loop.overruns == 0
-
-
-@pytest.mark.parametrize("spin_s", [0.0, PERIOD / 2])
-def test_the_clock_keeps_the_period_whether_it_sleeps_or_spins(spin_s):
-    clock = RealTimeClock(PERIOD, spin_s)
-    began = time.monotonic()
-    for _ in range(100):
-        clock.wait()
-    assert time.monotonic() - began == pytest.approx(99 * PERIOD, abs=0.05)
-
-
-def test_spinning_before_the_deadline_keeps_the_cpu_busy_and_sleeping_does_not():
-    def cpu_share(spin_s: float) -> float:
-        clock = RealTimeClock(PERIOD, spin_s)
-        wall, cpu = time.monotonic(), time.thread_time()
-        for _ in range(100):
-            clock.wait()
-        return (time.thread_time() - cpu) / (time.monotonic() - wall)
-
-    sleeping, spinning = cpu_share(0.0), cpu_share(PERIOD)  # the latter never sleeps: spins the whole period
-    assert sleeping < 0.1
-    assert spinning > 0.25  # the whole period but what other processes take of a shared CPU
-
-
-def test_the_spin_must_fit_in_the_period():
-    with pytest.raises(ValueError, match="spin_s"):
-        RealTimeClock(PERIOD, 2 * PERIOD)
