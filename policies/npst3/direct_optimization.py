@@ -32,9 +32,8 @@ from policies.npst3.losses import (
     kinematic_target,
     log_kinematics,
     position_loss,
-    speed_quantile_loss,
     style_loss_to_gram,
-    velocity_loss,
+    window_velocity_loss,
 )
 from policies.npst3.presets import Preset, RewardWeights
 
@@ -66,7 +65,6 @@ class EpisodeLosses:
         self.slices = _scored_slices(len(content_mm), self.window_steps, sliding)
         self.origins = torch.stack([content_mm[first] for first, _ in self.slices])
         self.lengths = [end - first for first, end in self.slices]
-        self.lengths_tensor = torch.as_tensor(self.lengths)
         self.rows = torch.arange(len(self.slices))
         self.last = torch.as_tensor(self.lengths) - 1
         self.content = self.windows(content_mm)
@@ -91,14 +89,12 @@ class EpisodeLosses:
         generated, rows, last = self.windows(generated_mm), self.rows, self.last
         features = self.network.features(generated)
         p = position_loss(generated[rows, last], self.content[rows, last], self.rt)
-        g_step, s_step = generated[rows, last] - generated[rows, last - 1], self.style[rows, last] - self.style[rows, last - 1]
         return {
             "content": content_loss(self.content_features, features),
             "style": style_loss_to_gram(self.style_gram, features, self.form.gram),
             "p": p,
             "ep": torch.where(rows == rows[-1], p, torch.zeros_like(p)),
-            "v": (speed_quantile_loss(generated, self.style, self.lengths_tensor, self.rt)
-                  if self.form.velocity == "quantiles" else velocity_loss(g_step, s_step, self.rt, self.form.velocity)),
+            "v": window_velocity_loss(generated, self.style, last + 1, self.rt, self.form.velocity),
             "kinematic": self.kinematic(generated_mm) if kinematic else torch.zeros_like(p),
         }
 

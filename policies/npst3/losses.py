@@ -103,6 +103,18 @@ def speed_quantile_loss(generated: torch.Tensor, style: torch.Tensor, lengths: t
     return squared.sum(dim=1) / valid.sum(dim=1).clamp(min=1)
 
 
+def window_velocity_loss(generated: torch.Tensor, style: torch.Tensor, lengths: torch.Tensor | int, rt: float,
+                         form: str = "speed") -> torch.Tensor:
+    """L_v of (B, T, 3) windows holding ``lengths`` samples (one count, or one per window): the per-step forms
+    ("speed", "axis") of their newest steps, or the quantile form over all their steps; (B,)."""
+    if form == "quantiles":
+        return speed_quantile_loss(generated, style, lengths, rt)
+    rows = torch.arange(generated.shape[0], device=generated.device)
+    now = (torch.as_tensor(lengths, device=generated.device).reshape(-1) - 1).expand(generated.shape[0])
+    return velocity_loss(generated[rows, now] - generated[rows, now - 1], style[rows, now] - style[rows, now - 1],
+                         rt, form)
+
+
 def log_kinematics(trajectories: torch.Tensor, length: int | None = None) -> torch.Tensor:
     """log(1 + |Δᵏx|) for k = 1..3 of each sample of (B, T, 3) mm trajectories, cut to ``length``: (B, 3, T-1),
     with NaN where the k-th difference does not exist yet."""
@@ -184,15 +196,14 @@ def differentiable_step_losses(loss_network: Autoencoder, content: torch.Tensor,
     stacked = torch.cat([cut_and_pad(content, length), cut_and_pad(style, length), cut_and_pad(generated, length)])
     features = loss_network.features(stacked)
     fc, fs, fg = features[:batch], features[batch:2 * batch], features[2 * batch:]
-    now, before = length - 1, length - 2
+    now = length - 1
     p = position_loss(generated[:, now], content[:, now], rt)
     return StepLosses(
         content=content_loss(fc, fg),
         style=style_loss(fs, fg, form.gram),
         p=p,
         ep=p if final else torch.zeros_like(p),
-        v=(speed_quantile_loss(generated, style, length, rt) if form.velocity == "quantiles" else
-           velocity_loss(generated[:, now] - generated[:, before], style[:, now] - style[:, before], rt, form.velocity)),
+        v=window_velocity_loss(generated, style, length, rt, form.velocity),
         kinematic=kinematic_loss(generated, length,
                                  kinematic_target(style) if kinematic_reference is None else kinematic_reference),
     )
