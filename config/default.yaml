@@ -95,6 +95,7 @@ policy:
   step_timeout_s: 1.0               # longest wait for one policy step; a later answer is dropped by its id
   worker_start_timeout_s: 120.0     # longest wait for the policy worker process to load; styles off after
   worker_stop_timeout_s: 5.0        # longest wait at shutdown for the policy thread, then the worker process
+  intent_seed: 0                    # seed of the random intent of policies trained with one (plus each style's index)
 
 recording:
   enabled: true

@@ -191,6 +191,9 @@ class PolicyConfig:
     """Longest wait for the worker process to load the style policies; styles are off if it takes longer."""
     worker_stop_timeout_s: float = bounded(5.0, min=0.1, max=120.0)
     """Longest wait at shutdown for the policy thread, then for the worker process before it is terminated."""
+    intent_seed: int = bounded(0, min=0, max=2**31 - 1)
+    """Seed of the random intent a policy trained with one reads (policies/npst3/intent.py); each style its own
+    stream, from this seed plus the style's place in ``styles``. Other policies ignore it."""
 
 
 @dataclass

@@ -20,6 +20,7 @@ from __future__ import annotations
 import torch
 from torch import nn
 
+from policies.npst3.intent import intent_decay
 from policies.npst3.presets import Preset, offset_limits
 
 INPUT_FEATURES = ("positions", "kinematic")
@@ -124,19 +125,30 @@ class Actor(_WindowNetwork):
         self.offset_limits_mm = offset_limits(preset)
         self.kinematic_span = preset.kinematic_span
         self.window_steps = preset.window_steps
-        widths = (self.trunk_features, *preset.actor_hidden)
+        self.intent_channels = preset.intent_channels
+        self.intent_decay = intent_decay(preset)
+        widths = (self.trunk_features + self.intent_channels, *preset.actor_hidden)
         self.hidden = nn.Sequential(*[_dense(a, b, preset.batch_norm_eps) for a, b in zip(widths[:-1], widths[1:])])
         self.output = _small_uniform_(nn.Linear(widths[-1], 3), preset.output_init)
         if preset.weight_init == "keras":
             keras_init_(self, self.output)
         self.info: dict = {}  # style name, preset, loss network: filled in by the loader, not saved as weights
 
-    def pre_tanh(self, content: torch.Tensor, generated: torch.Tensor) -> torch.Tensor:
-        return self.output(self.hidden(self.trunk(content, generated)))
+    def pre_tanh(self, content: torch.Tensor, generated: torch.Tensor,
+                 intent: torch.Tensor | None = None) -> torch.Tensor:
+        features = self.trunk(content, generated)
+        if self.intent_channels:
+            if intent is None or intent.shape != (features.shape[0], self.intent_channels):
+                raise ValueError(f"this actor reads an intent of {self.intent_channels} channels per window "
+                                 f"(intent.py), got {None if intent is None else tuple(intent.shape)}")
+            features = torch.cat([features, intent], dim=1)
+        return self.output(self.hidden(features))
 
-    def forward(self, content: torch.Tensor, generated: torch.Tensor) -> torch.Tensor:
-        """(B, 50, 3) mm windows -> (B, 3) action in mm per step."""
-        return torch.tanh(self.pre_tanh(content, generated)) * self.max_action_mm
+    def forward(self, content: torch.Tensor, generated: torch.Tensor,
+                intent: torch.Tensor | None = None) -> torch.Tensor:
+        """(B, 50, 3) mm windows (and, if the actor has one, its (B, intent_channels) intent) -> (B, 3) action
+        in mm per step."""
+        return torch.tanh(self.pre_tanh(content, generated, intent)) * self.max_action_mm
 
 
 class Critic(_WindowNetwork):

@@ -33,6 +33,7 @@ import torch
 
 from policies.npst3.actions import next_generated_point, squash
 from policies.npst3.autoencoder import Autoencoder
+from policies.npst3.intent import IntentProcess
 from policies.npst3.losses import LOSS_NAMES, LossForm, kinematic_target, step_losses
 from policies.npst3.networks import Actor
 from policies.npst3.policy_file import PolicyFileError, load_policy
@@ -74,7 +75,7 @@ class OnlineStyleTransfer:
 
     def __init__(self, policy: Actor, window_steps: int = 50, robot_threshold_mm: float = 300.0,
                  loss_network: Autoencoder | None = None, style_window_mm: np.ndarray | None = None,
-                 anchor_steps: int | None = None) -> None:
+                 anchor_steps: int | None = None, intent_seed: int = 0) -> None:
         if window_steps < 2:
             raise ValueError(f"window_steps must be at least 2, got {window_steps}")
         self.policy = policy.eval()
@@ -106,6 +107,10 @@ class OnlineStyleTransfer:
         self.sliding = getattr(preset, "window_mode", "restart") == "sliding"
         self._operator_history: list[np.ndarray] = []
         self._commanded_history: list[np.ndarray] = []
+        channels = getattr(policy, "intent_channels", 0)
+        if channels and not self.sliding:
+            raise ValueError("an actor with an intent input runs on sliding windows only")
+        self._intent = IntentProcess(channels, policy.intent_decay, intent_seed) if channels else None
 
     # -- logging views
     @property
@@ -133,6 +138,8 @@ class OnlineStyleTransfer:
         self._commanded_history = [operator_mm + squash(self._generated_start - operator_mm, limit)]
         self.last_losses = dict.fromkeys(LOSS_NAMES, float("nan"))
         self.last_action_mm = np.zeros(3)
+        if self._intent is not None:
+            self._intent.reset()
 
     def _start_window(self, robot_mm: np.ndarray) -> None:
         self._content_start = self._previous_operator.copy()
@@ -197,7 +204,9 @@ class OnlineStyleTransfer:
         with torch.no_grad():
             as_tensor = lambda x: torch.as_tensor(pad(x, steps, self.alignment), dtype=torch.float32,  # noqa: E731
                                                   device=self._device)[None]
-            action = self.policy(as_tensor(content), as_tensor(generated))[0].cpu().numpy().astype(np.float64)
+            intent = None if self._intent is None else torch.as_tensor(
+                self._intent.step(), dtype=torch.float32, device=self._device)[None]
+            action = self.policy(as_tensor(content), as_tensor(generated), intent)[0].cpu().numpy().astype(np.float64)
         self.last_action_mm = action
         next_point = next_generated_point(self.action_mode, generated[-1], content[-1], action, content[-2],
                                           self.offset_limits_mm[-1])

@@ -117,6 +117,10 @@ class Preset:
     backprop_batch_episodes: int = 8
     backprop_lr: float = 1e-3  # Adam
     backprop_grad_clip: float = 10.0  # the gradient's global norm is clipped to this
+    # -- intent input (intent.py; backprop trainer and sliding windows only): the actor also reads this many
+    # channels of a random process with unit variance and this correlation time, so it need not repeat itself
+    intent_channels: int = 0
+    intent_time_constant_s: float = 1.0
     # -- content of the training episodes (content.py)
     # "walk": a piecewise constant-velocity walk (speed uniform in content_speed_mm, a new direction with
     # content_turn_probability, a pause with content_pause_probability). "thesis" (original code): each axis
@@ -156,6 +160,12 @@ class Preset:
                                                                                    self.backprop_grad_clip) <= 0:
             raise ValueError("preset fields backprop_iterations, backprop_batch_episodes, backprop_lr and "
                              "backprop_grad_clip must be positive")
+        if self.intent_channels < 0 or self.intent_time_constant_s <= 0:
+            raise ValueError(f"preset field intent_channels must not be negative (got {self.intent_channels}) and "
+                             f"intent_time_constant_s must be positive (got {self.intent_time_constant_s})")
+        if self.intent_channels and (self.trainer != "backprop" or self.window_mode != "sliding"):
+            raise ValueError("preset field intent_channels needs trainer 'backprop' and window_mode 'sliding': "
+                             "only the backprop trainer and the sliding online policy feed the intent")
 
 
 # the named choices of the preset's string fields (the modules that read them say what each means)

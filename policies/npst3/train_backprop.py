@@ -33,6 +33,7 @@ from policies.npst3.autoencoder import Autoencoder
 from policies.npst3.content import thesis_content
 from policies.npst3.direct_optimization import WEIGHT_OF, EpisodeLosses
 from policies.npst3.environment import content_walk
+from policies.npst3.intent import intent_sequences
 from policies.npst3.losses import LOSS_NAMES, kinematic_target
 from policies.npst3.networks import Actor
 from policies.npst3.policy_file import save_policy
@@ -46,11 +47,13 @@ import rerun as rr
 
 @dataclass
 class EpisodeBatch:
-    """B training episodes: content (B, T, 3), style windows (B, window_steps, 3), G's first point (B, 3), in mm."""
+    """B training episodes: content (B, T, 3), style windows (B, window_steps, 3), G's first point (B, 3), in mm;
+    and the actor's intent at each of its T - 1 steps (B, T - 1, intent_channels), or None if it reads none."""
 
     content: torch.Tensor
     style: torch.Tensor
     start: torch.Tensor
+    intent: torch.Tensor | None = None
 
 
 @dataclass
@@ -73,7 +76,9 @@ def sample_episodes(rng: np.random.Generator, preset: Preset, style_windows: np.
     bound = preset.initial_offset_mm
     start = rng.uniform(-bound, bound, (count, 3)) if bound > 0 else np.zeros((count, 3))
     as_tensor = lambda x: torch.as_tensor(x, dtype=torch.float32)  # noqa: E731
-    return EpisodeBatch(as_tensor(content), as_tensor(style), as_tensor(start))
+    # drawn last, so that a preset without an intent draws exactly the episodes it drew before there was one
+    intent = as_tensor(intent_sequences(rng, preset, count, samples - 1)) if preset.intent_channels else None
+    return EpisodeBatch(as_tensor(content), as_tensor(style), as_tensor(start), intent)
 
 
 def _pad_right(samples: torch.Tensor, length: int) -> torch.Tensor:
@@ -101,7 +106,8 @@ def rollout(actor: Actor, preset: Preset, episodes: EpisodeBatch) -> tuple[torch
     generated = [episodes.start]
     overflow, saturation = [], []
     for n in range(1, content.shape[1]):
-        pre_tanh = actor.pre_tanh(*sliding_observation(content, generated, preset.window_steps))
+        intent = None if episodes.intent is None else episodes.intent[:, n - 1]
+        pre_tanh = actor.pre_tanh(*sliding_observation(content, generated, preset.window_steps), intent)
         action = torch.tanh(pre_tanh) * actor.max_action_mm
         point = next_generated_point(preset.action_mode, generated[-1], content[:, n], action, content[:, n - 1], limit)
         unlimited = generated[-1] + content[:, n] - content[:, n - 1] + action

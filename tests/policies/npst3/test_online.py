@@ -136,6 +136,34 @@ def test_sliding_policy_online_is_exactly_its_training_environment():
     assert online.windows_started == 1  # a stream, never a window restart
 
 
+def test_an_intent_policy_online_is_its_training_rollout_on_the_same_intent():
+    """The runtime feeds the actor the intent it draws (seeded) exactly as the trainer's rollout does."""
+    from policies.npst3.environment import content_walk
+    from policies.npst3.intent import intent_sequences
+    from policies.npst3.presets import BACKPROP
+    from policies.npst3.train_backprop import EpisodeBatch, rollout
+
+    preset = dataclasses.replace(BACKPROP, initial_offset_mm=0.0, episode_steps=79, intent_channels=3)
+    torch.manual_seed(3)
+    actor = Actor(preset).eval()
+    actor.info = {"style": "calm", "preset": preset, "loss_network": Autoencoder(channels=8).eval()}
+    content = content_walk(np.random.default_rng(4), preset, preset.episode_steps + 1)
+    intent = intent_sequences(np.random.default_rng(11), preset, 1, preset.episode_steps)
+    as_tensor = lambda x: torch.as_tensor(x, dtype=torch.float32)[None]
+    episode = EpisodeBatch(as_tensor(content), as_tensor(np.zeros((50, 3))), torch.zeros(1, 3),
+                           torch.as_tensor(intent, dtype=torch.float32))
+    with torch.no_grad():
+        trained = rollout(actor, preset, episode)[0][0].numpy()
+    base = np.array([450.0, -20.0, 380.0])
+    online = OnlineStyleTransfer(actor, intent_seed=11)
+    online.reset((base + content[0]) / 1000.0, (base + content[0]) / 1000.0)
+    targets = [online.step((base + c) / 1000.0, np.zeros(3)) * 1000.0 for c in content[1:]]
+    np.testing.assert_allclose(np.asarray(targets) - base, trained[1:], atol=1e-3)
+    actor.info["preset"] = dataclasses.replace(preset, intent_channels=0, window_mode="restart")
+    with pytest.raises(ValueError, match="sliding windows only"):
+        OnlineStyleTransfer(actor)
+
+
 def test_sliding_policy_has_no_jump_where_a_window_would_restart():
     from policies.npst3.presets import SLIDING
 

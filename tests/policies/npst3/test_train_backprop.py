@@ -128,3 +128,28 @@ def test_backprop_needs_sliding_windows():
     windows = procedural_style_data("calm", restart).windows
     with pytest.raises(ValueError, match="sliding"):
         rollout(Actor(restart), restart, sample_episodes(np.random.default_rng(0), restart, windows, 2))
+
+
+def test_an_intent_actor_is_rolled_out_on_each_episodes_own_intent_and_learns_through_it():
+    preset = dataclasses.replace(TINY, intent_channels=2)
+    torch.manual_seed(0)
+    loss_network = Autoencoder(channels=8).eval().requires_grad_(False)
+    windows = procedural_style_data("happy", preset).windows[:, :preset.window_steps]
+    windows = windows - windows[:, :1]
+    episodes = sample_episodes(np.random.default_rng(1), preset, windows, 2)
+    assert episodes.intent is not None and episodes.intent.shape == (2, preset.episode_steps, 2)
+    # without an intent the same seed draws the same episodes as before there was one
+    plain = sample_episodes(np.random.default_rng(1), TINY, windows, 2)
+    assert plain.intent is None and torch.equal(plain.content, episodes.content)
+
+    actor = Actor(preset).eval()
+    generated, overflow, _ = rollout(actor, preset, episodes)
+    other = dataclasses.replace(episodes, intent=episodes.intent.flip(0))  # the same episodes, swapped intents
+    assert not torch.allclose(rollout(actor, preset, other)[0], generated)
+    returns, _ = episode_returns(loss_network, preset, episodes, generated, overflow,
+                                 kinematic_target(torch.as_tensor(windows, dtype=torch.float32), preset.kinematic_span))
+    returns.mean().backward()
+    first = actor.hidden[0][0].weight  # the intent's columns come after the windows' features
+    assert float(first.grad[:, -2:].abs().sum()) > 0
+    with pytest.raises(ValueError, match="intent of 2 channels"):
+        actor(*sliding_observation(episodes.content, [episodes.start], preset.window_steps))
