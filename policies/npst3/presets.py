@@ -121,6 +121,11 @@ class Preset:
     # channels of a random process with unit variance and this correlation time, so it need not repeat itself
     intent_channels: int = 0
     intent_time_constant_s: float = 1.0
+    # -- backprop trainer: times the energy distance between the batch's Generated windows (the last one of each
+    # episode and every distribution_every samples before it) and as many demonstration windows, described by
+    # their sorted speeds (window_distribution.py); 0: off
+    distribution_weight: float = 0.0
+    distribution_every: int = 10
     # -- content of the training episodes (content.py)
     # "walk": a piecewise constant-velocity walk (speed uniform in content_speed_mm, a new direction with
     # content_turn_probability, a pause with content_pause_probability). "thesis" (original code): each axis
@@ -163,6 +168,11 @@ class Preset:
         if self.intent_channels < 0 or self.intent_time_constant_s <= 0:
             raise ValueError(f"preset field intent_channels must not be negative (got {self.intent_channels}) and "
                              f"intent_time_constant_s must be positive (got {self.intent_time_constant_s})")
+        if self.distribution_weight < 0 or self.distribution_every < 1:
+            raise ValueError("preset field distribution_weight must not be negative and distribution_every must be "
+                             f"at least 1, got {self.distribution_weight} and {self.distribution_every}")
+        if self.distribution_weight and self.trainer != "backprop":
+            raise ValueError("preset field distribution_weight needs trainer 'backprop': it scores a batch of episodes")
         if self.intent_channels and (self.trainer != "backprop" or self.window_mode != "sliding"):
             raise ValueError("preset field intent_channels needs trainer 'backprop' and window_mode 'sliding': "
                              "only the backprop trainer and the sliding online policy feed the intent")

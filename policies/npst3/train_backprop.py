@@ -10,7 +10,8 @@ exploration noise: the content walks, the style windows and the start offsets va
 The episodes, the reward and the actor are the environment's (environment.py): a test checks that this
 rollout's return is StyleEpisode's for the same actor and episode. Every hyperparameter is a preset field
 (``backprop_*``, presets.py). Per iteration: draw a batch of episodes, roll the actor out on all of them at
-once, sum their rewards, step Adam on minus the mean return (global gradient norm clipped), then log,
+once, sum their rewards, step Adam on minus the mean return (plus, if the preset asks, the batch's distribution
+term, window_distribution.py; global gradient norm clipped), then log,
 snapshot and checkpoint. On one machine a run is fully determined by (preset, style data, loss network, seed),
 and a run stopped and resumed gives the same weights as one that never stopped. On another machine the float
 kernels round differently and 600 iterations through the rollout amplify it: expect other weights (README).
@@ -40,6 +41,7 @@ from policies.npst3.policy_file import save_policy
 from policies.npst3.presets import Preset, offset_limits
 from policies.npst3.style_data import StyleData, training_windows
 from policies.npst3.train import TrainConfig
+from policies.npst3.window_distribution import energy_distance, sorted_speed_profiles, trailing_windows
 
 os.environ.setdefault("RERUN_ANALYTICS", "0")
 import rerun as rr
@@ -132,6 +134,12 @@ def episode_returns(loss_network: Autoencoder, preset: Preset, episodes: Episode
     return torch.stack(returns), totals
 
 
+def distribution_term(generated: torch.Tensor, demonstration_profiles: torch.Tensor, preset: Preset) -> torch.Tensor:
+    """The energy distance of the batch's Generated windows to the demonstration's (window_distribution.py)."""
+    windows = trailing_windows(generated, preset.window_steps, preset.distribution_every)
+    return energy_distance(sorted_speed_profiles(windows), demonstration_profiles)
+
+
 def _save_checkpoint(path: Path, actor: Actor, optimizer: torch.optim.Optimizer, rng: np.random.Generator,
                      iteration: int, returns: list[float], seconds: float) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -173,6 +181,7 @@ def train_backprop(config: TrainConfig, style_data: StyleData, loss_network: Aut
     loss_network = loss_network.eval().requires_grad_(False)
     style_windows = training_windows(style_data, preset)
     kinematic_reference = kinematic_target(torch.as_tensor(style_windows, dtype=torch.float32), preset.kinematic_span)
+    demonstration_profiles = sorted_speed_profiles(torch.as_tensor(style_windows, dtype=torch.float32))
     actor = Actor(preset)
     actor.train(preset.batch_norm_mode == "batch")  # "inference": batch norm is its initial affine map, as online
     optimizer = torch.optim.Adam(actor.parameters(), lr=preset.backprop_lr, eps=preset.adam_eps)
@@ -202,6 +211,10 @@ def train_backprop(config: TrainConfig, style_data: StyleData, loss_network: Aut
         episode_return, totals = episode_returns(loss_network, preset, episodes, generated, overflow,
                                                  kinematic_reference)
         loss = -episode_return.mean() + preset.actor_saturation_penalty * saturation
+        if preset.distribution_weight:
+            distribution = distribution_term(generated, demonstration_profiles, preset)
+            totals["distribution"] = float(distribution.detach())
+            loss = loss + preset.distribution_weight * distribution
         optimizer.zero_grad()
         loss.backward()
         gradient_norm = torch.nn.utils.clip_grad_norm_(actor.parameters(), preset.backprop_grad_clip)

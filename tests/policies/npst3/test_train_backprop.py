@@ -17,12 +17,14 @@ from policies.npst3.style_data import procedural_style_data
 from policies.npst3.train import TrainConfig
 from policies.npst3.train_backprop import (
     EpisodeBatch,
+    distribution_term,
     episode_returns,
     rollout,
     sample_episodes,
     sliding_observation,
     train_backprop,
 )
+from policies.npst3.window_distribution import sorted_speed_profiles
 
 os.environ["RERUN_ANALYTICS"] = "0"
 # short episodes and small networks; a window of 12 samples so that episodes of 20 steps slide
@@ -153,3 +155,21 @@ def test_an_intent_actor_is_rolled_out_on_each_episodes_own_intent_and_learns_th
     assert float(first.grad[:, -2:].abs().sum()) > 0
     with pytest.raises(ValueError, match="intent of 2 channels"):
         actor(*sliding_observation(episodes.content, [episodes.start], preset.window_steps))
+
+
+def test_the_distribution_term_reaches_the_actor_and_is_logged(tmp_path):
+    preset = dataclasses.replace(TINY, distribution_weight=5.0, distribution_every=4)
+    torch.manual_seed(0)
+    loss_network = Autoencoder(channels=8).eval()
+    data = procedural_style_data("angry", preset)
+    data = dataclasses.replace(data, windows=data.windows[:, :preset.window_steps] - data.windows[:, :1])
+    profiles = sorted_speed_profiles(torch.as_tensor(data.windows, dtype=torch.float32))
+    actor = Actor(preset).eval()
+    episodes = sample_episodes(np.random.default_rng(2), preset, data.windows, 3)
+    term = distribution_term(rollout(actor, preset, episodes)[0], profiles, preset)
+    term.backward()
+    assert float(term) > 0 and all(p.grad is not None for p in actor.parameters())
+    with_term = train_backprop(_config(tmp_path, "d", preset=preset), data, loss_network)
+    without = train_backprop(_config(tmp_path, "e"), data, loss_network)
+    assert with_term.returns[0] == without.returns[0]  # the same first batch, before the term has acted
+    assert with_term.returns[1:] != without.returns[1:]

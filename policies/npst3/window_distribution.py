@@ -1,0 +1,46 @@
+"""A batch-level term of the backprop trainer: the energy distance between the distribution of the
+Generated windows and the distribution of the demonstration's windows, each window described by its
+sorted speeds (mm per step).
+
+Every NPST3 loss scores one episode against one demonstration window drawn at random, so its optimum
+is one motion that is closest on average to all of them, and a deterministic actor repeats it: a
+cycle. An intent input (intent.py) gives the actor the means to vary, but nothing in those losses
+pays for varying. The energy distance (Székely and Rizzo) between the two sets,
+
+    D = 2·E‖X − Y‖ − E‖X − X'‖ − E‖Y − Y'‖,
+
+is zero only when the two distributions are equal, and its −E‖X − X'‖ term pays for Generated
+windows that differ from one another as much as the demonstration's do. Not in the thesis.
+"""
+
+from __future__ import annotations
+
+import torch
+
+EPS = 1e-9  # inside the square root: the distance's gradient at zero (a window against itself) stays finite
+
+
+def sorted_speed_profiles(windows: torch.Tensor) -> torch.Tensor:
+    """(N, T, 3) mm windows -> (N, T - 1) their step lengths, sorted."""
+    return torch.diff(windows, dim=1).norm(dim=2).sort(dim=1).values
+
+
+def trailing_windows(trajectories: torch.Tensor, length: int, every: int) -> torch.Tensor:
+    """(B, T, 3) -> the ``length``-sample windows ending at the last sample and every ``every`` samples
+    before it, as long as they fit, (B · count, length, 3)."""
+    ends = range(trajectories.shape[1], length - 1, -every)
+    return torch.cat([trajectories[:, end - length:end] for end in ends])
+
+
+def _mean_distance(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
+    return ((a[:, None] - b[None]) ** 2).sum(dim=2).add(EPS).sqrt().mean()
+
+
+def energy_distance(x: torch.Tensor, y: torch.Tensor) -> torch.Tensor:
+    """The energy distance of two samples (N, D) and (M, D), in the units of their coordinates, divided
+    by √D so that it reads as an RMS difference per coordinate."""
+    if x.ndim != 2 or y.ndim != 2 or x.shape[1] != y.shape[1] or min(len(x), len(y)) < 2:
+        raise ValueError(f"energy distance needs two samples (N, D), (M, D) of at least 2, got "
+                         f"{tuple(x.shape)} and {tuple(y.shape)}")
+    value = 2 * _mean_distance(x, y) - _mean_distance(x, x) - _mean_distance(y, y)
+    return value / x.shape[1] ** 0.5
