@@ -142,3 +142,35 @@ def test_a_failing_policy_step_reports_the_workers_traceback_and_the_worker_goes
         assert stage.steps >= 1
     finally:
         stage.stop()
+
+
+def _worker_targets(weights_dir, intent_seed):
+    stage = PolicyStage(PolicyConfig(styles=["calm"], weights_dir=str(weights_dir), intent_seed=intent_seed),
+                        EventQueue())
+    stage.start(lambda: None)
+    try:
+        replies = [stage._worker.step("calm", [0.5, 0.05 + 0.002 * i, 0.45], [0.5, 0.05, 0.45], i == 0, timeout=10.0)
+                   for i in range(5)]
+    finally:
+        stage.stop()
+    assert all(isinstance(r, StepReply) for r in replies)
+    return np.array([r.target for r in replies])
+
+
+def test_the_worker_runs_an_intent_policy_on_the_configured_seed(tmp_path):
+    import torch
+
+    from policies.npst3.autoencoder import Autoencoder
+    from policies.npst3.networks import Actor
+    from policies.npst3.policy_file import save_policy
+    from policies.npst3.presets import BACKPROP
+
+    preset = dataclasses.replace(BACKPROP, intent_channels=2)
+    torch.manual_seed(0)
+    actor = Actor(preset)
+    with torch.no_grad():
+        actor.output.weight.mul_(100.0)  # a visible answer to the intent
+    save_policy(tmp_path / "calm.pt", actor, preset, "calm", Autoencoder(channels=8), {})
+    first, again, other = (_worker_targets(tmp_path, seed) for seed in (3, 3, 4))
+    np.testing.assert_allclose(first, again)
+    assert np.abs(first - other).max() > 1e-5
