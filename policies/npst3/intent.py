@@ -27,15 +27,22 @@ def intent_decay(preset: Preset) -> float:
     return math.exp(-1.0 / (preset.rate_hz * preset.intent_time_constant_s))
 
 
+def next_intent(previous: np.ndarray | None, decay: float, noise: np.ndarray) -> np.ndarray:
+    """z_t from z_{t-1} (None: the first step, drawn from the stationary distribution) and ε_t."""
+    if previous is None:
+        return noise
+    return decay * previous + math.sqrt(1.0 - decay * decay) * noise
+
+
 def intent_sequences(rng: np.random.Generator, preset: Preset, count: int, steps: int) -> np.ndarray:
     """``count`` independent intent sequences of ``steps`` steps, (count, steps, intent_channels), each
     started from the stationary distribution."""
-    a = intent_decay(preset)
+    decay = intent_decay(preset)
     noise = rng.standard_normal((count, steps, preset.intent_channels))
     sequences = np.empty_like(noise)
-    sequences[:, 0] = noise[:, 0]
-    for t in range(1, steps):
-        sequences[:, t] = a * sequences[:, t - 1] + math.sqrt(1.0 - a * a) * noise[:, t]
+    value = None
+    for t in range(steps):
+        value = sequences[:, t] = next_intent(value, decay, noise[:, t])
     return sequences
 
 
@@ -56,9 +63,5 @@ class IntentProcess:
         self._value = None
 
     def step(self) -> np.ndarray:
-        noise = self._rng.standard_normal(self.channels)
-        if self._value is None:
-            self._value = noise
-        else:
-            self._value = self.decay * self._value + math.sqrt(1.0 - self.decay ** 2) * noise
+        self._value = next_intent(self._value, self.decay, self._rng.standard_normal(self.channels))
         return self._value.copy()

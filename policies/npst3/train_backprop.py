@@ -9,12 +9,13 @@ exploration noise: the content walks, the style windows and the start offsets va
 
 The episodes, the reward and the actor are the environment's (environment.py): a test checks that this
 rollout's return is StyleEpisode's for the same actor and episode. Every hyperparameter is a preset field
-(``backprop_*``, ``intent_*``, ``distribution_*``; presets.py). Per iteration: draw a batch of episodes (and, for an
-actor with an intent input, each episode's intent, intent.py), roll the actor out on all of them at once, sum
-their rewards, step Adam on minus the mean return plus the batch's distribution term if the preset has one
-(window_distribution.py), the global gradient norm clipped, then log, snapshot and checkpoint. On one machine a run is fully determined by (preset, style data, loss network, seed),
-and a run stopped and resumed gives the same weights as one that never stopped. On another machine the float
-kernels round differently and 600 iterations through the rollout amplify it: expect other weights (README).
+(``backprop_*``, ``intent_*``, ``distribution_*``; presets.py). Per iteration: draw a batch of episodes (and,
+for an actor with an intent input, each episode's intent, intent.py), roll the actor out on all of them at
+once, sum their rewards, step Adam on minus the mean return plus the batch's distribution term if the preset
+has one (window_distribution.py), the global gradient norm clipped, then log, snapshot and checkpoint. On one
+machine a run is fully determined by (preset, style data, loss network, seed), and a run stopped and resumed
+gives the same weights as one that never stopped. On another machine the float kernels round differently and
+600 iterations through the rollout amplify it: expect other weights (README).
 """
 
 from __future__ import annotations

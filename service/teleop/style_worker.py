@@ -33,9 +33,8 @@ def serve(conn, weights_dir: str, styles: list[str], config: PolicyConfig) -> No
             problems.append(f"style {style!r} not loaded: {error}")
     conn.send(Ready(list(loaded), problems))
     window_steps = max(2, round(config.window_s * config.rate_hz))
-    runners = {name: OnlineStyleTransfer(actor, window_steps=window_steps,
-                                         intent_seed=config.intent_seed + styles.index(name))
-               for name, actor in loaded.items()}
+    runners = {name: OnlineStyleTransfer(loaded[name], window_steps=window_steps, intent_seed=config.intent_seed + index)
+               for index, name in enumerate(styles) if name in loaded}
     while True:
         try:
             request = conn.recv()

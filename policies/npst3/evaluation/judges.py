@@ -6,7 +6,8 @@ choice over velocity spectra (:mod:`.forced_choice`), and the path's shape (:mod
 The first three read speeds, accelerations and jerks, which the ``v`` and ``kinematic`` reward terms
 match to the takes; the geometry judge reads turning and thickness, which no term matches (turning is
 bounded by the accelerations, see its module). Each is cross-fitted over blocks of the takes in time
-(:mod:`.folds`): its held-out accuracy counts only take windows it was not built from. New motion is judged by the judge built from all the take windows.
+(:mod:`.folds`): its held-out accuracy counts only take windows it was not built from. New motion is
+judged by the judge built from all the take windows.
 
 A judge's confusion matrix has the intended style in rows and the one recognised in columns.
 DTW and Laban label every window on its own (the nearest style); forced choice labels the windows
