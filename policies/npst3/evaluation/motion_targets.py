@@ -3,10 +3,13 @@
 For one run (a :class:`~policies.npst3.evaluation.rollout.Rollout`):
 
 - continuity: the largest step (distance moved in 0.1 s) into a window's first sample, over the
-  median step; where the policy opens no window after its first (sliding windows, controls), the
-  same at the 5 s marks where a restarting policy would open one (the marks after each
-  :func:`window_ends`). The largest step of all over the median is kept beside it: it also counts the
-  speed changes a style should have, so it is a diagnostic, not the target;
+  median step. Where the policy opens no window after its first (sliding windows, controls) there is
+  no restart to jump at, and the largest step anywhere measures the style's own spread of speeds
+  (the volunteer's takes score up to about 2 on it). So there the figure asks whether the 5 s marks
+  where a restarting policy would open a window (after each :func:`window_ends`) are different from
+  any other instant: the mean step at the marks over the mean step, about 1 where they are not. It
+  still catches what a sliding policy could do there, such as a change when its window first fills.
+  The largest step of all over the median is kept beside it as a diagnostic;
 - frozen share: the steps where the offset from the operator changes by less than ``frozen_mm``;
 - pinned share: the steps where the offset is within ``pinned_mm`` of the policy's limit on any axis;
 - speed and acceleration: the Wasserstein-1 distance of their distributions at 10 Hz to the style
@@ -17,7 +20,6 @@ For one run (a :class:`~policies.npst3.evaluation.rollout.Rollout`):
 
 from __future__ import annotations
 
-import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
@@ -32,7 +34,7 @@ WINDOW = 50  # samples of the windows the smoothness is measured on (5 s)
 class MotionTargets:
     """The thresholds a style must meet (issue 11, part 3)."""
 
-    continuity_ratio: float = 1.5  # largest boundary step / median step, at most
+    continuity_ratio: float = 1.5  # largest window-start step / median step (marks: mean mark step / mean step), at most
     frozen_mm: float = 1.0  # an offset change below this in 0.1 s counts as frozen
     frozen_share: float = 0.20  # at most
     pinned_mm: float = 1.0  # an offset within this of the limit counts as pinned
@@ -107,8 +109,9 @@ def window_ends(rollout: Rollout) -> np.ndarray:
 class RunFigures:
     """One run's raw figures (pooled over shapes by :func:`pool`)."""
 
-    boundary_ratio: float  # steps into window starts, or at the 5 s marks where there are none
+    boundary_ratio: float  # largest step into a window start / median step; marks: mean mark step / mean step
     boundary_kind: str  # "boundary" or "marks"
+    mark_steps: np.ndarray  # marks only: each step at a 5 s mark over the run's mean step (pooled by :func:`pool`)
     largest_ratio: float
     frozen_share: float
     pinned_share: float
@@ -131,14 +134,20 @@ def run_figures(rollout: Rollout, limits_mm: np.ndarray, targets: MotionTargets 
         boundaries = window_ends(rollout) + 1
         boundaries = boundaries[boundaries < len(executed)]
     boundary_steps = np.linalg.norm(executed[boundaries] - executed[boundaries - 1], axis=1)
+    mark_steps = boundary_steps / max(float(steps.mean()), 1e-9) if kind == "marks" else np.zeros(0)
+    if not len(boundaries):
+        ratio = float("nan")
+    elif kind == "marks":
+        ratio = float(mark_steps.mean())
+    else:
+        ratio = float(boundary_steps.max() / median)
     offset = executed - operator
     change = np.linalg.norm(np.diff(offset[1:], axis=0), axis=1)
     pinned = np.any(np.abs(offset[1:]) >= limits_mm[1:, None] - targets.pinned_mm, axis=1)
     ends = window_ends(rollout)
     windows = cut_windows(executed, WINDOW, WINDOW)
     return RunFigures(
-        boundary_ratio=float(boundary_steps.max() / median) if len(boundaries) else float("nan"),
-        boundary_kind=kind, largest_ratio=float(steps.max() / median), frozen_share=float(np.mean(change < targets.frozen_mm)),
+        boundary_ratio=ratio, boundary_kind=kind, mark_steps=mark_steps, largest_ratio=float(steps.max() / median), frozen_share=float(np.mean(change < targets.frozen_mm)),
         pinned_share=float(np.mean(pinned)), distance_mm=np.linalg.norm(offset, axis=1),
         end_distance_mm=np.linalg.norm(offset[ends], axis=1), speeds=speeds(executed),
         accelerations=accelerations(executed), operator_speeds=speeds(operator),
@@ -148,7 +157,7 @@ def run_figures(rollout: Rollout, limits_mm: np.ndarray, targets: MotionTargets 
 @dataclass
 class MotionFigures:
     continuity_ratio: float
-    continuity_kind: str  # "boundary" (steps into a window start) or "marks" (no window starts: at the 5 s marks)
+    continuity_kind: str  # "boundary" (steps into a window start) or "marks" (no window starts: the 5 s marks against any instant)
     largest_ratio: float  # the largest step of all over the median, the worst run's (a diagnostic)
     frozen_share: float
     pinned_share: float
@@ -189,16 +198,22 @@ class MotionFigures:
 
 
 def pool(runs: list[RunFigures], take_windows_mm: np.ndarray) -> MotionFigures:
-    """One style's figures over its runs (shapes): shares and distributions pooled, continuity the worst run's."""
+    """One style's figures over its runs (shapes): shares and distributions pooled; continuity the worst
+    run's at window starts, or the marks of all runs pooled where no run opens a window."""
     if not runs:
         raise ValueError("no runs to pool")
-    boundary = [r.boundary_ratio for r in runs if not math.isnan(r.boundary_ratio)]
     kinds = {r.boundary_kind for r in runs}
+    if "boundary" in kinds:
+        boundary = [r.boundary_ratio for r in runs if r.boundary_kind == "boundary"]
+        continuity = max(boundary)
+    else:
+        marks = np.concatenate([r.mark_steps for r in runs])
+        continuity = float(marks.mean()) if len(marks) else float("nan")
     take_speeds, take_accelerations = speeds(take_windows_mm), accelerations(take_windows_mm)
     join = lambda key: np.concatenate([getattr(r, key) for r in runs])  # noqa: E731
     take_ldj = log_dimensionless_jerk(take_windows_mm)
     return MotionFigures(
-        continuity_ratio=max(boundary) if boundary else float("nan"),
+        continuity_ratio=continuity,
         continuity_kind="boundary" if "boundary" in kinds else "marks",
         largest_ratio=max(r.largest_ratio for r in runs),
         frozen_share=float(np.mean([r.frozen_share for r in runs])),

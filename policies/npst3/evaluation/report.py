@@ -73,8 +73,8 @@ def _cell(value: str, ok: bool) -> str:
 def format_motion(motion: dict[str, MotionFigures], title: str, targets: MotionTargets = MOTION_TARGETS) -> str:
     header = (f"{'style':8}{'continuity':>16}{'frozen':>11}{'pinned':>11}{'speed W1':>14}{'accel W1':>14}"
               f"{'content':>13}{'endpoint':>13}{'LDJ [take range]':>27}  all")
-    lines = [title, f"targets: continuity <= {targets.continuity_ratio} (b: window boundary / median step; m: the same at "
-                    f"the 5 s marks, for policies with no window starts), frozen <= {100 * targets.frozen_share:.0f}%, pinned <= "
+    lines = [title, f"targets: continuity <= {targets.continuity_ratio} (b: largest step into a window start / median step; m: for "
+                    f"policies with no window starts, the mean step at the 5 s marks / the mean step), frozen <= {100 * targets.frozen_share:.0f}%, pinned <= "
                     f"{100 * targets.pinned_share:.0f}%, W1 <= {targets.distribution_ratio} x the operator's, content <= "
                     f"{targets.content_mean_mm:.0f} mm, endpoint <= {targets.endpoint_mm:.0f} mm, LDJ within the take's",
              header]

@@ -49,9 +49,28 @@ def test_a_frozen_offset_pinned_at_the_limit_and_a_jump_at_a_window_start():
     assert list(window_ends(_rollout(jumped, operator, [1, 50]))) == [49]
     assert list(window_ends(_rollout(jumped, operator, [1]))) == [49, 98]  # no window starts: every 5 s
     sliding = run_figures(_rollout(jumped, operator, [1]), np.full(100, 30.0))  # the jump is at a 5 s mark
-    assert sliding.boundary_kind == "marks" and sliding.boundary_ratio > 4.0
+    assert sliding.boundary_kind == "marks" and sliding.boundary_ratio > 2.0
     smooth = run_figures(_rollout(pinned, operator, [1]), np.full(100, 30.0))
     assert smooth.boundary_ratio == pytest.approx(1.0)
+
+
+def test_continuity_at_the_marks_asks_whether_they_differ_from_any_instant():
+    # Bursts of speed away from the 5 s marks: a style's own spread, not a restart.
+    speed = np.where((np.arange(199) % 49) == 20, 12.0, 3.0)
+    bursty = np.concatenate([[0.0], np.cumsum(speed)])[:, None] * np.array([1.0, 0.0, 0.0])
+    operator = np.zeros_like(bursty)
+    free = run_figures(_rollout(bursty, operator, [1]), np.full(200, 30.0))
+    assert free.largest_ratio == pytest.approx(4.0) and free.boundary_ratio < 1.0
+    # The same bursts moved onto the marks (the steps into samples 50, 99, ...): the marks now differ.
+    on_marks = np.where((np.arange(199) % 49) == 0, 12.0, 3.0)
+    jumpy = np.concatenate([[0.0], np.cumsum(on_marks)])[:, None] * np.array([1.0, 0.0, 0.0])
+    marked = run_figures(_rollout(jumpy, operator, [1]), np.full(200, 30.0))
+    assert marked.largest_ratio == pytest.approx(4.0) and marked.boundary_ratio > 2.5
+    pooled = pool([free, marked], np.cumsum(np.full((4, 50, 3), 2.0), axis=1))
+    assert pooled.continuity_kind == "marks"
+    assert pooled.continuity_ratio == pytest.approx(np.concatenate([free.mark_steps, marked.mark_steps]).mean())
+    assert not pool([marked], np.cumsum(np.full((4, 50, 3), 2.0), axis=1)).checks()["continuity"]
+    assert pool([free], np.cumsum(np.full((4, 50, 3), 2.0), axis=1)).checks()["continuity"]
 
 
 def test_pooled_figures_and_their_checks():
