@@ -15,7 +15,10 @@ For one run (a :class:`~policies.npst3.evaluation.rollout.Rollout`):
 - speed and acceleration: the Wasserstein-1 distance of their distributions at 10 Hz to the style
   take's, as a ratio to the unstyled operator's distance;
 - content: the mean distance to the operator, and the distance at window ends (endpoint);
-- smoothness: the log dimensionless jerk of 5 s windows, against the range of the take's windows.
+- smoothness: the log dimensionless jerk of 5 s windows, against the range of the take's windows;
+- tonality, a diagnostic beside them: the share of a 5 s window's velocity power within
+  ``TONALITY_BAND_HZ`` of its strongest frequency, median over windows, against the take's. A steady
+  cycle scores near 1; the volunteer's takes are broader. No reward term reads it.
 """
 
 from __future__ import annotations
@@ -28,6 +31,7 @@ from policies.npst3.evaluation.rollout import RATE_HZ, Rollout
 from policies.npst3.trajectories import cut_windows
 
 WINDOW = 50  # samples of the windows the smoothness is measured on (5 s)
+TONALITY_BAND_HZ = 0.25  # one frequency bin of a 5 s window (0.2 Hz) either side of its peak
 
 
 @dataclass(frozen=True)
@@ -86,6 +90,21 @@ def log_dimensionless_jerk(windows_mm: np.ndarray, rate_hz: float = RATE_HZ) -> 
         return -np.log(duration ** 3 / np.maximum(peak, 1e-9) ** 2 * np.maximum(integral, 1e-12))
 
 
+def tonality(windows_mm: np.ndarray, rate_hz: float = RATE_HZ, band_hz: float = TONALITY_BAND_HZ) -> np.ndarray:
+    """Per (N, T, 3) window: the share of its velocity's power (mean removed, Hann-tapered, summed
+    over the axes) within ``band_hz`` of its strongest non-zero frequency; 1 for a pure sine."""
+    windows_mm = np.asarray(windows_mm, dtype=np.float64)
+    if len(windows_mm) == 0:
+        return np.zeros(0)
+    velocity = np.diff(windows_mm, axis=1)
+    velocity = (velocity - velocity.mean(axis=1, keepdims=True)) * np.hanning(velocity.shape[1])[None, :, None]
+    power = (np.abs(np.fft.rfft(velocity, axis=1)) ** 2).sum(axis=2)
+    frequencies = np.fft.rfftfreq(velocity.shape[1], 1.0 / rate_hz)
+    peak = frequencies[1 + power[:, 1:].argmax(axis=1)]
+    near = np.abs(frequencies[None, :] - peak[:, None]) <= band_hz + 1e-9
+    return (power * near).sum(axis=1) / np.maximum(power.sum(axis=1), 1e-12)
+
+
 def limit_per_step(policy: object, rollout: Rollout, fallback_mm: float = float("inf")) -> np.ndarray:
     """The per-axis offset limit in force at each step: the policy's ``offset_limits_mm`` (by the step's
     place in its window), or ``fallback_mm`` where the policy has none (a control: its box)."""
@@ -122,6 +141,7 @@ class RunFigures:
     operator_speeds: np.ndarray
     operator_accelerations: np.ndarray
     ldj: np.ndarray
+    tonality: np.ndarray
 
 
 def run_figures(rollout: Rollout, limits_mm: np.ndarray, targets: MotionTargets = MOTION_TARGETS) -> RunFigures:
@@ -151,7 +171,8 @@ def run_figures(rollout: Rollout, limits_mm: np.ndarray, targets: MotionTargets 
         pinned_share=float(np.mean(pinned)), distance_mm=np.linalg.norm(offset, axis=1),
         end_distance_mm=np.linalg.norm(offset[ends], axis=1), speeds=speeds(executed),
         accelerations=accelerations(executed), operator_speeds=speeds(operator),
-        operator_accelerations=accelerations(operator), ldj=log_dimensionless_jerk(windows))
+        operator_accelerations=accelerations(operator), ldj=log_dimensionless_jerk(windows),
+        tonality=tonality(cut_windows(executed, WINDOW, WINDOW // 2)))
 
 
 @dataclass
@@ -169,6 +190,8 @@ class MotionFigures:
     endpoint_mm: float
     ldj_median: float
     ldj_take_range: tuple[float, float]
+    tonality_median: float = float("nan")  # a diagnostic, not a target
+    tonality_take: float = float("nan")
 
     @property
     def speed_ratio(self) -> float:
@@ -225,4 +248,6 @@ def pool(runs: list[RunFigures], take_windows_mm: np.ndarray) -> MotionFigures:
         content_mean_mm=float(join("distance_mm").mean()),
         endpoint_mm=float(join("end_distance_mm").mean()) if len(join("end_distance_mm")) else 0.0,
         ldj_median=float(np.median(join("ldj"))) if len(join("ldj")) else float("nan"),
-        ldj_take_range=(float(take_ldj.min()), float(take_ldj.max())))
+        ldj_take_range=(float(take_ldj.min()), float(take_ldj.max())),
+        tonality_median=float(np.median(join("tonality"))) if len(join("tonality")) else float("nan"),
+        tonality_take=float(np.median(tonality(take_windows_mm))))

@@ -6,6 +6,7 @@ from policies.npst3.evaluation.motion_targets import (
     log_dimensionless_jerk,
     pool,
     run_figures,
+    tonality,
     wasserstein_1,
     window_ends,
 )
@@ -87,3 +88,15 @@ def test_pooled_figures_and_their_checks():
         MotionTargets(frozen_share=0.0)
     with pytest.raises(ValueError, match="no runs"):
         pool([], take)
+
+
+def test_tonality_tells_a_steady_cycle_from_broadband_motion():
+    t = np.arange(50) / 10.0
+    cycle = 20.0 * np.sin(2 * np.pi * 1.4 * t)[:, None] * np.array([1.0, 0.5, 0.0])
+    walk = np.cumsum(np.random.default_rng(3).normal(0, 3.0, (8, 50, 3)), axis=1)
+    pure, = tonality(cycle[None])
+    assert pure > 0.9 and np.median(tonality(walk)) < 0.5
+    operator = np.zeros((200, 3))
+    steady = 20.0 * np.sin(2 * np.pi * 1.4 * np.arange(200) / 10.0)[:, None] * np.array([1.0, 0.0, 0.0])
+    pooled = pool([run_figures(_rollout(steady, operator, [1]), np.full(200, 30.0))], walk)
+    assert pooled.tonality_median > 0.9 and pooled.tonality_take < 0.5
