@@ -154,12 +154,11 @@ def run_figures(rollout: Rollout, limits_mm: np.ndarray, targets: MotionTargets 
         boundaries = window_ends(rollout) + 1
         boundaries = boundaries[boundaries < len(executed)]
     boundary_steps = np.linalg.norm(executed[boundaries] - executed[boundaries - 1], axis=1)
-    mark_steps = boundary_steps / max(float(steps.mean()), 1e-9) if kind == "marks" else np.zeros(0)
-    if not len(boundaries):
-        ratio = float("nan")
-    elif kind == "marks":
-        ratio = float(mark_steps.mean())
+    if kind == "marks":
+        mark_steps = boundary_steps / max(float(steps.mean()), 1e-9)
+        ratio = float(mark_steps.mean()) if len(mark_steps) else float("nan")
     else:
+        mark_steps = np.zeros(0)
         ratio = float(boundary_steps.max() / median)
     offset = executed - operator
     change = np.linalg.norm(np.diff(offset[1:], axis=0), axis=1)
@@ -167,8 +166,8 @@ def run_figures(rollout: Rollout, limits_mm: np.ndarray, targets: MotionTargets 
     ends = window_ends(rollout)
     windows = cut_windows(executed, WINDOW, WINDOW)
     return RunFigures(
-        boundary_ratio=ratio, boundary_kind=kind, mark_steps=mark_steps, largest_ratio=float(steps.max() / median), frozen_share=float(np.mean(change < targets.frozen_mm)),
-        pinned_share=float(np.mean(pinned)), distance_mm=np.linalg.norm(offset, axis=1),
+        boundary_ratio=ratio, boundary_kind=kind, mark_steps=mark_steps, largest_ratio=float(steps.max() / median),
+        frozen_share=float(np.mean(change < targets.frozen_mm)), pinned_share=float(np.mean(pinned)), distance_mm=np.linalg.norm(offset, axis=1),
         end_distance_mm=np.linalg.norm(offset[ends], axis=1), speeds=speeds(executed),
         accelerations=accelerations(executed), operator_speeds=speeds(operator),
         operator_accelerations=accelerations(operator), ldj=log_dimensionless_jerk(windows),
@@ -234,7 +233,9 @@ def pool(runs: list[RunFigures], take_windows_mm: np.ndarray) -> MotionFigures:
         continuity = float(marks.mean()) if len(marks) else float("nan")
     take_speeds, take_accelerations = speeds(take_windows_mm), accelerations(take_windows_mm)
     join = lambda key: np.concatenate([getattr(r, key) for r in runs])  # noqa: E731
+    median_or_nan = lambda values: float(np.median(values)) if len(values) else float("nan")  # noqa: E731
     take_ldj = log_dimensionless_jerk(take_windows_mm)
+    end_distances = join("end_distance_mm")
     return MotionFigures(
         continuity_ratio=continuity,
         continuity_kind="boundary" if "boundary" in kinds else "marks",
@@ -246,8 +247,8 @@ def pool(runs: list[RunFigures], take_windows_mm: np.ndarray) -> MotionFigures:
         acceleration_w1_mm=wasserstein_1(join("accelerations"), take_accelerations),
         acceleration_w1_operator_mm=wasserstein_1(join("operator_accelerations"), take_accelerations),
         content_mean_mm=float(join("distance_mm").mean()),
-        endpoint_mm=float(join("end_distance_mm").mean()) if len(join("end_distance_mm")) else 0.0,
-        ldj_median=float(np.median(join("ldj"))) if len(join("ldj")) else float("nan"),
+        endpoint_mm=float(end_distances.mean()) if len(end_distances) else 0.0,
+        ldj_median=median_or_nan(join("ldj")),
         ldj_take_range=(float(take_ldj.min()), float(take_ldj.max())),
-        tonality_median=float(np.median(join("tonality"))) if len(join("tonality")) else float("nan"),
-        tonality_take=float(np.median(tonality(take_windows_mm))))
+        tonality_median=median_or_nan(join("tonality")),
+        tonality_take=median_or_nan(tonality(take_windows_mm)))
