@@ -138,7 +138,9 @@ class Actor(_WindowNetwork):
                  intent: torch.Tensor | None = None) -> torch.Tensor:
         features = self.trunk(content, generated)
         if self.intent_channels:
-            if intent is None or intent.shape != (features.shape[0], self.intent_channels):
+            # a traced copy (online.py) is traced on the right shape; the check would only be a constant there
+            if intent is None or (not torch.jit.is_tracing()
+                                  and intent.shape != (features.shape[0], self.intent_channels)):
                 raise ValueError(f"this actor reads an intent of {self.intent_channels} channels per window "
                                  f"(intent.py), got {None if intent is None else tuple(intent.shape)}")
             features = torch.cat([features, intent], dim=1)

@@ -26,6 +26,7 @@ robot to the commanded points).
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -39,7 +40,7 @@ from policies.npst3.networks import Actor
 from policies.npst3.policy_file import PolicyFileError, load_policy
 from policies.npst3.trajectories import pad
 
-__all__ = ["OnlineStyleTransfer", "load_style_policies", "blend", "PolicyFileError"]
+__all__ = ["OnlineStyleTransfer", "load_style_policies", "blend", "inference_copy", "PolicyFileError"]
 
 
 def load_style_policies(weights_dir: str | Path, styles: list[str], device: str = "cpu") -> dict[str, Actor]:
@@ -47,6 +48,23 @@ def load_style_policies(weights_dir: str | Path, styles: list[str], device: str 
     :class:`PolicyFileError` naming it."""
     weights_dir = Path(weights_dir)
     return {style: load_policy(weights_dir / f"{style}.pt", device) for style in styles}
+
+
+def inference_copy(policy: Actor, window_steps: int) -> torch.jit.ScriptModule:
+    """``policy`` traced and frozen for one window at a time: the same function (float32 rounding aside)
+    at about a third of the eager module's cost, which is mostly Python's per-layer overhead. The copy
+    holds the weights ``policy`` has now.
+
+    TorchScript is deprecated in favour of ``torch.compile`` and ``torch.export``; here the first needs
+    a C++ compiler when the daemon starts and the second ran slower than the eager module, so the
+    warning is silenced and the pinned torch's tracer is used."""
+    device = next(policy.parameters()).device
+    window = torch.zeros((1, window_steps, 3), device=device)
+    inputs = (window, window, torch.zeros((1, policy.intent_channels), device=device)) if policy.intent_channels \
+        else (window, window)
+    with torch.no_grad(), warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        return torch.jit.freeze(torch.jit.trace(policy.eval(), inputs))
 
 
 def blend(operator_target_m: np.ndarray, styled_target_m: np.ndarray, strength: float) -> np.ndarray:
@@ -71,6 +89,8 @@ class OnlineStyleTransfer:
 
     ``style_window_mm`` (50, 3) and ``loss_network`` only feed ``last_losses`` (for logging); by
     default they come from the policy file (its loss network) and the procedural style generator.
+    ``last_losses`` is computed when first read after a step, not by ``step``: the losses cost more than
+    the actor, and a caller that needs the target first (the daemon's worker) reads them after answering.
     """
 
     def __init__(self, policy: Actor, window_steps: int = 50, robot_threshold_mm: float = 300.0,
@@ -79,6 +99,7 @@ class OnlineStyleTransfer:
         if window_steps < 2:
             raise ValueError(f"window_steps must be at least 2, got {window_steps}")
         self.policy = policy.eval()
+        self._actor = inference_copy(policy, window_steps)
         self.window_steps = window_steps
         self.robot_threshold_mm = float(robot_threshold_mm)
         self.anchor_steps = anchor_steps or window_steps - 1
@@ -91,7 +112,7 @@ class OnlineStyleTransfer:
         self._kinematic_reference = None if self.style_window_mm is None else kinematic_target(
             torch.as_tensor(self.style_window_mm, dtype=torch.float32)[None], getattr(policy, "kinematic_span", 1))
         self._device = next(policy.parameters()).device
-        self.last_losses: dict[str, float] = dict.fromkeys(LOSS_NAMES, float("nan"))
+        self._last_losses: dict[str, float] | None = dict.fromkeys(LOSS_NAMES, float("nan"))
         self.last_action_mm = np.zeros(3)
         self.windows_started = 0
         self._content = np.zeros((1, 3))
@@ -123,6 +144,14 @@ class OnlineStyleTransfer:
         """The robot's samples of the current window plus the point just commanded, (n + 1, 3) mm."""
         return self._generated.copy()
 
+    @property
+    def last_losses(self) -> dict[str, float]:
+        """The losses of the window after the last step (NaN before the first step, and without a loss
+        network the network's terms)."""
+        if self._last_losses is None:
+            self._last_losses = self._losses()
+        return self._last_losses
+
     # -- runtime
     def reset(self, operator_pos_m: np.ndarray, robot_pos_m: np.ndarray) -> None:
         """Forget the past; the next ``step`` opens a new window."""
@@ -136,7 +165,7 @@ class OnlineStyleTransfer:
         operator_mm = self._previous_operator
         self._operator_history = [operator_mm.copy()]
         self._commanded_history = [operator_mm + squash(self._generated_start - operator_mm, limit)]
-        self.last_losses = dict.fromkeys(LOSS_NAMES, float("nan"))
+        self._last_losses = dict.fromkeys(LOSS_NAMES, float("nan"))
         self.last_action_mm = np.zeros(3)
         if self._intent is not None:
             self._intent.reset()
@@ -178,13 +207,13 @@ class OnlineStyleTransfer:
         generated = pad(self._generated, self.window_steps, self.alignment)
         with torch.no_grad():
             as_tensor = lambda x: torch.as_tensor(x, dtype=torch.float32, device=self._device)[None]  # noqa: E731
-            action = self.policy(as_tensor(content), as_tensor(generated))[0].cpu().numpy().astype(np.float64)
+            action = self._actor(as_tensor(content), as_tensor(generated))[0].cpu().numpy().astype(np.float64)
         self.last_action_mm = action
         next_point = next_generated_point(self.action_mode, self._generated[-1], self._content[-1], action,
                                           self._content[-2], self._offset_limit_at(len(self._generated)))
         self._generated = np.vstack([self._generated, next_point])
         self._steps_in_window += 1
-        self._update_losses()
+        self._last_losses = None
         target_mm = self._generated_start + next_point - self._removed(self._steps_in_window)
         return target_mm / 1000.0
 
@@ -206,7 +235,9 @@ class OnlineStyleTransfer:
                                                   device=self._device)[None]
             intent = None if self._intent is None else torch.as_tensor(
                 self._intent.step(), dtype=torch.float32, device=self._device)[None]
-            action = self.policy(as_tensor(content), as_tensor(generated), intent)[0].cpu().numpy().astype(np.float64)
+            windows = (as_tensor(content), as_tensor(generated))
+            action = (self._actor(*windows) if intent is None else self._actor(*windows, intent))[0].cpu().numpy() \
+                .astype(np.float64)
         self.last_action_mm = action
         next_point = next_generated_point(self.action_mode, generated[-1], content[-1], action, content[-2],
                                           self.offset_limits_mm[-1])
@@ -214,13 +245,13 @@ class OnlineStyleTransfer:
         self._previous_operator = operator_mm
         self._content = content
         self._generated = np.vstack([generated, next_point])
-        self._update_losses()
+        self._last_losses = None
         return next_point + origin
 
     def _offset_limit_at(self, index: int) -> float:
         return self.offset_limits_mm[min(index, len(self.offset_limits_mm) - 1)]
 
-    def _update_losses(self) -> None:
+    def _losses(self) -> dict[str, float]:
         n = len(self._generated)
         final = n == self.window_steps
         c, g = self._content[:n], self._generated
@@ -231,4 +262,4 @@ class OnlineStyleTransfer:
             computed = step_losses(self.loss_network, as_batch(c), as_batch(self.style_window_mm[:n]),
                                    as_batch(g), n, final, self._kinematic_reference, self._loss_form)
             losses = computed.as_floats()
-        self.last_losses = losses
+        return losses

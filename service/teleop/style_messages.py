@@ -1,8 +1,9 @@
 """The messages between the policy stage and its style worker process, over a multiprocessing pipe.
 
 The stage sends :class:`StepRequest` (and :class:`Stop` at shutdown); the worker sends :class:`Ready`
-once, after loading, then one :class:`StepReply` or :class:`StepFailed` per request, carrying the
-request's id: a reply whose id is not the one awaited answers a request that already timed out and is
+once, after loading, then per request one :class:`StepReply` (the target, sent as soon as it is
+known) followed by one :class:`StepLosses` (the logged losses, which cost more than the target), or one
+:class:`StepFailed`. Each carries the request's id: a reply whose id is not the one awaited answers a request that already timed out and is
 dropped, never taken for the answer to the next one. This module imports no torch, so both sides can
 load it.
 """
@@ -35,15 +36,22 @@ class StepRequest:
 class StepReply:
     request_id: int
     target: np.ndarray  # the styled target, m
-    losses: dict[str, float]
     content: np.ndarray  # the window the policy saw (mm), for the recording
     generated: np.ndarray  # the window it generated (mm)
 
 
 @dataclass(frozen=True)
+class StepLosses:
+    """The policy's losses for the window of the step answered by the :class:`StepReply` of the same id."""
+
+    request_id: int
+    losses: dict[str, float]
+
+
+@dataclass(frozen=True)
 class StepFailed:
-    """The step raised in the worker; the worker goes on serving. ``traceback`` is reported in the
-    stage's error event."""
+    """The step (or its losses, after its reply) raised in the worker; the worker goes on serving.
+    ``traceback`` is reported in the stage's error event."""
 
     request_id: int
     error: str  # repr of the exception
@@ -55,4 +63,4 @@ class Stop:
     """Exit the worker."""
 
 
-WorkerReply = StepReply | StepFailed
+WorkerReply = StepReply | StepLosses | StepFailed

@@ -22,7 +22,7 @@ import numpy as np
 from service.config import PolicyConfig
 from service.events import EventQueue
 from service.teleop.state import Snapshot, Status
-from service.teleop.style_messages import Ready, StepFailed, StepReply, StepRequest, Stop, WorkerReply
+from service.teleop.style_messages import Ready, StepFailed, StepLosses, StepReply, StepRequest, Stop, WorkerReply
 
 NO_STYLE = "none"
 STYLE_EVENT = "style"  # a switch of style or strength: data style, strength, previous_style, previous_strength
@@ -80,7 +80,7 @@ class PolicyStage:
         self.latest_step: PolicyStep | None = None
         self.steps = 0
         self.fallbacks = 0
-        self._worker: _PolicyWorker | None = None
+        self._worker: PolicyWorker | None = None
 
     # --- control thread -------------------------------------------------------------------
     def target(self, operator_position: np.ndarray, operator_velocity: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -139,7 +139,7 @@ class PolicyStage:
                 self._events.put("error", f"style {style!r} not loaded: no weights file {weights}")
         if not wanted:
             return
-        worker = _PolicyWorker(self._config, weights_dir)
+        worker = PolicyWorker(self._config, weights_dir)
         loaded, problems = worker.start(wanted, self._config.worker_start_timeout_s)
         for problem in problems:
             self._events.put("error", problem)
@@ -223,8 +223,19 @@ class PolicyStage:
             if self._style == style:
                 self._styled = (target, velocity)
             self.steps += 1
-            self.latest_step = PolicyStep(snapshot.sim_time, style, target, reply.losses, reply.content,
-                                          reply.generated, (time.perf_counter() - started) * 1e3)
+            compute_ms = (time.perf_counter() - started) * 1e3
+            self.latest_step = PolicyStep(snapshot.sim_time, style, target, self._losses_of(worker, reply, style),
+                                          reply.content, reply.generated, compute_ms)
+
+    def _losses_of(self, worker: PolicyWorker, reply: StepReply, style: str) -> dict[str, float]:
+        """The losses the worker sends after ``reply`` (the target is already in use); {} when they fail."""
+        answer = worker.await_reply(reply.request_id, StepLosses, self._config.step_timeout_s)
+        if isinstance(answer, StepLosses):
+            return answer.losses
+        if isinstance(answer, StepFailed):
+            self._events.put("error", f"style {style} policy losses failed: {answer.error}; not recorded this step",
+                             style=style, detail=answer.traceback)
+        return {}
 
 
 def check_policy_target(target: np.ndarray, operator: list[float], max_offset: float) -> str | None:
@@ -237,7 +248,7 @@ def check_policy_target(target: np.ndarray, operator: list[float], max_offset: f
     return None
 
 
-class _PolicyWorker:
+class PolicyWorker:
     """A child process that owns torch and the style networks; talks over a pipe in the messages of
     :mod:`service.teleop.style_messages`. Each request carries an id that the reply echoes, so an answer
     that comes after its timeout is recognised and dropped instead of being taken for the answer to the
@@ -281,14 +292,27 @@ class _PolicyWorker:
         self._request_id += 1
         request = StepRequest(self._request_id, style, np.asarray(operator, dtype=float),
                               np.asarray(robot, dtype=float), fresh)
-        deadline = time.monotonic() + timeout
         try:
             conn.send(request)
+        except OSError:
+            return None
+        return self.await_reply(request.request_id, StepReply, timeout)
+
+    def await_reply(self, request_id: int, kind: type[StepReply] | type[StepLosses],
+                    timeout: float) -> WorkerReply | None:
+        """The worker's ``kind`` message (or its StepFailed) for ``request_id``, or None when none came
+        within ``timeout`` or the pipe broke. Anything else that arrives answered an earlier request
+        that timed out and is dropped."""
+        conn = self._conn
+        if conn is None:
+            return None
+        deadline = time.monotonic() + timeout
+        try:
             while conn.poll(max(0.0, deadline - time.monotonic())):
                 reply = conn.recv()
-                if isinstance(reply, (StepReply, StepFailed)) and reply.request_id == request.request_id:
+                if isinstance(reply, (kind, StepFailed)) and reply.request_id == request_id:
                     return reply
-                self.late_replies += 1  # the answer to a request that timed out
+                self.late_replies += 1
         except (EOFError, OSError):
             return None
         return None

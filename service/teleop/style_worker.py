@@ -1,7 +1,8 @@
 """Entry point of the style-policy process: loads every style once, then answers step requests.
 
 The messages are :mod:`service.teleop.style_messages`; a step that raises is answered with
-:class:`StepFailed` (its traceback included) and the worker goes on serving.
+:class:`StepFailed` (its traceback included) and the worker goes on serving. The target is sent before
+the step's losses are computed, so the losses (for the recording) never delay the robot's target.
 """
 
 from __future__ import annotations
@@ -10,7 +11,7 @@ import traceback
 from pathlib import Path
 
 from service.config import PolicyConfig
-from service.teleop.style_messages import Ready, StepFailed, StepReply, StepRequest, Stop
+from service.teleop.style_messages import Ready, StepFailed, StepLosses, StepReply, StepRequest, Stop
 
 TRACEBACK_FRAMES = 8  # enough to see where in the policy a step failed, short enough for an event
 
@@ -25,16 +26,16 @@ def serve(conn, weights_dir: str, styles: list[str], config: PolicyConfig) -> No
         conn.send(Ready([], [f"style policies unavailable: {error}"]))
         return
 
-    loaded, problems = {}, []
-    for style in styles:
-        try:
-            loaded.update(load_style_policies(Path(weights_dir), [style]))
+    window_steps = max(2, round(config.window_s * config.rate_hz))
+    runners, problems = {}, []
+    for index, style in enumerate(styles):
+        try:  # the runner too: building it traces the actor (a second or so), which must not delay a step
+            policy = load_style_policies(Path(weights_dir), [style])[style]
+            runners[style] = OnlineStyleTransfer(policy, window_steps=window_steps,
+                                                 intent_seed=config.intent_seed + index)
         except Exception as error:  # noqa: BLE001 - reported to the daemon, which carries on without it
             problems.append(f"style {style!r} not loaded: {error}")
-    conn.send(Ready(list(loaded), problems))
-    window_steps = max(2, round(config.window_s * config.rate_hz))
-    runners = {name: OnlineStyleTransfer(loaded[name], window_steps=window_steps, intent_seed=config.intent_seed + index)
-               for index, name in enumerate(styles) if name in loaded}
+    conn.send(Ready(list(runners), problems))
     while True:
         try:
             request = conn.recv()
@@ -47,7 +48,8 @@ def serve(conn, weights_dir: str, styles: list[str], config: PolicyConfig) -> No
             if request.fresh:
                 runner.reset(request.operator, request.robot)
             target = runner.step(request.operator, request.robot)
-            conn.send(StepReply(request.request_id, target, dict(runner.last_losses), runner.window_content.copy(),
+            conn.send(StepReply(request.request_id, target, runner.window_content.copy(),
                                 runner.window_generated.copy()))
+            conn.send(StepLosses(request.request_id, dict(runner.last_losses)))
         except Exception as error:  # noqa: BLE001 - a failing step must not kill the worker
             conn.send(StepFailed(request.request_id, repr(error), traceback.format_exc(limit=TRACEBACK_FRAMES)))

@@ -50,6 +50,38 @@ def test_windows_fill_with_padding_and_restart_every_49_steps():
     assert all(np.isfinite(v) for v in online.last_losses.values())
 
 
+def test_losses_are_those_of_the_last_step_whenever_they_are_read():
+    operator = lambda t: np.array([0.4 + 0.1 * np.sin(t / 15), 0.05 * np.cos(t / 10), 0.3])
+    actor = _constant_actor(CPU, [1.0, -0.5, 0])
+    every_step, now_and_then = OnlineStyleTransfer(actor), OnlineStyleTransfer(actor)
+    for online in (every_step, now_and_then):
+        online.reset(operator(0), operator(0))
+    robot_a = robot_b = operator(0)
+    read = {}
+    for t in range(1, 80):
+        robot_a = every_step.step(operator(t), robot_a)
+        losses = dict(every_step.last_losses)
+        robot_b = now_and_then.step(operator(t), robot_b)
+        np.testing.assert_array_equal(robot_a, robot_b)  # reading the losses does not change the motion
+        if t in (30, 31, 60):
+            read[t] = dict(now_and_then.last_losses)
+            assert read[t] == losses
+    assert read[30] != read[31]  # a step makes the losses it read before stale
+
+
+@pytest.mark.parametrize("overrides", [[], ["window_mode=sliding", "trainer=backprop", "intent_channels=3"]])
+def test_the_runners_traced_actor_moves_as_the_policy_itself(overrides):
+    torch.manual_seed(3)
+    actor = Actor(with_overrides(CPU, overrides)).eval()
+    actor.info = {"style": "calm", "preset": with_overrides(CPU, overrides), "loss_network": None}
+    operator = lambda t: np.array([0.4 + 0.1 * np.sin(t / 15), 0.05 * np.cos(t / 10), 0.3])
+    traced, eager = OnlineStyleTransfer(actor, intent_seed=5), OnlineStyleTransfer(actor, intent_seed=5)
+    eager._actor = actor  # the module as trained, called layer by layer
+    moved = _run(traced, operator, operator(0), 120)
+    np.testing.assert_allclose(moved, _run(eager, operator, operator(0), 120), atol=1e-6)  # m: a micrometre
+    assert np.ptp(moved - np.array([operator(t) for t in range(1, 121)]), axis=0).max() > 1e-4  # it does move
+
+
 def test_content_offset_policy_stays_anchored_to_operator():
     preset = dataclasses.replace(CPU, action_mode="content_offset", action_scale=0.05)
     online = OnlineStyleTransfer(_constant_actor(preset, [10.0, 0, 0]))  # always 10 mm off in x

@@ -9,7 +9,7 @@ import pytest
 from service.config import PolicyConfig
 from service.events import EventQueue
 from service.teleop.state import Status
-from service.teleop.style_messages import StepFailed, StepReply
+from service.teleop.style_messages import StepFailed, StepLosses, StepReply
 from service.teleop.style_stage import NO_STYLE, PolicyStage, StyleError
 from tests.helpers import REPO, build_loop, packed
 
@@ -95,7 +95,11 @@ def test_late_worker_replies_are_dropped_and_far_targets_fall_back_to_the_operat
         operator, robot = [0.5, 0.05, 0.45], [0.5, 0.06, 0.45]
         assert worker.step("calm", operator, robot, True, timeout=1e-6) is None  # answered too late
         reply = worker.step("calm", operator, robot, False, timeout=5.0)
-        assert isinstance(reply, StepReply) and worker.late_replies == 1  # the late answer was not this one's
+        # the late answer and its losses were dropped, not taken for this request's
+        assert isinstance(reply, StepReply) and worker.late_replies == 2
+        losses = worker.await_reply(reply.request_id, StepLosses, timeout=5.0)
+        assert isinstance(losses, StepLosses) and losses.request_id == reply.request_id
+        assert set(losses.losses) >= {"content", "style"}
 
         loop = _tracking_loop_with(stage)
         stage.request("calm", 1.0)
