@@ -121,6 +121,10 @@ class Preset:
     # channels of a random process with unit variance and this correlation time, so it need not repeat itself
     intent_channels: int = 0
     intent_time_constant_s: float = 1.0
+    # each batch holds backprop_batch_episodes / intent_repeats contents (with their style windows and starts),
+    # each under this many intents: copies that move alike add nothing to the batch's spread, so the
+    # distribution term pays the actor to make its intent matter
+    intent_repeats: int = 1
     # -- backprop trainer: times the energy distance between the batch's Generated windows (the last one of each
     # episode and every distribution_every samples before it) and as many demonstration windows, described by
     # their sorted speeds (window_distribution.py); 0: off
@@ -168,6 +172,12 @@ class Preset:
         if self.intent_channels < 0 or self.intent_time_constant_s <= 0:
             raise ValueError(f"preset field intent_channels must not be negative (got {self.intent_channels}) and "
                              f"intent_time_constant_s must be positive (got {self.intent_time_constant_s})")
+        if self.intent_repeats < 1 or self.backprop_batch_episodes % self.intent_repeats:
+            raise ValueError(f"preset field intent_repeats must be at least 1 and divide backprop_batch_episodes "
+                             f"({self.backprop_batch_episodes}), got {self.intent_repeats}")
+        if self.intent_repeats > 1 and not self.intent_channels:
+            raise ValueError("preset field intent_repeats needs intent_channels: it repeats contents under other "
+                             "intents")
         if self.distribution_weight < 0 or self.distribution_every < 1:
             raise ValueError("preset field distribution_weight must not be negative and distribution_every must be "
                              f"at least 1, got {self.distribution_weight} and {self.distribution_every}")

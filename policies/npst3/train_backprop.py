@@ -71,13 +71,19 @@ class BackpropResult:
 
 
 def sample_episodes(rng: np.random.Generator, preset: Preset, style_windows: np.ndarray, count: int) -> EpisodeBatch:
-    """Episodes as StyleEpisode.reset draws them: a content process, a random style window, a random start."""
+    """Episodes as StyleEpisode.reset draws them: a content process, a random style window, a random start;
+    with ``preset.intent_repeats`` > 1, each drawn ``intent_repeats`` times in a row (``count`` must be a
+    multiple), every copy under its own intent."""
     samples = preset.episode_steps + 1 if preset.window_mode == "sliding" else preset.window_steps
     process = thesis_content if preset.content_process == "thesis" else content_walk
-    content = np.stack([process(rng, preset, samples) for _ in range(count)])
-    style = style_windows[rng.integers(len(style_windows), size=count)]
+    if count % preset.intent_repeats:
+        raise ValueError(f"{count} episodes cannot hold each content {preset.intent_repeats} times")
+    distinct = count // preset.intent_repeats
+    content = np.stack([process(rng, preset, samples) for _ in range(distinct)])
+    style = style_windows[rng.integers(len(style_windows), size=distinct)]
     bound = preset.initial_offset_mm
-    start = rng.uniform(-bound, bound, (count, 3)) if bound > 0 else np.zeros((count, 3))
+    start = rng.uniform(-bound, bound, (distinct, 3)) if bound > 0 else np.zeros((distinct, 3))
+    content, style, start = (np.repeat(x, preset.intent_repeats, axis=0) for x in (content, style, start))
     as_tensor = lambda x: torch.as_tensor(x, dtype=torch.float32)  # noqa: E731
     # drawn last, so that a preset without an intent draws exactly the episodes it drew before there was one
     intent = as_tensor(intent_sequences(rng, preset, count, samples - 1)) if preset.intent_channels else None

@@ -173,3 +173,19 @@ def test_the_distribution_term_reaches_the_actor_and_is_logged(tmp_path):
     without = train_backprop(_config(tmp_path, "e"), data, loss_network)
     assert with_term.returns[0] == without.returns[0]  # the same first batch, before the term has acted
     assert with_term.returns[1:] != without.returns[1:]
+
+
+def test_intent_repeats_runs_each_content_under_other_intents():
+    preset = dataclasses.replace(TINY, intent_channels=2, backprop_batch_episodes=4, intent_repeats=2)
+    windows = procedural_style_data("happy", preset).windows[:, :preset.window_steps]
+    episodes = sample_episodes(np.random.default_rng(3), preset, windows - windows[:, :1], 4)
+    for field in (episodes.content, episodes.style, episodes.start):
+        assert torch.equal(field[0], field[1]) and torch.equal(field[2], field[3])
+    assert not torch.equal(episodes.content[0], episodes.content[2])
+    assert episodes.intent is not None and not torch.allclose(episodes.intent[0], episodes.intent[1])
+    with pytest.raises(ValueError, match="cannot hold each content 2 times"):
+        sample_episodes(np.random.default_rng(3), preset, windows, 3)
+    with pytest.raises(ValueError, match="divide backprop_batch_episodes"):
+        dataclasses.replace(preset, intent_repeats=3)
+    with pytest.raises(ValueError, match="needs intent_channels"):
+        dataclasses.replace(preset, intent_channels=0)
