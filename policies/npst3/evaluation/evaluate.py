@@ -22,6 +22,7 @@ import torch
 from policies.npst3.autoencoder import Autoencoder
 from policies.npst3.evaluation.classifier import ClassifierEnsemble, confusion_matrix, cross_fitted_classifier
 from policies.npst3.evaluation.controls import CONTROL_NAMES, make_control, offset_box_mm
+from policies.npst3.evaluation.intent_use import IntentUse, intent_use
 from policies.npst3.evaluation.judges import FittedJudges, fit_judges
 from policies.npst3.evaluation.motion_targets import MotionFigures, RunFigures, limit_per_step, pool, run_figures
 from policies.npst3.evaluation.rollout import MODES, Rollout, Stepper, roll_out
@@ -176,6 +177,7 @@ class StyleEvaluation:
     baseline_confusion: np.ndarray | None
     classifier_held_out_accuracy: float
     runs: dict[str, ShapeRuns] = field(default_factory=dict)  # per style, the policies' runs (strength 1)
+    intent_use: dict[str, IntentUse] = field(default_factory=dict)  # the styles whose actor reads an intent
 
     def to_dict(self) -> dict:
         listed = lambda matrices: {k: v.tolist() for k, v in matrices.items()}  # noqa: E731
@@ -255,5 +257,7 @@ def evaluate_styles(policies: dict[str, Actor], style_data: dict[str, StyleData]
         confusion = confusion_matrix(np.concatenate(true), np.concatenate(predicted), len(styles))
         operator_labels = np.bincount(classifier.predict(operator_windows), minlength=len(styles))
         baseline_confusion = np.tile(operator_labels, (len(styles), 1))
+    intent = {s: intent_use(policies[s], runs[s].rollouts, WINDOW) for s in styles}
     return StyleEvaluation(styles, judges.styles, settings, list(shapes), judges.held_out, confusions, controls, motion,
-                           strengths, figures, baseline, confusion, baseline_confusion, held_out_accuracy, runs)
+                           strengths, figures, baseline, confusion, baseline_confusion, held_out_accuracy, runs,
+                           {s: use for s, use in intent.items() if use is not None})

@@ -124,6 +124,11 @@ def format_diagnostics(evaluation: StyleEvaluation) -> str:
         lines.append(f"{style:8} {f.content_mean_mm:13.1f} {f.content_max_mm:8.1f} {f.endpoint_mm:9.1f} "
                      f"{f.style_loss:11.4f} {b['style_loss']:11.4f} {f.velocity_distance_mm:10.2f} "
                      f"{b['velocity_distance_mm']:11.2f} {recognised:>11} {f.step_p99_ms:7.2f}ms")
+    if evaluation.intent_use:
+        lines.append("intent use (sd of the targets' difference between intent seeds 0 and 1 / sd of the offset from "
+                     "the operator; 0: the intent is ignored): "
+                     + ", ".join(f"{s} {u.difference_sd_mm:.1f}/{u.offset_sd_mm:.1f} mm"
+                                 for s, u in evaluation.intent_use.items()))
     if evaluation.confusion is not None:
         assert evaluation.baseline_confusion is not None  # the evaluation computes both or neither
         lines.append(f"kinematic classifier (a diagnostic: it reads the statistics the cpu reward reads), held out "
