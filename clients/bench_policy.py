@@ -85,10 +85,10 @@ def bench_policy(seconds: float, config_path: str | None) -> int:
             print(_line("target (the stage waits this)", to_target))
             print(_line("then the losses (baseline)", to_losses))
             if len(to_target):
-                ratio = np.percentile(to_target, 99) / np.percentile(to_losses, 99)
-                print(f"    p99 target / baseline: {ratio:.2f}x")
-                if np.percentile(to_target, 99) > STEP_TARGET_MS:
-                    failures.append(f"{style} p99 {np.percentile(to_target, 99):.2f} ms")
+                p99 = float(np.percentile(to_target, 99))
+                print(f"    p99 target / baseline: {p99 / np.percentile(to_losses, 99):.2f}x")
+                if p99 > STEP_TARGET_MS:
+                    failures.append(f"{style} p99 {p99:.2f} ms")
             if unanswered:
                 failures.append(f"{style}: {unanswered} steps unanswered")
     finally:

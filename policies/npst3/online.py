@@ -27,6 +27,7 @@ robot to the commanded points).
 from __future__ import annotations
 
 import warnings
+import weakref
 from pathlib import Path
 
 import numpy as np
@@ -50,21 +51,32 @@ def load_style_policies(weights_dir: str | Path, styles: list[str], device: str 
     return {style: load_policy(weights_dir / f"{style}.pt", device) for style in styles}
 
 
+# per actor: (window steps, its tensors' versions) and the copy traced then; a runner per shape (the
+# evaluation) would otherwise trace the same actor again each time, about a second each
+_TRACED: weakref.WeakKeyDictionary[Actor, tuple[tuple, torch.jit.ScriptModule]] = weakref.WeakKeyDictionary()
+
+
 def inference_copy(policy: Actor, window_steps: int) -> torch.jit.ScriptModule:
     """``policy`` traced and frozen for one window at a time: the same function (float32 rounding aside)
     at about a third of the eager module's cost, which is mostly Python's per-layer overhead. The copy
-    holds the weights ``policy`` has now.
+    holds the weights ``policy`` has now; it is traced again only once they have changed in place.
 
     TorchScript is deprecated in favour of ``torch.compile`` and ``torch.export``; here the first needs
     a C++ compiler when the daemon starts and the second ran slower than the eager module, so the
     warning is silenced and the pinned torch's tracer is used."""
+    state = (window_steps, tuple(t._version for t in (*policy.parameters(), *policy.buffers())))
+    cached = _TRACED.get(policy)
+    if cached is not None and cached[0] == state:
+        return cached[1]
     device = next(policy.parameters()).device
     window = torch.zeros((1, window_steps, 3), device=device)
     inputs = (window, window, torch.zeros((1, policy.intent_channels), device=device)) if policy.intent_channels \
         else (window, window)
     with torch.no_grad(), warnings.catch_warnings():
         warnings.simplefilter("ignore", DeprecationWarning)
-        return torch.jit.freeze(torch.jit.trace(policy.eval(), inputs))
+        traced = torch.jit.freeze(torch.jit.trace(policy.eval(), inputs))
+    _TRACED[policy] = (state, traced)
+    return traced
 
 
 def blend(operator_target_m: np.ndarray, styled_target_m: np.ndarray, strength: float) -> np.ndarray:

@@ -2,9 +2,9 @@
 
 The stage sends :class:`StepRequest` (and :class:`Stop` at shutdown); the worker sends :class:`Ready`
 once, after loading, then per request one :class:`StepReply` (the target, sent as soon as it is
-known) followed by one :class:`StepLosses` (the logged losses, which cost more than the target), or one
-:class:`StepFailed`. Each carries the request's id: a reply whose id is not the one awaited answers a request that already timed out and is
-dropped, never taken for the answer to the next one. This module imports no torch, so both sides can
+known) followed by one :class:`StepLosses` (the logged losses, which cost more than the target), or
+one :class:`StepFailed`. Each carries the request's id: a reply whose id is not the one awaited
+answers a request that already timed out and is dropped, never taken for the answer to the next one. This module imports no torch, so both sides can
 load it.
 """
 
