@@ -130,6 +130,10 @@ class Preset:
     # their sorted speeds (window_distribution.py); 0: off
     distribution_weight: float = 0.0
     distribution_every: int = 10
+    # the same weight also times a second energy distance, over windows this many samples long cut end to end
+    # (the Generated episodes from their newest sample back, the demonstration's windows likewise): a steady cycle
+    # gives every second the same sorted speeds, where the take's seconds differ; 0: off
+    distribution_short_steps: int = 0
     # -- content of the training episodes (content.py)
     # "walk": a piecewise constant-velocity walk (speed uniform in content_speed_mm, a new direction with
     # content_turn_probability, a pause with content_pause_probability). "thesis" (original code): each axis
@@ -181,6 +185,11 @@ class Preset:
         if self.distribution_weight < 0 or self.distribution_every < 1:
             raise ValueError("preset field distribution_weight must not be negative and distribution_every must be "
                              f"at least 1, got {self.distribution_weight} and {self.distribution_every}")
+        if self.distribution_short_steps and not (2 <= self.distribution_short_steps <= self.window_steps
+                                                  and self.distribution_weight):
+            raise ValueError(f"preset field distribution_short_steps must be 0 or within [2, window_steps "
+                             f"({self.window_steps})], and needs distribution_weight; got "
+                             f"{self.distribution_short_steps} with weight {self.distribution_weight}")
         if self.distribution_weight and self.trainer != "backprop":
             raise ValueError("preset field distribution_weight needs trainer 'backprop': it scores a batch of episodes")
         if self.intent_channels and (self.trainer != "backprop" or self.window_mode != "sliding"):

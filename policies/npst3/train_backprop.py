@@ -141,10 +141,27 @@ def episode_returns(loss_network: Autoencoder, preset: Preset, episodes: Episode
     return torch.stack(returns), totals
 
 
-def distribution_term(generated: torch.Tensor, demonstration_profiles: torch.Tensor, preset: Preset) -> torch.Tensor:
-    """The energy distance of the batch's Generated windows to the demonstration's (window_distribution.py)."""
+def demonstration_profiles_of(style_windows: np.ndarray, preset: Preset) -> tuple[torch.Tensor, torch.Tensor | None]:
+    """The demonstration's sorted speed profiles the distribution term compares with: of its windows, and
+    of the short windows cut end to end from them (None without ``distribution_short_steps``)."""
+    windows = torch.as_tensor(style_windows, dtype=torch.float32)
+    short = preset.distribution_short_steps
+    if not short:
+        return sorted_speed_profiles(windows), None
+    return sorted_speed_profiles(windows), sorted_speed_profiles(trailing_windows(windows, short, short))
+
+
+def distribution_term(generated: torch.Tensor, profiles: tuple[torch.Tensor, torch.Tensor | None],
+                      preset: Preset) -> torch.Tensor:
+    """The energy distance of the batch's Generated windows to the demonstration's (window_distribution.py),
+    plus that of their short windows when the preset has them."""
+    long_profiles, short_profiles = profiles
     windows = trailing_windows(generated, preset.window_steps, preset.distribution_every)
-    return energy_distance(sorted_speed_profiles(windows), demonstration_profiles)
+    term = energy_distance(sorted_speed_profiles(windows), long_profiles)
+    if short_profiles is not None:
+        short = preset.distribution_short_steps
+        term = term + energy_distance(sorted_speed_profiles(trailing_windows(generated, short, short)), short_profiles)
+    return term
 
 
 def _save_checkpoint(path: Path, actor: Actor, optimizer: torch.optim.Optimizer, rng: np.random.Generator,
@@ -188,7 +205,7 @@ def train_backprop(config: TrainConfig, style_data: StyleData, loss_network: Aut
     loss_network = loss_network.eval().requires_grad_(False)
     style_windows = training_windows(style_data, preset)
     kinematic_reference = kinematic_target(torch.as_tensor(style_windows, dtype=torch.float32), preset.kinematic_span)
-    demonstration_profiles = sorted_speed_profiles(torch.as_tensor(style_windows, dtype=torch.float32))
+    demonstration_profiles = demonstration_profiles_of(style_windows, preset)
     actor = Actor(preset)
     actor.train(preset.batch_norm_mode == "batch")  # "inference": batch norm is its initial affine map, as online
     optimizer = torch.optim.Adam(actor.parameters(), lr=preset.backprop_lr, eps=preset.adam_eps)

@@ -17,6 +17,7 @@ from policies.npst3.style_data import procedural_style_data
 from policies.npst3.train import TrainConfig
 from policies.npst3.train_backprop import (
     EpisodeBatch,
+    demonstration_profiles_of,
     distribution_term,
     episode_returns,
     rollout,
@@ -24,7 +25,6 @@ from policies.npst3.train_backprop import (
     sliding_observation,
     train_backprop,
 )
-from policies.npst3.window_distribution import sorted_speed_profiles
 
 os.environ["RERUN_ANALYTICS"] = "0"
 # short episodes and small networks; a window of 12 samples so that episodes of 20 steps slide
@@ -163,7 +163,8 @@ def test_the_distribution_term_reaches_the_actor_and_is_logged(tmp_path):
     loss_network = Autoencoder(channels=8).eval()
     data = procedural_style_data("angry", preset)
     data = dataclasses.replace(data, windows=data.windows[:, :preset.window_steps] - data.windows[:, :1])
-    profiles = sorted_speed_profiles(torch.as_tensor(data.windows, dtype=torch.float32))
+    profiles = demonstration_profiles_of(data.windows, preset)
+    assert profiles[1] is None
     actor = Actor(preset).eval()
     episodes = sample_episodes(np.random.default_rng(2), preset, data.windows, 3)
     term = distribution_term(rollout(actor, preset, episodes)[0], profiles, preset)
@@ -173,6 +174,36 @@ def test_the_distribution_term_reaches_the_actor_and_is_logged(tmp_path):
     without = train_backprop(_config(tmp_path, "e"), data, loss_network)
     assert with_term.returns[0] == without.returns[0]  # the same first batch, before the term has acted
     assert with_term.returns[1:] != without.returns[1:]
+
+
+def _line_at_speeds(speeds: list[float]) -> torch.Tensor:
+    """(T, 3) a straight line along x whose steps have these lengths."""
+    x = torch.cumsum(torch.tensor([0.0, *speeds]), dim=0)
+    return torch.stack([x, torch.zeros_like(x), torch.zeros_like(x)], dim=1)
+
+
+def test_the_short_windows_tell_bursts_from_a_cycle_with_the_same_speeds():
+    # Seconds of 4 steps: bursts (a slow second, then a fast one) against a cycle that alternates slow and
+    # fast steps within every second. Every window of 8 steps holds the same sorted speeds in both, so
+    # only the short windows can tell them apart.
+    preset = dataclasses.replace(TINY, window_steps=9, distribution_weight=1.0, distribution_every=4,
+                                 distribution_short_steps=5)
+    burst_speeds = ([1.0] * 4 + [5.0] * 4) * 5
+    cycle_speeds = [1.0, 5.0] * 20
+    demonstration = torch.stack([_line_at_speeds(burst_speeds[k:k + 8]) for k in range(0, 32, 4)])
+    profiles = demonstration_profiles_of(demonstration.numpy(), preset)
+    assert profiles[1] is not None and profiles[1].shape[1] == 4
+    like = torch.stack([_line_at_speeds(burst_speeds[4:24]), _line_at_speeds(burst_speeds[:20])])
+    cycle = torch.stack([_line_at_speeds(cycle_speeds[:20]), _line_at_speeds(cycle_speeds[1:21])])
+    long_only = dataclasses.replace(preset, distribution_short_steps=0)
+    long_profiles = demonstration_profiles_of(demonstration.numpy(), long_only)
+    assert float(distribution_term(cycle, long_profiles, long_only)) == pytest.approx(
+        float(distribution_term(like, long_profiles, long_only)), abs=1e-5)
+    assert float(distribution_term(cycle, profiles, preset)) > float(distribution_term(like, profiles, preset)) + 0.5
+    with pytest.raises(ValueError, match="distribution_short_steps"):
+        dataclasses.replace(TINY, distribution_short_steps=5)  # no distribution_weight
+    with pytest.raises(ValueError, match="distribution_short_steps"):
+        dataclasses.replace(preset, distribution_short_steps=10)  # longer than a window
 
 
 def test_intent_repeats_runs_each_content_under_other_intents():
