@@ -18,7 +18,15 @@ from clients.commands.bench_cgda_common import Row, log_rows, planning_line, pri
 from policies.cgda.config import CgdaConfig, GeneralizationConfig, OetConfig, StopConfig
 from policies.cgda.experiments import EpisodeResult, run_oet, run_offline
 from policies.cgda.generalization import GeneralizedAction, generalize
-from policies.cgda.iron import IronTask, IronWorld, iron_oet, iron_stops, joints_for, load_iron_demonstrations
+from policies.cgda.iron import (
+    IronTask,
+    IronWorld,
+    iron_oet,
+    iron_optimizer,
+    iron_stops,
+    joints_for,
+    load_iron_demonstrations,
+)
 from policies.cgda.mental import MentalExecutor
 from policies.cgda.oet import OetPlanner
 from policies.cgda.optimizers import make_optimizer
@@ -89,7 +97,7 @@ def iron_episodes(bench: IronBench, action: GeneralizedAction, strategy: str, re
         rng = np.random.default_rng(seed + rep)
         executor = MentalExecutor(bench.simulator, bench.task)
         world = bench.world(action, motion_factory)
-        optimizer = make_optimizer(bench.config.optimizer, "sst")
+        optimizer = make_optimizer(iron_optimizer(bench.config.optimizer, bench.config.iron), "sst")
         if strategy == "oet":
             planner = OetPlanner(executor, action, optimizer, goal_stop, bench.oet_config(), rng)
             result = run_oet(planner, world)

@@ -224,6 +224,12 @@ class IronConfig:
     lets it sink a fraction of a millimetre): a move from there presses rather than hits a side."""
     compliance_grid_deg: float = bounded(5.0, min=0.5, max=45.0)
     """(ours) Joint grid on which the mental model samples the arm's vertical compliance over the board."""
+    sst_mutation: Literal["uniform_gene", "gaussian"] = "gaussian"
+    sst_mutation_sigma: float = bounded(0.05, min=1e-6, max=10.0)
+    """(ours) SST's mutation on this task, for every strategy (``SstConfig.mutation`` and ``mutation_sigma``):
+    pressing and sliding are small moves from where the arm is, which a gene redrawn over its whole range
+    rarely makes. Gaussian at 0.05 of the range gave every iron strategy a lower discrepancy than the
+    uniform redraw at about as many evaluations (chosen on seeds 100-119, not the bench's; docs/experiments.md)."""
 
 
 @dataclass

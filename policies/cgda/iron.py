@@ -23,7 +23,7 @@ from typing import Protocol, cast
 
 import numpy as np
 
-from policies.cgda.config import IronConfig, OetConfig, StopConfig
+from policies.cgda.config import IronConfig, OetConfig, OptimizerConfig, StopConfig
 from policies.cgda.demonstrations import FORCE_STREAM, RIGHT_ARM_STREAM, demonstration_files, read_stream
 from policies.cgda.features import FeatureTrajectory
 from policies.cgda.generalization import GeneralizedAction, action_from_goals
@@ -195,6 +195,12 @@ def iron_oet(config: IronConfig, oet: OetConfig) -> OetConfig:
     no waypoint gets closer to skipped for the next one (instead of evolving it again from scratch)."""
     return replace(oet, localization_window=config.localization_window, goal_tolerance=config.goal_tolerance,
                    seed_current=True, skip_unreachable=True, retries_without_change=0)
+
+
+def iron_optimizer(optimizer: OptimizerConfig, config: IronConfig) -> OptimizerConfig:
+    """``optimizer`` with the iron task's own SST mutation."""
+    return replace(optimizer, sst=replace(optimizer.sst, mutation=config.sst_mutation,
+                                          mutation_sigma=config.sst_mutation_sigma))
 
 
 def load_iron_demonstrations(root: str | Path, action: str = "iron") -> list[FeatureTrajectory]:

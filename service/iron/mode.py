@@ -23,7 +23,15 @@ import numpy as np
 from policies.cgda.config import GeneralizationConfig
 from policies.cgda.demonstrations import DemonstrationsMissing
 from policies.cgda.generalization import GeneralizedAction, generalize
-from policies.cgda.iron import IronTask, iron_oet, iron_stops, joints_for, load_iron_demonstrations, sensed_state
+from policies.cgda.iron import (
+    IronTask,
+    iron_oet,
+    iron_optimizer,
+    iron_stops,
+    joints_for,
+    load_iron_demonstrations,
+    sensed_state,
+)
 from policies.cgda.mental import MentalExecutor
 from policies.cgda.oet import OetPlanner, PerceivedState
 from policies.cgda.optimizers import make_optimizer
@@ -60,8 +68,9 @@ class IronMode(OetMode):
         self.start_joints = joints_for(self.simulator, self.action.start[:3])
         robot.reset(robot.full_targets(self.start_joints))
         _, per_goal = iron_stops(iron, self.action.n)
-        planner = OetPlanner(MentalExecutor(self.simulator, self.task), self.action, make_optimizer(config.cgda.optimizer),
-                             per_goal, iron_oet(iron, config.cgda.oet), np.random.default_rng(config.iron.seed))
+        optimizer = make_optimizer(iron_optimizer(config.cgda.optimizer, iron))
+        planner = OetPlanner(MentalExecutor(self.simulator, self.task), self.action, optimizer, per_goal,
+                             iron_oet(iron, config.cgda.oet), np.random.default_rng(config.iron.seed))
         recording = IronRecording(robot.link_geometry(), self.action.goals, iron.force_scale,
                                   config.teo.iron.board_half_size, config.recording.rate_hz)
         super().__init__(config, robot, planner, recording)

@@ -4,10 +4,11 @@
 import numpy as np
 import pytest
 
-from policies.cgda.config import GeneralizationConfig, IronConfig
+from policies.cgda.config import GeneralizationConfig, IronConfig, OptimizerConfig, SstConfig
 from policies.cgda.generalization import generalize
-from policies.cgda.iron import IronTask, IronWorld, joints_for, load_iron_demonstrations
+from policies.cgda.iron import IronTask, IronWorld, iron_optimizer, joints_for, load_iron_demonstrations
 from policies.cgda.motion import JointMotion, MotionLimits
+from policies.cgda.optimizers import make_optimizer
 from service.robots.teo import TeoBackend, TeoConfig, TeoMentalSimulator
 from tests.helpers import SHARED_DATA
 
@@ -85,3 +86,13 @@ def test_the_real_iron_demonstrations_give_the_thesis_goal_count(scene):
     placed = scene[2].place_demonstrated(action)
     assert placed.goals[:, 2].min() == pytest.approx(scene[2].surface[2])
     assert placed.goals[:, 3].max() * 300.0 > 10.0  # the demonstrator pressed: a positive force
+
+
+def test_the_iron_optimizer_changes_only_the_sst_mutation():
+    iron = IronConfig(sst_mutation="gaussian", sst_mutation_sigma=0.07)
+    base = OptimizerConfig(sst=SstConfig(population=12, crossover_alpha=0.8))
+    changed = iron_optimizer(base, iron)
+    assert changed.sst == SstConfig(population=12, crossover_alpha=0.8, mutation="gaussian", mutation_sigma=0.07)
+    assert (changed.pso, changed.stop, changed.name) == (base.pso, base.stop, base.name)
+    optimizer = make_optimizer(changed, "sst")
+    assert optimizer.config.mutation == "gaussian"

@@ -11,6 +11,7 @@ import pytest
 from clients.api import NpstClient, free_local_endpoint
 from clients.commands import iron
 from clients.review import format_summary, read_recording, summarise
+from policies.cgda.config import IronConfig
 from service.config import load_config
 from service.daemon import Daemon
 from service.oet.state import Status
@@ -56,6 +57,7 @@ def _wait_done(client, seconds, after_waypoints=-1):
 
 def test_oet_irons_presses_and_recovers_when_the_board_moves(iron_daemon, tmp_path):
     final = iron_daemon.mode.planner.goals[-1]
+    assert iron_daemon.mode.planner.optimizer.config.mutation == IronConfig().sst_mutation  # the iron's own SST
     with NpstClient(robot="teo", connect=iron_daemon.config.zenoh.listen) as client:
         client.wait_for_daemon(15.0)
         client.watch()
