@@ -296,6 +296,7 @@ class TeoMentalSimulator:
         self.model = model if model is not None else build_model(self.config)
         self.data = mujoco.MjData(self.model)
         self._qadr = np.array([self.model.joint(name).qposadr[0] for name in self.config.search_joints])
+        self._addresses = self._qadr.tolist()
         self._site = self.model.site("r_tool").id
         g = self.config.geometry
         # Largest distance from each searched joint's axis to the tool: the tool moves at most
@@ -328,19 +329,20 @@ class TeoMentalSimulator:
         travel = float(np.abs(step) @ self._levers)
         samples = max(1, int(math.ceil(travel / self._resolution)))
         model, data = self.model, self.data
-        # Whole qpos rows, written with a slice per sample: cheaper than the searched joints' fancy
-        # index (CGDA runs this once per candidate waypoint).
-        rows = np.repeat(data.qpos[None, :], samples, axis=0)
-        rows[:, self._qadr] = q_from + (np.arange(1, samples + 1) / samples)[:, None] * step
-        points = np.empty((samples, 3))
+        # Per sample, the searched joints written one float at a time and the tool read as a list: at a
+        # few joints and a dozen samples cheaper than numpy's row and fancy-index assignments (CGDA
+        # runs this once per candidate waypoint; the same points to the bit).
         qpos, tool = data.qpos, data.site_xpos[self._site]
+        rows = (q_from + (np.arange(1, samples + 1) / samples)[:, None] * step).tolist()
         kinematics = mujoco.mj_kinematics
-        for k in range(samples):
-            qpos[:] = rows[k]
+        points = []
+        for row in rows:
+            for address, value in zip(self._addresses, row):
+                qpos[address] = value
             kinematics(model, data)
-            points[k] = tool
+            points.append(tool.tolist())
         self.kinematics_calls += samples
-        return points
+        return np.array(points)
 
     def vertical_compliance(self, q: np.ndarray) -> np.ndarray:
         """(3,) metres per newton the tool moves at ``q`` when pushed up, with every joint of the right

@@ -68,6 +68,14 @@ def test_tool_path_is_the_straight_joint_line_finely_sampled(simulator):
     assert np.min(np.linalg.norm(path - middle, axis=1)) < simulator.config.path_resolution
 
 
+def test_every_sample_of_a_tool_path_is_the_forward_kinematics_of_its_joints(simulator):
+    q0, q1 = np.array([-0.1, 0.4, 1.2]), np.array([1.1, -0.2, 0.3])
+    path = simulator.tool_path(q0, q1)
+    fractions = np.arange(1, len(path) + 1) / len(path)
+    expected = [simulator.tool_position(q) for q in q0 + fractions[:, None] * (q1 - q0)]
+    assert np.array_equal(path, np.array(expected))
+
+
 def test_mental_executions_never_touch_the_executed_robot():
     robot = TeoBackend()
     simulator = TeoMentalSimulator()
