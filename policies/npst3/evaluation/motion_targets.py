@@ -18,7 +18,9 @@ For one run (a :class:`~policies.npst3.evaluation.rollout.Rollout`):
 - smoothness: the log dimensionless jerk of 5 s windows, against the range of the take's windows;
 - tonality, a diagnostic beside them: the share of a 5 s window's velocity power within
   ``TONALITY_BAND_HZ`` of its strongest frequency, median over windows, against the take's. A steady
-  cycle scores near 1; the volunteer's takes are broader. No reward term reads it.
+  cycle scores near 1; the volunteer's takes are broader. No reward term reads it. The executed motion
+  carries the operator's path, and a looped shape is itself tonal, so the offset from the operator (what
+  the style adds) and the operator's own motion on the same shapes are given beside it.
 """
 
 from __future__ import annotations
@@ -142,6 +144,8 @@ class RunFigures:
     operator_accelerations: np.ndarray
     ldj: np.ndarray
     tonality: np.ndarray
+    offset_tonality: np.ndarray
+    operator_tonality: np.ndarray
 
 
 def run_figures(rollout: Rollout, limits_mm: np.ndarray, targets: MotionTargets = MOTION_TARGETS) -> RunFigures:
@@ -171,7 +175,9 @@ def run_figures(rollout: Rollout, limits_mm: np.ndarray, targets: MotionTargets 
         end_distance_mm=np.linalg.norm(offset[ends], axis=1), speeds=speeds(executed),
         accelerations=accelerations(executed), operator_speeds=speeds(operator),
         operator_accelerations=accelerations(operator), ldj=log_dimensionless_jerk(windows),
-        tonality=tonality(cut_windows(executed, WINDOW, WINDOW // 2)))
+        tonality=tonality(cut_windows(executed, WINDOW, WINDOW // 2)),
+        offset_tonality=tonality(cut_windows(offset, WINDOW, WINDOW // 2)),
+        operator_tonality=tonality(cut_windows(operator, WINDOW, WINDOW // 2)))
 
 
 @dataclass
@@ -191,6 +197,8 @@ class MotionFigures:
     ldj_take_range: tuple[float, float]
     tonality_median: float = float("nan")  # a diagnostic, not a target
     tonality_take: float = float("nan")
+    tonality_offset: float = float("nan")  # of the offset from the operator
+    tonality_operator: float = float("nan")  # of the operator's own motion on the same shapes
 
     @property
     def speed_ratio(self) -> float:
@@ -251,4 +259,6 @@ def pool(runs: list[RunFigures], take_windows_mm: np.ndarray) -> MotionFigures:
         ldj_median=median_or_nan(join("ldj")),
         ldj_take_range=(float(take_ldj.min()), float(take_ldj.max())),
         tonality_median=median_or_nan(join("tonality")),
-        tonality_take=median_or_nan(tonality(take_windows_mm)))
+        tonality_take=median_or_nan(tonality(take_windows_mm)),
+        tonality_offset=median_or_nan(join("offset_tonality")),
+        tonality_operator=median_or_nan(join("operator_tonality")))

@@ -97,8 +97,11 @@ def format_motion(motion: dict[str, MotionFigures], title: str, targets: MotionT
     lines.append("(largest step of all over the median, a diagnostic that also counts a style's own speed changes: "
                  + ", ".join(f"{s} {m.largest_ratio:.2f}" for s, m in motion.items()) + ")")
     lines.append("(tonality, a diagnostic: share of a 5 s window's velocity power at its strongest frequency, median; "
-                 "near 1 is a steady cycle; the take's beside it: "
-                 + ", ".join(f"{s} {m.tonality_median:.2f}/{m.tonality_take:.2f}" for s, m in motion.items()) + ")")
+                 "near 1 is a steady cycle; executed / its offset from the operator / the take: "
+                 + ", ".join(f"{s} {m.tonality_median:.2f}/{m.tonality_offset:.2f}/{m.tonality_take:.2f}"
+                             for s, m in motion.items())
+                 + "; the unstyled operator on the same shapes: "
+                 + ", ".join(sorted({f"{m.tonality_operator:.2f}" for m in motion.values()})) + ")")
     return "\n".join(lines)
 
 

@@ -100,3 +100,16 @@ def test_tonality_tells_a_steady_cycle_from_broadband_motion():
     steady = 20.0 * np.sin(2 * np.pi * 1.4 * np.arange(200) / 10.0)[:, None] * np.array([1.0, 0.0, 0.0])
     pooled = pool([run_figures(_rollout(steady, operator, [1]), np.full(200, 30.0))], walk)
     assert pooled.tonality_median > 0.9 and pooled.tonality_take < 0.5
+
+
+def test_the_offset_tonality_is_the_styles_part_and_the_operators_own_is_beside_it():
+    # A looped operator path with broadband wobble on top: the executed motion is tonal because of the
+    # operator, the offset (what the style adds) is not.
+    t = np.arange(300) / 10.0
+    operator = 80.0 * np.stack([np.sin(2 * np.pi * 0.4 * t), np.cos(2 * np.pi * 0.4 * t), 0 * t], axis=1)
+    wobble = np.cumsum(np.random.default_rng(4).normal(0, 1.0, (300, 3)), axis=0)
+    figures = run_figures(_rollout(operator + wobble, operator, [1]), np.full(300, 30.0))
+    walk = np.cumsum(np.random.default_rng(5).normal(0, 3.0, (8, 50, 3)), axis=1)
+    pooled = pool([figures], walk)
+    assert pooled.tonality_median > 0.8 and pooled.tonality_operator > 0.9
+    assert pooled.tonality_offset < 0.5
