@@ -127,6 +127,7 @@ class Actor(_WindowNetwork):
         self.window_steps = preset.window_steps
         self.intent_channels = preset.intent_channels
         self.intent_decay = intent_decay(preset)
+        self.reads_generated = preset.actor_reads_generated
         widths = (self.trunk_features + self.intent_channels, *preset.actor_hidden)
         self.hidden = nn.Sequential(*[_dense(a, b, preset.batch_norm_eps) for a, b in zip(widths[:-1], widths[1:])])
         self.output = _small_uniform_(nn.Linear(widths[-1], 3), preset.output_init)
@@ -136,6 +137,8 @@ class Actor(_WindowNetwork):
 
     def pre_tanh(self, content: torch.Tensor, generated: torch.Tensor,
                  intent: torch.Tensor | None = None) -> torch.Tensor:
+        if not self.reads_generated:
+            generated = torch.zeros_like(generated)
         features = self.trunk(content, generated)
         if self.intent_channels:
             # a traced copy (online.py) is traced on the right shape; the check would only be a constant there

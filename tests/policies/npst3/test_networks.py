@@ -6,6 +6,7 @@ import torch
 torch.set_num_threads(1)  # shared CI cores: no thread oversubscription
 
 from policies.npst3.networks import Actor, Critic
+from policies.npst3.online import inference_copy
 from policies.npst3.presets import CPU, THESIS
 
 
@@ -76,3 +77,18 @@ def test_kinematic_input_features_line_up_generated_with_content():
     torch.testing.assert_close(generated_in[0, :-5, 6:], torch.zeros(45, 3))
     torch.testing.assert_close(content_in[0, -1, 3:], torch.full((3,), 2.0) / unit)  # the content's last step
     torch.testing.assert_close(content_in[0, -1, :3], torch.full((3,), 10.0) / CPU.robot_threshold_mm)
+
+
+def test_an_actor_that_does_not_read_generated_answers_the_same_whatever_g_did():
+    torch.manual_seed(0)
+    content, generated = torch.randn(2, 50, 3) * 10, torch.randn(2, 50, 3) * 10
+    other = generated + torch.randn(2, 50, 3) * 5
+    sighted = Actor(CPU).eval()
+    blind = Actor(dataclasses.replace(CPU, actor_reads_generated=False)).eval()
+    blind.load_state_dict(sighted.state_dict())
+    with torch.no_grad():
+        assert not torch.allclose(sighted(content, generated), sighted(content, other))
+        assert torch.equal(blind(content, generated), blind(content, other))
+        assert not torch.allclose(blind(content, generated), blind(content * 2, generated))
+        traced = inference_copy(blind, 50)  # the daemon's copy is blind too
+        torch.testing.assert_close(traced(content[:1], other[:1]), blind(content[:1], generated[:1]))
