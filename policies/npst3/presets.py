@@ -126,8 +126,7 @@ class Preset:
     # distribution term pays the actor to make its intent matter
     intent_repeats: int = 1
     # False: the actor is shown zeros for the Generated window, so its action depends on the content and the
-    # intent only and no feedback loop through its own motion can settle into a cycle (not in the thesis,
-    # whose actor sees G)
+    # intent only: its own motion cannot feed back through what it sees (not in the thesis, whose actor sees G)
     actor_reads_generated: bool = True
     # -- backprop trainer: times the energy distance between the batch's Generated windows (the last one of each
     # episode and every distribution_every samples before it) and as many demonstration windows, described by
