@@ -45,7 +45,8 @@ def test_a_failing_io_thread_faults_the_arm_withdraws_alive_and_exits_non_zero(r
             assert time.monotonic() - started < 5.0
             assert daemon.exit_code == 1 and "thread 'io' failed" in daemon.failure
             assert daemon.mode.status == Status.FAULT and daemon.mode.at_rest
-            assert not client.daemon_alive(timeout=0.5)
+            # the withdrawal reaches the client's session asynchronously (a loaded machine took longer than one query)
+            assert wait_for(lambda: not client.daemon_alive(timeout=0.5), timeout=3.0)
             client.watch()
             send_for(client, 0.1)
             assert daemon.mode.status == Status.FAULT  # commands are no longer obeyed

@@ -75,7 +75,8 @@ def test_a_dead_control_process_faults_the_daemon_withdraws_alive_and_exits_non_
         assert time.monotonic() - started < 5.0
         assert daemon.exit_code == 1 and "control process ended" in daemon.failure
         assert daemon.mode.status == Status.FAULT and daemon.mode.faulted
-        assert not client.daemon_alive(timeout=0.5)
+        # the withdrawal reaches the client's session asynchronously (a loaded machine took longer than one query)
+        assert wait_for(lambda: not client.daemon_alive(timeout=0.5), timeout=3.0)
         daemon.stop()
         events = []
         assert wait_for(lambda: events.extend(client.events()) or any("daemon failed" in e["message"]
