@@ -146,9 +146,8 @@ def demonstration_profiles_of(style_windows: np.ndarray, preset: Preset) -> tupl
     of the short windows cut end to end from them (None without ``distribution_short_steps``)."""
     windows = torch.as_tensor(style_windows, dtype=torch.float32)
     short = preset.distribution_short_steps
-    if not short:
-        return sorted_speed_profiles(windows), None
-    return sorted_speed_profiles(windows), sorted_speed_profiles(trailing_windows(windows, short, short))
+    return sorted_speed_profiles(windows), (
+        sorted_speed_profiles(trailing_windows(windows, short, short)) if short else None)
 
 
 def distribution_term(generated: torch.Tensor, profiles: tuple[torch.Tensor, torch.Tensor | None],
