@@ -228,8 +228,9 @@ class IronConfig:
     sst_mutation_sigma: float = bounded(0.05, min=1e-6, max=10.0)
     """(ours) SST's mutation on this task, for every strategy (``SstConfig.mutation`` and ``mutation_sigma``):
     pressing and sliding are small moves from where the arm is, which a gene redrawn over its whole range
-    rarely makes. Gaussian at 0.05 of the range gave every iron strategy a lower discrepancy than the
-    uniform redraw at about as many evaluations (chosen on seeds 100-119, not the bench's; docs/experiments.md)."""
+    rarely makes. Gaussian at 0.05 of the range gave OET a lower discrepancy than the uniform redraw at about
+    as many evaluations (chosen on seeds 100-119, not the bench's), and FTE and IET too on the bench's
+    seeds (docs/experiments.md)."""
 
 
 @dataclass
