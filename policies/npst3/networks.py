@@ -111,8 +111,12 @@ class _WindowNetwork(nn.Module):
                                                preset.batch_norm_eps)
         self.trunk_features = self.content_encoder.out_features + self.generated_encoder.out_features
 
-    def trunk(self, content: torch.Tensor, generated: torch.Tensor) -> torch.Tensor:
+    def trunk(self, content: torch.Tensor, generated: torch.Tensor,
+              generated_seen: torch.Tensor | None = None) -> torch.Tensor:
+        """The encoded windows; ``generated_seen`` (1, 50, 1) multiplies the Generated window's features."""
         content_in, generated_in = self.inputs(content, generated)
+        if generated_seen is not None:
+            generated_in = generated_in * generated_seen
         return torch.cat([self.content_encoder(content_in), self.generated_encoder(generated_in)], dim=1)
 
 
@@ -127,7 +131,13 @@ class Actor(_WindowNetwork):
         self.window_steps = preset.window_steps
         self.intent_channels = preset.intent_channels
         self.intent_decay = intent_decay(preset)
-        self.reads_generated = preset.actor_reads_generated
+        # which samples of the Generated window's features the actor sees (1) or is shown as zeros (0); not saved
+        # with the weights: it follows from the preset
+        seen = torch.zeros(1, preset.window_steps, 1)
+        if preset.actor_reads_generated:
+            seen[:, -preset.actor_generated_recent:] = 1.0  # newest last; -0: every sample
+        self.generated_seen: torch.Tensor
+        self.register_buffer("generated_seen", seen, persistent=False)
         widths = (self.trunk_features + self.intent_channels, *preset.actor_hidden)
         self.hidden = nn.Sequential(*[_dense(a, b, preset.batch_norm_eps) for a, b in zip(widths[:-1], widths[1:])])
         self.output = _small_uniform_(nn.Linear(widths[-1], 3), preset.output_init)
@@ -137,9 +147,7 @@ class Actor(_WindowNetwork):
 
     def pre_tanh(self, content: torch.Tensor, generated: torch.Tensor,
                  intent: torch.Tensor | None = None) -> torch.Tensor:
-        if not self.reads_generated:
-            generated = torch.zeros_like(generated)
-        features = self.trunk(content, generated)
+        features = self.trunk(content, generated, self.generated_seen)
         if self.intent_channels:
             # a traced copy (online.py) is traced on the right shape; the check would only be a constant there
             if intent is None or (not torch.jit.is_tracing()

@@ -128,6 +128,10 @@ class Preset:
     # False: the actor is shown zeros for the Generated window, so its action depends on the content and the
     # intent only: its own motion cannot feed back through what it sees (not in the thesis, whose actor sees G)
     actor_reads_generated: bool = True
+    # k > 0: the actor sees the features (position, velocity, offset from the content) of the Generated window's
+    # newest k samples only, the rest as zeros: where it stands and how it moves now, not the history of its own
+    # motion that a cycle feeds back on; 0: the whole window (with actor_reads_generated)
+    actor_generated_recent: int = 0
     # -- backprop trainer: times the energy distance between the batch's Generated windows (the last one of each
     # episode and every distribution_every samples before it) and as many demonstration windows, described by
     # their sorted speeds (window_distribution.py); 0: off
@@ -188,6 +192,11 @@ class Preset:
         if self.distribution_weight < 0 or self.distribution_every < 1:
             raise ValueError("preset field distribution_weight must not be negative and distribution_every must be "
                              f"at least 1, got {self.distribution_weight} and {self.distribution_every}")
+        if not 0 <= self.actor_generated_recent <= self.window_steps or (
+                self.actor_generated_recent and not self.actor_reads_generated):
+            raise ValueError(f"preset field actor_generated_recent must be within [0, window_steps {self.window_steps}] "
+                             f"and needs actor_reads_generated, got {self.actor_generated_recent} with "
+                             f"actor_reads_generated={self.actor_reads_generated}")
         if self.distribution_short_steps and not (2 <= self.distribution_short_steps <= self.window_steps
                                                   and self.distribution_weight):
             raise ValueError(f"preset field distribution_short_steps must be 0 or within [2, window_steps "

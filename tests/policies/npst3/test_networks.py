@@ -1,6 +1,7 @@
 import dataclasses
 
 import numpy as np
+import pytest
 import torch
 
 torch.set_num_threads(1)  # shared CI cores: no thread oversubscription
@@ -92,3 +93,25 @@ def test_an_actor_that_does_not_read_generated_answers_the_same_whatever_g_did()
         assert not torch.allclose(blind(content, generated), blind(content * 2, generated))
         traced = inference_copy(blind, 50)  # the daemon's copy is blind too
         torch.testing.assert_close(traced(content[:1], other[:1]), blind(content[:1], generated[:1]))
+
+
+def test_an_actor_that_reads_the_newest_samples_of_g_ignores_its_older_motion_only():
+    torch.manual_seed(0)
+    content, generated = torch.randn(2, 50, 3) * 10, torch.randn(2, 50, 3) * 10
+    older = generated.clone()
+    older[:, :-3] += torch.randn(2, 47, 3) * 5  # the newest three samples and the velocity into them kept
+    newest = generated.clone()
+    newest[:, -1] += 5.0
+    sighted = Actor(CPU).eval()
+    recent = Actor(dataclasses.replace(CPU, actor_generated_recent=2)).eval()
+    recent.load_state_dict(sighted.state_dict())  # the mask is not a weight: shipped files still load
+    with torch.no_grad():
+        assert not torch.allclose(sighted(content, generated), sighted(content, older))
+        assert torch.equal(recent(content, generated), recent(content, older))
+        assert not torch.allclose(recent(content, generated), recent(content, newest))
+        traced = inference_copy(recent, 50)
+        torch.testing.assert_close(traced(content[:1], older[:1]), recent(content[:1], generated[:1]))
+    for bad in ({"actor_generated_recent": -1}, {"actor_generated_recent": 51},
+                {"actor_generated_recent": 2, "actor_reads_generated": False}):
+        with pytest.raises(ValueError, match="actor_generated_recent"):
+            dataclasses.replace(CPU, **bad)
