@@ -30,6 +30,8 @@ from policies.npst3.presets import Preset
 ACTION_MODES = ("velocity", "content_offset", "content_velocity", "squashed_velocity")
 WINDOW_MODES = ("restart", "sliding")
 OFFSET_MODES = ("content_velocity", "squashed_velocity")  # modes whose offset from the content is limited
+# modes whose G is the content plus an offset, so a window need not start anywhere (sliding windows)
+ANCHORED_MODES = ("content_offset", *OFFSET_MODES)
 Array = TypeVar("Array", np.ndarray, torch.Tensor)
 
 
@@ -84,9 +86,9 @@ def check_modes(preset: Preset) -> None:
     if preset.window_mode not in WINDOW_MODES:
         raise ValueError(f"window_mode must be one of {', '.join(WINDOW_MODES)}, got {preset.window_mode!r}")
     if preset.window_mode == "sliding":
-        if preset.action_mode not in OFFSET_MODES:
-            raise ValueError("window_mode 'sliding' needs an offset action mode "
-                             f"({', '.join(OFFSET_MODES)}): G is anchored to the operator, not to a window start")
+        if preset.action_mode not in ANCHORED_MODES:
+            raise ValueError("window_mode 'sliding' needs an action mode anchored to the content "
+                             f"({', '.join(ANCHORED_MODES)}): G is anchored to the operator, not to a window start")
         if preset.input_alignment != "right":
             raise ValueError("window_mode 'sliding' needs input_alignment 'right' (the newest sample at a fixed index)")
         if preset.offset_limit_end_mm < preset.offset_limit_mm:

@@ -220,7 +220,10 @@ CHOICES: dict[str, tuple[str, ...]] = {
 
 
 def offset_limits(preset: Preset) -> tuple[float, ...]:
-    """The per-axis |G - C| limit at each sample index of a window (content_velocity actions)."""
+    """The per-axis |G - C| limit at each sample index of a window (offset action modes); for
+    ``content_offset`` actions, which are the offset, the action's own bound."""
+    if preset.action_mode == "content_offset":
+        return (preset.action_scale * preset.robot_threshold_mm,) * preset.window_steps
     widest, end, steps = preset.offset_limit_mm, preset.offset_limit_end_mm, max(preset.offset_taper_steps, 1)
     if end >= widest:
         return (widest,) * preset.window_steps

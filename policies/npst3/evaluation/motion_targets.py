@@ -20,7 +20,12 @@ For one run (a :class:`~policies.npst3.evaluation.rollout.Rollout`):
   ``TONALITY_BAND_HZ`` of its strongest frequency, median over windows, against the take's. A steady
   cycle scores near 1; the volunteer's takes are broader. No reward term reads it. The executed motion
   carries the operator's path, and a looped shape is itself tonal, so the offset from the operator (what
-  the style adds) and the operator's own motion on the same shapes are given beside it.
+  the style adds) and the operator's own motion on the same shapes are given beside it;
+- periodicity, a second diagnostic: a cycle that is not a sine (a triangle, a sawtooth) spreads its power
+  over harmonics and scores a lower tonality, yet repeats itself as exactly. Per 5 s window, the velocity's
+  autocorrelation (normalised over each lag's overlap), its largest value at a lag past its first negative
+  one and within ``PERIODICITY_MAX_LAG`` samples: near 1 where the window repeats itself with a period
+  under 2.5 s, low for motion that does not (the volunteer's takes score 0.1 to 0.35).
 """
 
 from __future__ import annotations
@@ -34,6 +39,7 @@ from policies.npst3.trajectories import cut_windows
 
 WINDOW = 50  # samples of the windows the smoothness is measured on (5 s)
 TONALITY_BAND_HZ = 0.25  # one frequency bin of a 5 s window (0.2 Hz) either side of its peak
+PERIODICITY_MAX_LAG = 25  # samples (2.5 s): half a 5 s window, so every lag has as many samples to compare
 
 
 @dataclass(frozen=True)
@@ -107,6 +113,25 @@ def tonality(windows_mm: np.ndarray, rate_hz: float = RATE_HZ, band_hz: float = 
     return (power * near).sum(axis=1) / np.maximum(power.sum(axis=1), 1e-12)
 
 
+def periodicity(windows_mm: np.ndarray, max_lag: int = PERIODICITY_MAX_LAG) -> np.ndarray:
+    """Per (N, T, 3) window: the largest autocorrelation of its velocity (mean removed, the dot product
+    over the axes, normalised by the two overlapping parts' norms) at a lag after its first negative
+    value and at most ``max_lag``; 0 where it never turns negative (no return within the window)."""
+    windows_mm = np.asarray(windows_mm, dtype=np.float64)
+    if len(windows_mm) == 0:
+        return np.zeros(0)
+    velocity = np.diff(windows_mm, axis=1)
+    velocity = velocity - velocity.mean(axis=1, keepdims=True)
+    lags = range(1, min(max_lag, velocity.shape[1] - 2) + 1)
+    correlation = np.stack([
+        (velocity[:, :-lag] * velocity[:, lag:]).sum(axis=(1, 2))
+        / np.sqrt((velocity[:, :-lag] ** 2).sum(axis=(1, 2)) * (velocity[:, lag:] ** 2).sum(axis=(1, 2)) + 1e-12)
+        for lag in lags], axis=1)
+    negative = correlation < 0
+    after_first_negative = np.cumsum(negative, axis=1) > 0
+    return np.where(after_first_negative, correlation, -np.inf).max(axis=1).clip(min=0.0)
+
+
 def limit_per_step(policy: object, rollout: Rollout, fallback_mm: float = float("inf")) -> np.ndarray:
     """The per-axis offset limit in force at each step: the policy's ``offset_limits_mm`` (by the step's
     place in its window), or ``fallback_mm`` where the policy has none (a control: its box)."""
@@ -146,6 +171,9 @@ class RunFigures:
     tonality: np.ndarray
     offset_tonality: np.ndarray
     operator_tonality: np.ndarray
+    periodicity: np.ndarray
+    offset_periodicity: np.ndarray
+    operator_periodicity: np.ndarray
 
 
 def run_figures(rollout: Rollout, limits_mm: np.ndarray, targets: MotionTargets = MOTION_TARGETS) -> RunFigures:
@@ -169,15 +197,17 @@ def run_figures(rollout: Rollout, limits_mm: np.ndarray, targets: MotionTargets 
     pinned = np.any(np.abs(offset[1:]) >= limits_mm[1:, None] - targets.pinned_mm, axis=1)
     ends = window_ends(rollout)
     windows = cut_windows(executed, WINDOW, WINDOW)
+    halves = {name: cut_windows(motion, WINDOW, WINDOW // 2)
+              for name, motion in (("executed", executed), ("offset", offset), ("operator", operator))}
     return RunFigures(
         boundary_ratio=ratio, boundary_kind=kind, mark_steps=mark_steps, largest_ratio=float(steps.max() / median),
         frozen_share=float(np.mean(change < targets.frozen_mm)), pinned_share=float(np.mean(pinned)), distance_mm=np.linalg.norm(offset, axis=1),
         end_distance_mm=np.linalg.norm(offset[ends], axis=1), speeds=speeds(executed),
         accelerations=accelerations(executed), operator_speeds=speeds(operator),
         operator_accelerations=accelerations(operator), ldj=log_dimensionless_jerk(windows),
-        tonality=tonality(cut_windows(executed, WINDOW, WINDOW // 2)),
-        offset_tonality=tonality(cut_windows(offset, WINDOW, WINDOW // 2)),
-        operator_tonality=tonality(cut_windows(operator, WINDOW, WINDOW // 2)))
+        tonality=tonality(halves["executed"]), offset_tonality=tonality(halves["offset"]),
+        operator_tonality=tonality(halves["operator"]), periodicity=periodicity(halves["executed"]),
+        offset_periodicity=periodicity(halves["offset"]), operator_periodicity=periodicity(halves["operator"]))
 
 
 @dataclass
@@ -199,6 +229,10 @@ class MotionFigures:
     tonality_take: float = float("nan")
     tonality_offset: float = float("nan")  # of the offset from the operator
     tonality_operator: float = float("nan")  # of the operator's own motion on the same shapes
+    periodicity_median: float = float("nan")  # diagnostics like the tonality, by :func:`periodicity`
+    periodicity_take: float = float("nan")
+    periodicity_offset: float = float("nan")
+    periodicity_operator: float = float("nan")
 
     @property
     def speed_ratio(self) -> float:
@@ -261,4 +295,8 @@ def pool(runs: list[RunFigures], take_windows_mm: np.ndarray) -> MotionFigures:
         tonality_median=median_or_nan(join("tonality")),
         tonality_take=median_or_nan(tonality(take_windows_mm)),
         tonality_offset=median_or_nan(join("offset_tonality")),
-        tonality_operator=median_or_nan(join("operator_tonality")))
+        tonality_operator=median_or_nan(join("operator_tonality")),
+        periodicity_median=median_or_nan(join("periodicity")),
+        periodicity_take=median_or_nan(periodicity(take_windows_mm)),
+        periodicity_offset=median_or_nan(join("offset_periodicity")),
+        periodicity_operator=median_or_nan(join("operator_periodicity")))

@@ -102,6 +102,13 @@ def format_motion(motion: dict[str, MotionFigures], title: str, targets: MotionT
                              for s, m in motion.items())
                  + "; the unstyled operator on the same shapes: "
                  + ", ".join(sorted({f"{m.tonality_operator:.2f}" for m in motion.values()})) + ")")
+    lines.append("(periodicity, a diagnostic: a 5 s window's velocity autocorrelation at its best lag past the first "
+                 "negative one, up to 2.5 s, median; near 1 repeats itself whatever the cycle's shape; executed / offset / "
+                 "the take: "
+                 + ", ".join(f"{s} {m.periodicity_median:.2f}/{m.periodicity_offset:.2f}/{m.periodicity_take:.2f}"
+                             for s, m in motion.items())
+                 + "; the unstyled operator: "
+                 + ", ".join(sorted({f"{m.periodicity_operator:.2f}" for m in motion.values()})) + ")")
     return "\n".join(lines)
 
 

@@ -59,7 +59,7 @@ def test_sliding_window_takes_the_newest_samples():
 
 
 @pytest.mark.parametrize("change, message", [
-    (dict(action_mode="velocity"), "offset action mode"),
+    (dict(action_mode="velocity"), "action mode anchored to the content"),
     (dict(input_alignment="left"), "input_alignment"),
     (dict(offset_limit_end_mm=10.0), "taper"),
     (dict(episode_steps=20), "episode_steps"),

@@ -168,14 +168,16 @@ def test_sliding_policy_online_is_exactly_its_training_environment():
     assert online.windows_started == 1  # a stream, never a window restart
 
 
-def test_an_intent_policy_online_is_its_training_rollout_on_the_same_intent():
-    """The runtime feeds the actor the intent it draws (seeded) exactly as the trainer's rollout does."""
+@pytest.mark.parametrize("overrides", [{}, {"action_mode": "content_offset", "actor_reads_generated": False}])
+def test_an_intent_policy_online_is_its_training_rollout_on_the_same_intent(overrides):
+    """The runtime feeds the actor the intent it draws (seeded) exactly as the trainer's rollout does; a
+    content_offset actor (the offset itself, no state of its own) too, and it stays within its bound."""
     from policies.npst3.environment import content_walk
     from policies.npst3.intent import intent_sequences
     from policies.npst3.presets import BACKPROP
     from policies.npst3.train_backprop import EpisodeBatch, rollout
 
-    preset = dataclasses.replace(BACKPROP, initial_offset_mm=0.0, episode_steps=79, intent_channels=3)
+    preset = dataclasses.replace(BACKPROP, initial_offset_mm=0.0, episode_steps=79, intent_channels=3, **overrides)
     torch.manual_seed(3)
     actor = Actor(preset).eval()
     actor.info = {"style": "calm", "preset": preset, "loss_network": Autoencoder(channels=8).eval()}
@@ -191,6 +193,8 @@ def test_an_intent_policy_online_is_its_training_rollout_on_the_same_intent():
     online.reset((base + content[0]) / 1000.0, (base + content[0]) / 1000.0)
     targets = [online.step((base + c) / 1000.0, np.zeros(3)) * 1000.0 for c in content[1:]]
     np.testing.assert_allclose(np.asarray(targets) - base, trained[1:], atol=1e-3)
+    offsets = np.abs(np.asarray(targets) - base - content[1:])
+    assert offsets.max() <= actor.offset_limits_mm[-1] + 1e-6
     actor.info["preset"] = dataclasses.replace(preset, intent_channels=0, window_mode="restart")
     with pytest.raises(ValueError, match="sliding windows only"):
         OnlineStyleTransfer(actor)

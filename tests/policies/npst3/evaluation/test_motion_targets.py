@@ -6,6 +6,7 @@ from policies.npst3.evaluation.motion_targets import (
     log_dimensionless_jerk,
     pool,
     run_figures,
+    periodicity,
     tonality,
     wasserstein_1,
     window_ends,
@@ -113,3 +114,18 @@ def test_the_offset_tonality_is_the_styles_part_and_the_operators_own_is_beside_
     pooled = pool([figures], walk)
     assert pooled.tonality_median > 0.8 and pooled.tonality_operator > 0.9
     assert pooled.tonality_offset < 0.5
+
+
+def test_periodicity_finds_a_cycle_that_is_not_a_sine_and_tonality_does_not():
+    t = np.arange(50) / 10.0
+    # a cycle of 1.25 s made of two harmonics: its power splits between them
+    harmonics = (20.0 * np.sin(2 * np.pi * 0.8 * t) + 6.5 * np.sin(2 * np.pi * 2.4 * t))[None, :, None] * np.ones(3)
+    walk = np.cumsum(np.random.default_rng(3).normal(0, 3.0, (8, 50, 3)), axis=1)
+    assert tonality(harmonics)[0] < 0.7 and periodicity(harmonics)[0] > 0.9
+    assert np.median(periodicity(walk)) < 0.5
+    drift = np.linspace(0, 100, 50)[None, :, None] * np.ones(3) + t[None, :, None] ** 2  # never turns back
+    assert periodicity(drift)[0] == 0.0
+    operator = np.zeros((300, 3))
+    steady = 20.0 * np.sin(2 * np.pi * 0.8 * np.arange(300) / 10.0)[:, None] * np.array([1.0, 0.0, 0.0])
+    pooled = pool([run_figures(_rollout(steady, operator, [1]), np.full(300, 30.0))], walk)
+    assert pooled.periodicity_offset > 0.9 and pooled.periodicity_take < 0.5 and pooled.periodicity_operator == 0.0
