@@ -4,9 +4,9 @@ import pytest
 from policies.npst3.evaluation.motion_targets import (
     MotionTargets,
     log_dimensionless_jerk,
+    periodicity,
     pool,
     run_figures,
-    periodicity,
     tonality,
     wasserstein_1,
     window_ends,
