@@ -20,13 +20,19 @@ from torch import nn
 from policies.npst.presets import Preset
 
 
+ACTIVATIONS = {"relu": nn.ReLU, "leaky_relu": nn.LeakyReLU}
+
+
 class QNetwork(nn.Module):
     def __init__(self, preset: Preset, n_actions: int) -> None:
         super().__init__()
+        if preset.activation not in ACTIVATIONS:
+            raise ValueError(f"activation must be one of {', '.join(ACTIVATIONS)}, got {preset.activation!r}")
+        unit = ACTIVATIONS[preset.activation]
         layers: list[nn.Module] = []
         channels = preset.frames
         for i, (out, kernel, stride) in enumerate(preset.conv):
-            layers += [nn.Conv2d(channels, out, kernel, stride, preset.conv_padding), nn.ReLU()]
+            layers += [nn.Conv2d(channels, out, kernel, stride, preset.conv_padding), unit()]
             if i == 0 and preset.pool > 1:
                 layers.append(nn.MaxPool2d(preset.pool, ceil_mode=True))
             channels = out
@@ -34,7 +40,7 @@ class QNetwork(nn.Module):
         shape = (1, *preset.observation_shape)
         with torch.no_grad():
             flat = self.features(torch.zeros(shape)).shape[1]
-        self.head = nn.Sequential(nn.Linear(flat, preset.hidden), nn.ReLU(), nn.Linear(preset.hidden, n_actions))
+        self.head = nn.Sequential(nn.Linear(flat, preset.hidden), unit(), nn.Linear(preset.hidden, n_actions))
 
     def forward(self, frames: torch.Tensor) -> torch.Tensor:
         return self.head(self.features(frames))

@@ -47,6 +47,10 @@ class Preset:
     pool: int = 2  # max-pool after the first convolution (ceil mode: the last rows, the paddle's, stay in)
     conv_padding: int = 0  # zero padding of every convolution
     hidden: int = 512
+    # the units after each convolution and the hidden layer: "relu" (Mnih et al.) or "leaky_relu" (slope 0.01,
+    # ours): on the grid's one-hot board a ReLU network can die whole in training, every unit off for every
+    # state, and its Q-values no longer depend on the state (docs/experiments.md)
+    activation: str = "relu"
     gamma: float = 0.99
     lr: float = 1e-6
     batch_size: int = 32
@@ -113,9 +117,11 @@ FAST_CATCH = THESIS_CATCH.replace(name="fast", training_epochs=1_000, lbfgs_step
 # moves (0 % wins). The styles' rewards times 1 - gamma put a reward earned on every step on Content's
 # scale (docs/experiments.md). Content's moves then differ by a few hundredths in Q, and one episode
 # of content steps at lr 0.01 leaves G's argmax off Content's: lr 0.05, chosen on NPST seeds 100-109.
+# Leaky units: with ReLU, 3 of 7 Content seeds (1, 4 and 6 of 0-6) died whole in training, every unit off
+# for every board, and never reached the target (docs/experiments.md).
 FAST_GRID = THESIS_GRID.replace(name="fast", training_epochs=800, exploration_epochs=50, **{
     **FAST_CHANGES, "epsilon_start": 0.9, "conv": ((16, 3, 2),), "hidden": 64, "lr": 3e-3, "gamma": 0.9,
-    "double": True, "lbfgs_step": 0.03, "style_reward_scale": 0.1, "npst_lr": 0.05})
+    "double": True, "activation": "leaky_relu", "lbfgs_step": 0.03, "style_reward_scale": 0.1, "npst_lr": 0.05})
 # quick keeps the Algorithm 8 steps chosen with its own, less trained policies
 QUICK_CATCH = FAST_CATCH.replace(name="quick", training_epochs=300, exploration_epochs=30, npst_lr=0.01,
                                  lbfgs_step=0.05)
