@@ -19,7 +19,6 @@ from torch import nn
 
 from policies.npst.presets import Preset
 
-
 ACTIVATIONS = {"relu": nn.ReLU, "leaky_relu": nn.LeakyReLU}
 
 
