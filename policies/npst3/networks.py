@@ -131,12 +131,14 @@ class Actor(_WindowNetwork):
         self.window_steps = preset.window_steps
         self.intent_channels = preset.intent_channels
         self.intent_decay = intent_decay(preset)
-        # which samples of the Generated window's features the actor sees (1) or is shown as zeros (0); not saved
-        # with the weights: it follows from the preset
-        seen = torch.zeros(1, preset.window_steps, 1)
-        if preset.actor_reads_generated:
-            seen[:, -preset.actor_generated_recent:] = 1.0  # newest last; -0: every sample
-        self.generated_seen: torch.Tensor
+        # which samples of the Generated window's features the actor sees (1) or is shown as zeros (0); None: all
+        # of them, with nothing to multiply. Not saved with the weights: it follows from the preset
+        seen = None
+        if not preset.actor_reads_generated or preset.actor_generated_recent:
+            seen = torch.zeros(1, preset.window_steps, 1)
+            if preset.actor_reads_generated:
+                seen[:, -preset.actor_generated_recent:] = 1.0  # the newest samples are the last
+        self.generated_seen: torch.Tensor | None
         self.register_buffer("generated_seen", seen, persistent=False)
         widths = (self.trunk_features + self.intent_channels, *preset.actor_hidden)
         self.hidden = nn.Sequential(*[_dense(a, b, preset.batch_norm_eps) for a, b in zip(widths[:-1], widths[1:])])
