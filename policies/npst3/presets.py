@@ -141,6 +141,15 @@ class Preset:
     # (the Generated episodes from their newest sample back, the demonstration's windows likewise): a steady cycle
     # gives every second the same sorted speeds, where the take's seconds differ; 0: off
     distribution_short_steps: int = 0
+    # times a third energy distance, between the same windows described by their velocity's autocorrelation at
+    # lags 1..distribution_autocorrelation_lags (window_distribution.py): sorted speeds do not see order, and a
+    # cycle repeats itself at its period where the take does not; 0: off. The evaluation's periodicity
+    # diagnostic reads the same profile, so it cannot judge a policy trained with this term
+    distribution_autocorrelation_weight: float = 0.0
+    distribution_autocorrelation_lags: int = 25
+    # whose windows that term describes: "generated" (G, the operator's motion and the style's together) or
+    # "offset" (G minus the content: what the style adds, where the shipped policies' cycles are)
+    distribution_autocorrelation_of: str = "generated"
     # -- content of the training episodes (content.py)
     # "walk": a piecewise constant-velocity walk (speed uniform in content_speed_mm, a new direction with
     # content_turn_probability, a pause with content_pause_probability). "thesis" (original code): each axis
@@ -202,7 +211,13 @@ class Preset:
             raise ValueError(f"preset field distribution_short_steps must be 0 or within [2, window_steps "
                              f"({self.window_steps})], and needs distribution_weight; got "
                              f"{self.distribution_short_steps} with weight {self.distribution_weight}")
-        if self.distribution_weight and self.trainer != "backprop":
+        if self.distribution_autocorrelation_weight < 0 or self.distribution_autocorrelation_weight and not (
+                1 <= self.distribution_autocorrelation_lags <= self.window_steps - 3):
+            raise ValueError(f"preset field distribution_autocorrelation_weight must not be negative and "
+                             f"distribution_autocorrelation_lags must be within [1, window_steps - 3 "
+                             f"({self.window_steps - 3})], got {self.distribution_autocorrelation_weight} and "
+                             f"{self.distribution_autocorrelation_lags}")
+        if (self.distribution_weight or self.distribution_autocorrelation_weight) and self.trainer != "backprop":
             raise ValueError("preset field distribution_weight needs trainer 'backprop': it scores a batch of episodes")
         if self.intent_channels and (self.trainer != "backprop" or self.window_mode != "sliding"):
             raise ValueError("preset field intent_channels needs trainer 'backprop' and window_mode 'sliding': "
@@ -212,7 +227,7 @@ class Preset:
 # the named choices of the preset's string fields (the modules that read them say what each means)
 CHOICES: dict[str, tuple[str, ...]] = {
     "conv_padding": ("valid", "same"), "critic_action_path": ("concat", "dense"),
-    "batch_norm_mode": ("batch", "inference"), "actor_critics": ("q1", "mean"),
+    "batch_norm_mode": ("batch", "inference"), "distribution_autocorrelation_of": ("generated", "offset"), "actor_critics": ("q1", "mean"),
     "content_process": ("walk", "thesis"), "style_sampling": ("resample", "every_tenth"),
     "gram_orientation": ("channels", "time"), "velocity_loss": ("speed", "axis", "quantiles"),
     "loss_network": ("project", "thesis"), "weight_init": ("torch", "keras"), "trainer": ("td3", "backprop"),

@@ -11,8 +11,8 @@ The episodes, the reward and the actor are the environment's (environment.py): a
 rollout's return is StyleEpisode's for the same actor and episode. Every hyperparameter is a preset field
 (``backprop_*``, ``intent_*``, ``distribution_*``; presets.py). Per iteration: draw a batch of episodes (and,
 for an actor with an intent input, each episode's intent, intent.py), roll the actor out on all of them at
-once, sum their rewards, step Adam on minus the mean return plus the batch's distribution term if the preset
-has one (window_distribution.py), the global gradient norm clipped, then log, snapshot and checkpoint. On one
+once, sum their rewards, step Adam on minus the mean return plus the batch's weighted distribution terms if the preset
+has them (window_distribution.py), the global gradient norm clipped, then log, snapshot and checkpoint. On one
 machine a run is fully determined by (preset, style data, loss network, seed), and a run stopped and resumed
 gives the same weights as one that never stopped. On another machine the float kernels round differently and
 600 iterations through the rollout amplify it: expect other weights (README).
@@ -42,7 +42,12 @@ from policies.npst3.policy_file import save_policy
 from policies.npst3.presets import Preset, offset_limits
 from policies.npst3.style_data import StyleData, training_windows
 from policies.npst3.train import TrainConfig
-from policies.npst3.window_distribution import energy_distance, sorted_speed_profiles, trailing_windows
+from policies.npst3.window_distribution import (
+    energy_distance,
+    sorted_speed_profiles,
+    trailing_windows,
+    velocity_autocorrelation,
+)
 
 os.environ.setdefault("RERUN_ANALYTICS", "0")
 import rerun as rr
@@ -141,25 +146,46 @@ def episode_returns(loss_network: Autoencoder, preset: Preset, episodes: Episode
     return torch.stack(returns), totals
 
 
-def demonstration_profiles_of(style_windows: np.ndarray, preset: Preset) -> tuple[torch.Tensor, torch.Tensor | None]:
-    """The demonstration's sorted speed profiles the distribution term compares with: of its windows, and
-    of the short windows cut end to end from them (None without ``distribution_short_steps``)."""
+@dataclass
+class DemonstrationProfiles:
+    """What the distribution term compares the Generated windows with: the demonstration windows' sorted
+    speeds, those of the short windows cut end to end from them (None without ``distribution_short_steps``)
+    and their velocity autocorrelations (None without ``distribution_autocorrelation_weight``)."""
+
+    speeds: torch.Tensor
+    short_speeds: torch.Tensor | None
+    autocorrelation: torch.Tensor | None
+
+
+def demonstration_profiles_of(style_windows: np.ndarray, preset: Preset) -> DemonstrationProfiles:
     windows = torch.as_tensor(style_windows, dtype=torch.float32)
     short = preset.distribution_short_steps
-    return sorted_speed_profiles(windows), (
-        sorted_speed_profiles(trailing_windows(windows, short, short)) if short else None)
+    return DemonstrationProfiles(
+        sorted_speed_profiles(windows),
+        sorted_speed_profiles(trailing_windows(windows, short, short)) if short else None,
+        velocity_autocorrelation(windows, preset.distribution_autocorrelation_lags)
+        if preset.distribution_autocorrelation_weight else None)
 
 
-def distribution_term(generated: torch.Tensor, profiles: tuple[torch.Tensor, torch.Tensor | None],
-                      preset: Preset) -> torch.Tensor:
-    """The energy distance of the batch's Generated windows to the demonstration's (window_distribution.py),
-    plus that of their short windows when the preset has them."""
-    long_profiles, short_profiles = profiles
+def distribution_term(generated: torch.Tensor, profiles: DemonstrationProfiles, preset: Preset,
+                      content: torch.Tensor | None = None) -> torch.Tensor:
+    """The weighted energy distances of the batch's Generated windows (B, T, 3) to the demonstration's
+    (window_distribution.py): of their sorted speeds, of their short windows' when the preset has them, and of
+    their autocorrelations (of G's windows, or of G minus the content (B, T, 3) with
+    ``distribution_autocorrelation_of: offset``) when it has that weight."""
     windows = trailing_windows(generated, preset.window_steps, preset.distribution_every)
-    term = energy_distance(sorted_speed_profiles(windows), long_profiles)
-    if short_profiles is not None:
+    term = preset.distribution_weight * energy_distance(sorted_speed_profiles(windows), profiles.speeds)
+    if profiles.short_speeds is not None:
         short = preset.distribution_short_steps
-        term = term + energy_distance(sorted_speed_profiles(trailing_windows(generated, short, short)), short_profiles)
+        term = term + preset.distribution_weight * energy_distance(
+            sorted_speed_profiles(trailing_windows(generated, short, short)), profiles.short_speeds)
+    if profiles.autocorrelation is not None:
+        if preset.distribution_autocorrelation_of == "offset":
+            if content is None:
+                raise ValueError("distribution_autocorrelation_of 'offset' needs the episodes' content")
+            windows = trailing_windows(generated - content, preset.window_steps, preset.distribution_every)
+        term = term + preset.distribution_autocorrelation_weight * energy_distance(
+            velocity_autocorrelation(windows, preset.distribution_autocorrelation_lags), profiles.autocorrelation)
     return term
 
 
@@ -234,10 +260,10 @@ def train_backprop(config: TrainConfig, style_data: StyleData, loss_network: Aut
         episode_return, totals = episode_returns(loss_network, preset, episodes, generated, overflow,
                                                  kinematic_reference)
         loss = -episode_return.mean() + preset.actor_saturation_penalty * saturation
-        if preset.distribution_weight:
-            distribution = distribution_term(generated, demonstration_profiles, preset)
+        if preset.distribution_weight or preset.distribution_autocorrelation_weight:
+            distribution = distribution_term(generated, demonstration_profiles, preset, episodes.content)
             totals["distribution"] = float(distribution.detach())
-            loss = loss + preset.distribution_weight * distribution
+            loss = loss + distribution
         optimizer.zero_grad()
         loss.backward()
         gradient_norm = torch.nn.utils.clip_grad_norm_(actor.parameters(), preset.backprop_grad_clip)

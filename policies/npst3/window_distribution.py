@@ -11,6 +11,12 @@ pays for varying. The energy distance (Székely and Rizzo) between the two sets,
 
 is zero only when the two distributions are equal, and its −E‖X − X'‖ term pays for Generated
 windows that differ from one another as much as the demonstration's do. Not in the thesis.
+
+Sorted speeds do not see order: a cycle whose amplitude varies can match them. A second description,
+each window's velocity autocorrelation over its first lags (``velocity_autocorrelation``), does: a cycle
+of period p scores near 1 at lag p, the volunteer's takes much lower. The evaluation's periodicity
+diagnostic reads the same profile, so a preset that trains on it (``distribution_autocorrelation_weight``)
+can no longer be judged by periodicity.
 """
 
 from __future__ import annotations
@@ -23,6 +29,19 @@ EPS = 1e-9  # inside the square root: the distance's gradient at zero (a window 
 def sorted_speed_profiles(windows: torch.Tensor) -> torch.Tensor:
     """(N, T, 3) mm windows -> (N, T - 1) their step lengths, sorted."""
     return torch.diff(windows, dim=1).norm(dim=2).sort(dim=1).values
+
+
+def velocity_autocorrelation(windows: torch.Tensor, max_lag: int) -> torch.Tensor:
+    """(N, T, 3) windows -> (N, L) their velocity's autocorrelation at lags 1..L, L = min(max_lag, T - 3):
+    the velocity with its window mean removed, the dot product over the axes and the overlap, divided by the
+    two overlapping parts' norms (so each lag's value lies in [-1, 1])."""
+    velocity = torch.diff(windows, dim=1)
+    velocity = velocity - velocity.mean(dim=1, keepdim=True)
+    lags = range(1, min(max_lag, velocity.shape[1] - 2) + 1)
+    return torch.stack([
+        (velocity[:, :-lag] * velocity[:, lag:]).sum(dim=(1, 2))
+        / ((velocity[:, :-lag] ** 2).sum(dim=(1, 2)) * (velocity[:, lag:] ** 2).sum(dim=(1, 2)) + EPS).sqrt()
+        for lag in lags], dim=1)
 
 
 def trailing_windows(trajectories: torch.Tensor, length: int, every: int) -> torch.Tensor:

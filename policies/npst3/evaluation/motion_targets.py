@@ -33,9 +33,11 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 
 import numpy as np
+import torch
 
 from policies.npst3.evaluation.rollout import RATE_HZ, Rollout
 from policies.npst3.trajectories import cut_windows
+from policies.npst3.window_distribution import velocity_autocorrelation
 
 WINDOW = 50  # samples of the windows the smoothness is measured on (5 s)
 TONALITY_BAND_HZ = 0.25  # one frequency bin of a 5 s window (0.2 Hz) either side of its peak
@@ -120,13 +122,7 @@ def periodicity(windows_mm: np.ndarray, max_lag: int = PERIODICITY_MAX_LAG) -> n
     windows_mm = np.asarray(windows_mm, dtype=np.float64)
     if len(windows_mm) == 0:
         return np.zeros(0)
-    velocity = np.diff(windows_mm, axis=1)
-    velocity = velocity - velocity.mean(axis=1, keepdims=True)
-    lags = range(1, min(max_lag, velocity.shape[1] - 2) + 1)
-    correlation = np.stack([
-        (velocity[:, :-lag] * velocity[:, lag:]).sum(axis=(1, 2))
-        / np.sqrt((velocity[:, :-lag] ** 2).sum(axis=(1, 2)) * (velocity[:, lag:] ** 2).sum(axis=(1, 2)) + 1e-12)
-        for lag in lags], axis=1)
+    correlation = velocity_autocorrelation(torch.as_tensor(windows_mm), max_lag).numpy()
     negative = correlation < 0
     after_first_negative = np.cumsum(negative, axis=1) > 0
     return np.where(after_first_negative, correlation, -np.inf).max(axis=1).clip(min=0.0)

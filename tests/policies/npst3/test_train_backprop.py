@@ -164,7 +164,7 @@ def test_the_distribution_term_reaches_the_actor_and_is_logged(tmp_path):
     data = procedural_style_data("angry", preset)
     data = dataclasses.replace(data, windows=data.windows[:, :preset.window_steps] - data.windows[:, :1])
     profiles = demonstration_profiles_of(data.windows, preset)
-    assert profiles[1] is None
+    assert profiles.short_speeds is None and profiles.autocorrelation is None
     actor = Actor(preset).eval()
     episodes = sample_episodes(np.random.default_rng(2), preset, data.windows, 3)
     term = distribution_term(rollout(actor, preset, episodes)[0], profiles, preset)
@@ -192,7 +192,7 @@ def test_the_short_windows_tell_bursts_from_a_cycle_with_the_same_speeds():
     cycle_speeds = [1.0, 5.0] * 20
     demonstration = torch.stack([_line_at_speeds(burst_speeds[k:k + 8]) for k in range(0, 32, 4)])
     profiles = demonstration_profiles_of(demonstration.numpy(), preset)
-    assert profiles[1] is not None and profiles[1].shape[1] == 4
+    assert profiles.short_speeds is not None and profiles.short_speeds.shape[1] == 4
     like = torch.stack([_line_at_speeds(burst_speeds[4:24]), _line_at_speeds(burst_speeds[:20])])
     cycle = torch.stack([_line_at_speeds(cycle_speeds[:20]), _line_at_speeds(cycle_speeds[1:21])])
     long_only = dataclasses.replace(preset, distribution_short_steps=0)
@@ -204,6 +204,56 @@ def test_the_short_windows_tell_bursts_from_a_cycle_with_the_same_speeds():
         dataclasses.replace(TINY, distribution_short_steps=5)  # no distribution_weight
     with pytest.raises(ValueError, match="distribution_short_steps"):
         dataclasses.replace(preset, distribution_short_steps=10)  # longer than a window
+
+
+def _zigzag(count: int, length: int, period: int, rng: np.random.Generator) -> torch.Tensor:
+    """(count, length, 3) windows that step +s then -s along one axis, period/2 steps each way: a cycle."""
+    half = period // 2
+    direction = np.tile(np.r_[np.ones(half), -np.ones(half)], length // period + 2)
+    windows = []
+    for _ in range(count):
+        start = rng.integers(period)
+        steps = direction[start:start + length - 1, None] * rng.uniform(2.0, 4.0) * np.array([1.0, 0.0, 0.0])
+        windows.append(np.vstack([np.zeros((1, 3)), np.cumsum(steps, axis=0)]))
+    return torch.as_tensor(np.stack(windows), dtype=torch.float32)
+
+
+def test_the_autocorrelation_term_tells_a_cycle_from_varied_motion_and_reaches_the_actor(tmp_path):
+    preset = dataclasses.replace(TINY, window_steps=30, episode_steps=29, distribution_every=10,
+                                 distribution_autocorrelation_weight=1.0, distribution_autocorrelation_lags=12)
+    rng = np.random.default_rng(3)
+    walk = lambda count: torch.as_tensor(np.cumsum(rng.normal(size=(count, 30, 3)) * 3.0, axis=1),
+                                         dtype=torch.float32)
+    profiles = demonstration_profiles_of(walk(60).numpy(), preset)
+    assert profiles.autocorrelation is not None and profiles.autocorrelation.shape == (60, 12)
+    like, cycle = walk(8), _zigzag(8, 30, 8, rng)
+    assert float(distribution_term(cycle, profiles, preset)) > 3 * float(distribution_term(like, profiles, preset))
+    # G = a walk plus a small zigzag: the walk hides the cycle from G's windows, not from the offset's
+    content = walk(8)
+    styled = content + 0.3 * _zigzag(8, 30, 8, rng)
+    of_offset = dataclasses.replace(preset, distribution_autocorrelation_of="offset")
+    assert float(distribution_term(styled, profiles, of_offset, content)) > 2 * float(
+        distribution_term(styled, profiles, preset, content))
+    with pytest.raises(ValueError, match="needs the episodes' content"):
+        distribution_term(styled, profiles, of_offset)
+    with pytest.raises(ValueError, match="distribution_autocorrelation_of"):
+        dataclasses.replace(preset, distribution_autocorrelation_of="operator")
+    off = dataclasses.replace(preset, distribution_autocorrelation_weight=0.0)
+    assert demonstration_profiles_of(walk(4).numpy(), off).autocorrelation is None
+    with pytest.raises(ValueError, match="distribution_autocorrelation_lags"):
+        dataclasses.replace(preset, distribution_autocorrelation_lags=28)  # more lags than the window has
+    with pytest.raises(ValueError, match="distribution_autocorrelation_weight"):
+        dataclasses.replace(preset, distribution_autocorrelation_weight=-1.0)
+    # in training: the term changes the updates from the second on
+    small = dataclasses.replace(TINY, distribution_autocorrelation_weight=5.0, distribution_autocorrelation_lags=5)
+    torch.manual_seed(0)
+    loss_network = Autoencoder(channels=8).eval()
+    data = procedural_style_data("angry", small)
+    data = dataclasses.replace(data, windows=data.windows[:, :small.window_steps] - data.windows[:, :1])
+    with_term = train_backprop(_config(tmp_path, "a", preset=small), data, loss_network)
+    without = train_backprop(_config(tmp_path, "b"), data, loss_network)
+    assert with_term.returns[0] == without.returns[0]
+    assert with_term.returns[1:] != without.returns[1:]
 
 
 def test_intent_repeats_runs_each_content_under_other_intents():

@@ -5,7 +5,12 @@ import pytest
 import torch
 
 from policies.npst3.presets import BACKPROP, SLIDING
-from policies.npst3.window_distribution import energy_distance, sorted_speed_profiles, trailing_windows
+from policies.npst3.window_distribution import (
+    energy_distance,
+    sorted_speed_profiles,
+    trailing_windows,
+    velocity_autocorrelation,
+)
 
 
 def _strokes(rng, count, length=20):
@@ -42,3 +47,15 @@ def test_the_distribution_term_is_for_the_backprop_trainer_only():
         dataclasses.replace(SLIDING, distribution_weight=1.0)
     with pytest.raises(ValueError, match="distribution_every"):
         dataclasses.replace(BACKPROP, distribution_every=0)
+
+
+def test_the_autocorrelation_of_a_cycle_peaks_at_its_period_and_of_white_steps_stays_near_zero():
+    t = torch.arange(60, dtype=torch.float64)
+    circle = torch.stack([torch.cos(2 * torch.pi * t / 10), torch.sin(2 * torch.pi * t / 10), 0 * t], dim=1) * 20
+    profile = velocity_autocorrelation(circle[None], max_lag=20)[0]
+    assert profile.shape == (20,)
+    assert float(profile[9]) == pytest.approx(1.0, abs=1e-2) and float(profile[4]) == pytest.approx(-1.0, abs=1e-2)
+    walk = torch.as_tensor(np.cumsum(np.random.default_rng(4).normal(size=(50, 60, 3)), axis=1))
+    white = velocity_autocorrelation(walk, max_lag=20)
+    assert float(white.abs().mean()) < 0.12 and float(white.abs().max()) <= 1.0
+    assert velocity_autocorrelation(walk[:, :10], max_lag=20).shape == (50, 7)  # lags up to T - 3
