@@ -227,7 +227,8 @@ class Preset:
 # the named choices of the preset's string fields (the modules that read them say what each means)
 CHOICES: dict[str, tuple[str, ...]] = {
     "conv_padding": ("valid", "same"), "critic_action_path": ("concat", "dense"),
-    "batch_norm_mode": ("batch", "inference"), "distribution_autocorrelation_of": ("generated", "offset"), "actor_critics": ("q1", "mean"),
+    "batch_norm_mode": ("batch", "inference"), "actor_critics": ("q1", "mean"),
+    "distribution_autocorrelation_of": ("generated", "offset"),
     "content_process": ("walk", "thesis"), "style_sampling": ("resample", "every_tenth"),
     "gram_orientation": ("channels", "time"), "velocity_loss": ("speed", "axis", "quantiles"),
     "loss_network": ("project", "thesis"), "weight_init": ("torch", "keras"), "trainer": ("td3", "backprop"),

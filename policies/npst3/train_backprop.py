@@ -174,18 +174,21 @@ def distribution_term(generated: torch.Tensor, profiles: DemonstrationProfiles, 
     their autocorrelations (of G's windows, or of G minus the content (B, T, 3) with
     ``distribution_autocorrelation_of: offset``) when it has that weight."""
     windows = trailing_windows(generated, preset.window_steps, preset.distribution_every)
-    term = preset.distribution_weight * energy_distance(sorted_speed_profiles(windows), profiles.speeds)
+    term = generated.new_zeros(())
+    if preset.distribution_weight:
+        term = term + preset.distribution_weight * energy_distance(sorted_speed_profiles(windows), profiles.speeds)
     if profiles.short_speeds is not None:
         short = preset.distribution_short_steps
         term = term + preset.distribution_weight * energy_distance(
             sorted_speed_profiles(trailing_windows(generated, short, short)), profiles.short_speeds)
     if profiles.autocorrelation is not None:
+        described = windows
         if preset.distribution_autocorrelation_of == "offset":
             if content is None:
                 raise ValueError("distribution_autocorrelation_of 'offset' needs the episodes' content")
-            windows = trailing_windows(generated - content, preset.window_steps, preset.distribution_every)
+            described = trailing_windows(generated - content, preset.window_steps, preset.distribution_every)
         term = term + preset.distribution_autocorrelation_weight * energy_distance(
-            velocity_autocorrelation(windows, preset.distribution_autocorrelation_lags), profiles.autocorrelation)
+            velocity_autocorrelation(described, preset.distribution_autocorrelation_lags), profiles.autocorrelation)
     return term
 
 
