@@ -218,7 +218,8 @@ class Preset:
                              f"({self.window_steps - 3})], got {self.distribution_autocorrelation_weight} and "
                              f"{self.distribution_autocorrelation_lags}")
         if (self.distribution_weight or self.distribution_autocorrelation_weight) and self.trainer != "backprop":
-            raise ValueError("preset field distribution_weight needs trainer 'backprop': it scores a batch of episodes")
+            raise ValueError("preset field distribution_weight needs trainer 'backprop', as does "
+                             "distribution_autocorrelation_weight: they score a batch of episodes")
         if self.intent_channels and (self.trainer != "backprop" or self.window_mode != "sliding"):
             raise ValueError("preset field intent_channels needs trainer 'backprop' and window_mode 'sliding': "
                              "only the backprop trainer and the sliding online policy feed the intent")
