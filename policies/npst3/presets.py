@@ -141,6 +141,17 @@ class Preset:
     # (the Generated episodes from their newest sample back, the demonstration's windows likewise): a steady cycle
     # gives every second the same sorted speeds, where the take's seconds differ; 0: off
     distribution_short_steps: int = 0
+    # > 0: both speed terms describe a window by log(speed + this floor) instead of the speed: a pause (speeds
+    # under a millimetre per step) then weighs as much as a burst, where in millimetres it is lost beside the fast
+    # steps; the logarithm's unit is smaller, so the weight must be larger for the same pull; 0: millimetres
+    distribution_log_speed_floor_mm: float = 0.0
+    # True: both speed terms describe a window by its speeds over the mean speed of the motion it styles (a take's
+    # window: its own; a Generated window: the content's over the same samples, at least
+    # distribution_relative_floor_mm), the short windows cut from the end of each such window: the take's rhythm,
+    # its pauses and bursts around its own pace, asked of G around the operator's pace, whatever that pace is.
+    # False: speeds in millimetres, which the content's pace (drawn from content_speed_mm) mostly sets
+    distribution_relative_speeds: bool = False
+    distribution_relative_floor_mm: float = 1.0
     # times a third energy distance, between the same windows described by their velocity's autocorrelation at
     # lags 1..distribution_autocorrelation_lags (window_distribution.py): sorted speeds do not see order, and a
     # cycle repeats itself at its period where the take does not; 0: off. The evaluation's periodicity
@@ -211,6 +222,16 @@ class Preset:
             raise ValueError(f"preset field distribution_short_steps must be 0 or within [2, window_steps "
                              f"({self.window_steps})], and needs distribution_weight; got "
                              f"{self.distribution_short_steps} with weight {self.distribution_weight}")
+        if self.distribution_log_speed_floor_mm < 0 or self.distribution_log_speed_floor_mm and not self.distribution_weight:
+            raise ValueError(f"preset field distribution_log_speed_floor_mm must not be negative and needs "
+                             f"distribution_weight; got {self.distribution_log_speed_floor_mm} with weight "
+                             f"{self.distribution_weight}")
+        if self.distribution_relative_speeds and not (self.distribution_weight and self.distribution_relative_floor_mm > 0
+                                                      and not self.distribution_log_speed_floor_mm):
+            raise ValueError(f"preset field distribution_relative_speeds needs distribution_weight and a positive "
+                             f"distribution_relative_floor_mm, and excludes distribution_log_speed_floor_mm; got "
+                             f"weight {self.distribution_weight}, floor {self.distribution_relative_floor_mm} and log "
+                             f"floor {self.distribution_log_speed_floor_mm}")
         if self.distribution_autocorrelation_weight < 0 or self.distribution_autocorrelation_weight and not (
                 1 <= self.distribution_autocorrelation_lags <= self.window_steps - 3):
             raise ValueError(f"preset field distribution_autocorrelation_weight must not be negative and "

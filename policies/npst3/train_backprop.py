@@ -44,6 +44,8 @@ from policies.npst3.style_data import StyleData, training_windows
 from policies.npst3.train import TrainConfig
 from policies.npst3.window_distribution import (
     energy_distance,
+    relative_speeds,
+    sorted_short_profiles,
     sorted_speed_profiles,
     trailing_windows,
     velocity_autocorrelation,
@@ -160,11 +162,25 @@ class DemonstrationProfiles:
 def demonstration_profiles_of(style_windows: np.ndarray, preset: Preset) -> DemonstrationProfiles:
     windows = torch.as_tensor(style_windows, dtype=torch.float32)
     short = preset.distribution_short_steps
+    floor = preset.distribution_log_speed_floor_mm
+    if preset.distribution_relative_speeds:
+        speeds, short_speeds = _relative_profiles(windows, windows, preset)
+    else:
+        speeds = sorted_speed_profiles(windows, floor)
+        short_speeds = sorted_speed_profiles(trailing_windows(windows, short, short), floor) if short else None
     return DemonstrationProfiles(
-        sorted_speed_profiles(windows),
-        sorted_speed_profiles(trailing_windows(windows, short, short)) if short else None,
+        speeds, short_speeds,
         velocity_autocorrelation(windows, preset.distribution_autocorrelation_lags)
         if preset.distribution_autocorrelation_weight else None)
+
+
+def _relative_profiles(windows: torch.Tensor, styled: torch.Tensor,
+                       preset: Preset) -> tuple[torch.Tensor, torch.Tensor | None]:
+    """The sorted relative speeds of ``windows`` (window_distribution.relative_speeds), and those of their
+    short runs when the preset has them."""
+    speeds = relative_speeds(windows, styled, preset.distribution_relative_floor_mm)
+    short = preset.distribution_short_steps
+    return speeds.sort(dim=1).values, sorted_short_profiles(speeds, short) if short else None
 
 
 def distribution_term(generated: torch.Tensor, profiles: DemonstrationProfiles, preset: Preset,
@@ -174,13 +190,23 @@ def distribution_term(generated: torch.Tensor, profiles: DemonstrationProfiles, 
     their autocorrelations (of G's windows, or of G minus the content (B, T, 3) with
     ``distribution_autocorrelation_of: offset``) when it has that weight."""
     windows = trailing_windows(generated, preset.window_steps, preset.distribution_every)
+    floor = preset.distribution_log_speed_floor_mm
     term = generated.new_zeros(())
-    if preset.distribution_weight:
-        term = term + preset.distribution_weight * energy_distance(sorted_speed_profiles(windows), profiles.speeds)
-    if profiles.short_speeds is not None:
+    if preset.distribution_relative_speeds:
+        if content is None:
+            raise ValueError("distribution_relative_speeds needs the episodes' content")
+        speeds, short_speeds = _relative_profiles(
+            windows, trailing_windows(content, preset.window_steps, preset.distribution_every), preset)
+        term = term + preset.distribution_weight * energy_distance(speeds, profiles.speeds)
+        if short_speeds is not None and profiles.short_speeds is not None:
+            term = term + preset.distribution_weight * energy_distance(short_speeds, profiles.short_speeds)
+    elif preset.distribution_weight:
+        term = term + preset.distribution_weight * energy_distance(sorted_speed_profiles(windows, floor),
+                                                                   profiles.speeds)
+    if profiles.short_speeds is not None and not preset.distribution_relative_speeds:
         short = preset.distribution_short_steps
         term = term + preset.distribution_weight * energy_distance(
-            sorted_speed_profiles(trailing_windows(generated, short, short)), profiles.short_speeds)
+            sorted_speed_profiles(trailing_windows(generated, short, short), floor), profiles.short_speeds)
     if profiles.autocorrelation is not None:
         described = windows
         if preset.distribution_autocorrelation_of == "offset":

@@ -26,9 +26,25 @@ import torch
 EPS = 1e-9  # inside the square root: the distance's gradient at zero (a window against itself) stays finite
 
 
-def sorted_speed_profiles(windows: torch.Tensor) -> torch.Tensor:
-    """(N, T, 3) mm windows -> (N, T - 1) their step lengths, sorted."""
-    return torch.diff(windows, dim=1).norm(dim=2).sort(dim=1).values
+def sorted_speed_profiles(windows: torch.Tensor, log_floor_mm: float = 0.0) -> torch.Tensor:
+    """(N, T, 3) mm windows -> (N, T - 1) their step lengths, sorted; with ``log_floor_mm`` > 0 their
+    log(step length + log_floor_mm) instead (the same order)."""
+    speeds = torch.diff(windows, dim=1).norm(dim=2).sort(dim=1).values
+    return torch.log(speeds + log_floor_mm) if log_floor_mm > 0 else speeds
+
+
+def relative_speeds(windows: torch.Tensor, styled: torch.Tensor, floor_mm: float) -> torch.Tensor:
+    """(N, T, 3) windows and the (N, T, 3) windows of the motion they style -> (N, T - 1) the step lengths of
+    ``windows`` over the mean step length of ``styled`` (at least ``floor_mm``): a take's window styles itself."""
+    pace = torch.diff(styled, dim=1).norm(dim=2).mean(dim=1, keepdim=True).clamp(min=floor_mm)
+    return torch.diff(windows, dim=1).norm(dim=2) / pace
+
+
+def sorted_short_profiles(speeds: torch.Tensor, short: int) -> torch.Tensor:
+    """(N, S) speeds -> (N · (S // short), short): the runs of ``short`` steps cut end to end from each row's
+    newest step back, each sorted."""
+    count = speeds.shape[1] // short
+    return speeds[:, speeds.shape[1] - count * short:].reshape(-1, short).sort(dim=1).values
 
 
 def velocity_autocorrelation(windows: torch.Tensor, max_lag: int) -> torch.Tensor:

@@ -206,6 +206,26 @@ def test_the_short_windows_tell_bursts_from_a_cycle_with_the_same_speeds():
         dataclasses.replace(preset, distribution_short_steps=10)  # longer than a window
 
 
+def test_relative_speeds_ask_for_the_bursts_at_the_operator_pace_whatever_the_pace():
+    # The demonstration moves in bursts at 3 mm per step on average; G is asked to do so around a content
+    # that moves steadily at 1 mm per step. In millimetres, bursts around that slower pace are still far from
+    # the demonstration; relative to the pace they match it, and a steady G does not.
+    preset = dataclasses.replace(TINY, window_steps=9, distribution_weight=1.0, distribution_every=4,
+                                 distribution_short_steps=5, distribution_relative_speeds=True)
+    burst_speeds = ([1.5] * 4 + [4.5] * 4) * 5
+    demonstration = torch.stack([_line_at_speeds(burst_speeds[k:k + 8]) for k in range(0, 32, 4)])
+    profiles = demonstration_profiles_of(demonstration.numpy(), preset)
+    content = torch.stack([_line_at_speeds([1.0] * 20)] * 2)
+    bursts = torch.stack([_line_at_speeds([s / 3 for s in burst_speeds[4:24]]),
+                          _line_at_speeds([s / 3 for s in burst_speeds[:20]])])
+    assert float(distribution_term(bursts, profiles, preset, content)) < 1e-3
+    assert float(distribution_term(content, profiles, preset, content)) > 0.2
+    in_mm = dataclasses.replace(preset, distribution_relative_speeds=False)
+    assert float(distribution_term(bursts, demonstration_profiles_of(demonstration.numpy(), in_mm), in_mm)) > 1.0
+    with pytest.raises(ValueError, match="needs the episodes' content"):
+        distribution_term(bursts, profiles, preset)
+
+
 def _zigzag(count: int, length: int, period: int, rng: np.random.Generator) -> torch.Tensor:
     """(count, length, 3) windows that step +s then -s along one axis, period/2 steps each way: a cycle."""
     half = period // 2

@@ -7,6 +7,8 @@ import torch
 from policies.npst3.presets import BACKPROP, SLIDING
 from policies.npst3.window_distribution import (
     energy_distance,
+    relative_speeds,
+    sorted_short_profiles,
     sorted_speed_profiles,
     trailing_windows,
     velocity_autocorrelation,
@@ -59,3 +61,35 @@ def test_the_autocorrelation_of_a_cycle_peaks_at_its_period_and_of_white_steps_s
     white = velocity_autocorrelation(walk, max_lag=20)
     assert float(white.abs().mean()) < 0.12 and float(white.abs().max()) <= 1.0
     assert velocity_autocorrelation(walk[:, :10], max_lag=20).shape == (50, 7)  # lags up to T - 3
+
+
+def test_in_logarithms_a_missing_pause_costs_as_much_as_a_missing_burst():
+    steady = torch.full((200, 20, 1), 5.0, dtype=torch.float64).cumsum(1).expand(-1, -1, 3) / 3 ** 0.5
+    def with_steps(value):  # the steady windows with their first three steps at ``value`` mm instead
+        steps = torch.diff(steady, dim=1).clone()
+        steps[:, :3] *= value / 5.0
+        return torch.cat([steady[:, :1], steady[:, :1] + steps.cumsum(1)], 1)
+    paused, burst = with_steps(0.2), with_steps(25.0)
+    linear = [float(energy_distance(sorted_speed_profiles(w), sorted_speed_profiles(steady))) for w in (paused, burst)]
+    logs = [float(energy_distance(sorted_speed_profiles(w, 0.5), sorted_speed_profiles(steady, 0.5)))
+            for w in (paused, burst)]
+    assert linear[1] > 4 * linear[0]  # in millimetres the pause hardly counts
+    assert logs[0] > 0.5 * logs[1]  # in logarithms it weighs about as much as the burst
+    with pytest.raises(ValueError, match="distribution_log_speed_floor_mm"):
+        dataclasses.replace(BACKPROP, distribution_log_speed_floor_mm=-1.0)
+
+
+def test_relative_speeds_read_the_rhythm_around_the_styled_pace_not_the_pace():
+    t = torch.arange(21, dtype=torch.float64)
+    line = torch.stack([t, 0 * t, 0 * t], dim=1)[None]  # 1 mm per step
+    stop_go = line.clone()
+    stop_go[0, 1:, 0] = torch.cumsum(torch.tensor([0.0, 2.0] * 10, dtype=torch.float64), 0)  # same pace, in bursts
+    fast = relative_speeds(5 * stop_go, 5 * line, floor_mm=0.1)
+    torch.testing.assert_close(fast, relative_speeds(stop_go, line, floor_mm=0.1))  # the pace cancels
+    assert fast.min() == 0.0 and float(fast.max()) == pytest.approx(2.0)
+    still = relative_speeds(stop_go, 0 * line, floor_mm=0.5)  # an operator standing still: over the floor
+    assert float(still.max()) == pytest.approx(4.0)
+    short = sorted_short_profiles(torch.arange(7.0)[None].flip(1), 3)  # the oldest step (6) is left over
+    torch.testing.assert_close(short, torch.tensor([[3.0, 4.0, 5.0], [0.0, 1.0, 2.0]]))
+    with pytest.raises(ValueError, match="distribution_relative_speeds"):
+        dataclasses.replace(BACKPROP, distribution_relative_speeds=True)
