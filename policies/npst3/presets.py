@@ -145,13 +145,16 @@ class Preset:
     # under a millimetre per step) then weighs as much as a burst, where in millimetres it is lost beside the fast
     # steps; the logarithm's unit is smaller, so the weight must be larger for the same pull; 0: millimetres
     distribution_log_speed_floor_mm: float = 0.0
-    # True: both speed terms describe a window by its speeds over the mean speed of the motion it styles (a take's
-    # window: its own; a Generated window: the content's over the same samples, at least
-    # distribution_relative_floor_mm), the short windows cut from the end of each such window: the take's rhythm,
-    # its pauses and bursts around its own pace, asked of G around the operator's pace, whatever that pace is.
-    # False: speeds in millimetres, which the content's pace (drawn from content_speed_mm) mostly sets
-    distribution_relative_speeds: bool = False
+    # "short" or "both": the short windows' term, or both speed terms, describe a window by its speeds over the
+    # mean speed of the motion it styles (a take's 5 s window: its own; a Generated window: the content's over the
+    # same samples, at least distribution_relative_floor_mm), the short windows cut from the end of each 5 s
+    # window: the take's rhythm, its pauses and bursts around its own pace, asked of G around the operator's pace,
+    # whatever that pace is. "none": speeds in millimetres, which the content's pace (content_speed_mm) mostly sets
+    distribution_relative: str = "none"
     distribution_relative_floor_mm: float = 1.0
+    # the short windows' term's weight; 0: distribution_weight (relative speeds are unitless, so the same pull
+    # needs another weight than millimetres do)
+    distribution_short_weight: float = 0.0
     # times a third energy distance, between the same windows described by their velocity's autocorrelation at
     # lags 1..distribution_autocorrelation_lags (window_distribution.py): sorted speeds do not see order, and a
     # cycle repeats itself at its period where the take does not; 0: off. The evaluation's periodicity
@@ -226,12 +229,17 @@ class Preset:
             raise ValueError(f"preset field distribution_log_speed_floor_mm must not be negative and needs "
                              f"distribution_weight; got {self.distribution_log_speed_floor_mm} with weight "
                              f"{self.distribution_weight}")
-        if self.distribution_relative_speeds and not (self.distribution_weight and self.distribution_relative_floor_mm > 0
-                                                      and not self.distribution_log_speed_floor_mm):
-            raise ValueError(f"preset field distribution_relative_speeds needs distribution_weight and a positive "
+        if self.distribution_relative != "none" and not (self.distribution_weight and self.distribution_relative_floor_mm > 0
+                                                         and not self.distribution_log_speed_floor_mm):
+            raise ValueError(f"preset field distribution_relative needs distribution_weight and a positive "
                              f"distribution_relative_floor_mm, and excludes distribution_log_speed_floor_mm; got "
                              f"weight {self.distribution_weight}, floor {self.distribution_relative_floor_mm} and log "
                              f"floor {self.distribution_log_speed_floor_mm}")
+        if self.distribution_relative == "short" and not self.distribution_short_steps:
+            raise ValueError("preset field distribution_relative 'short' needs distribution_short_steps")
+        if self.distribution_short_weight < 0 or self.distribution_short_weight and not self.distribution_short_steps:
+            raise ValueError(f"preset field distribution_short_weight must not be negative and needs "
+                             f"distribution_short_steps, got {self.distribution_short_weight}")
         if self.distribution_autocorrelation_weight < 0 or self.distribution_autocorrelation_weight and not (
                 1 <= self.distribution_autocorrelation_lags <= self.window_steps - 3):
             raise ValueError(f"preset field distribution_autocorrelation_weight must not be negative and "
@@ -251,6 +259,7 @@ CHOICES: dict[str, tuple[str, ...]] = {
     "conv_padding": ("valid", "same"), "critic_action_path": ("concat", "dense"),
     "batch_norm_mode": ("batch", "inference"), "actor_critics": ("q1", "mean"),
     "distribution_autocorrelation_of": ("generated", "offset"),
+    "distribution_relative": ("none", "short", "both"),
     "content_process": ("walk", "thesis"), "style_sampling": ("resample", "every_tenth"),
     "gram_orientation": ("channels", "time"), "velocity_loss": ("speed", "axis", "quantiles"),
     "loss_network": ("project", "thesis"), "weight_init": ("torch", "keras"), "trainer": ("td3", "backprop"),

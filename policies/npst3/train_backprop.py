@@ -162,51 +162,56 @@ class DemonstrationProfiles:
 def demonstration_profiles_of(style_windows: np.ndarray, preset: Preset) -> DemonstrationProfiles:
     windows = torch.as_tensor(style_windows, dtype=torch.float32)
     short = preset.distribution_short_steps
-    floor = preset.distribution_log_speed_floor_mm
-    if preset.distribution_relative_speeds:
-        speeds, short_speeds = _relative_profiles(windows, windows, preset)
-    else:
-        speeds = sorted_speed_profiles(windows, floor)
-        short_speeds = sorted_speed_profiles(trailing_windows(windows, short, short), floor) if short else None
+    if not short:
+        short_speeds = None
+    elif preset.distribution_relative == "none":
+        short_speeds = sorted_speed_profiles(trailing_windows(windows, short, short),
+                                             preset.distribution_log_speed_floor_mm)
+    else:  # a take's window styles itself
+        short_speeds = sorted_short_profiles(relative_speeds(windows, windows, preset.distribution_relative_floor_mm),
+                                             short)
     return DemonstrationProfiles(
-        speeds, short_speeds,
+        _window_profiles(windows, windows, preset), short_speeds,
         velocity_autocorrelation(windows, preset.distribution_autocorrelation_lags)
         if preset.distribution_autocorrelation_weight else None)
 
 
-def _relative_profiles(windows: torch.Tensor, styled: torch.Tensor,
-                       preset: Preset) -> tuple[torch.Tensor, torch.Tensor | None]:
-    """The sorted relative speeds of ``windows`` (window_distribution.relative_speeds), and those of their
-    short runs when the preset has them."""
-    speeds = relative_speeds(windows, styled, preset.distribution_relative_floor_mm)
-    short = preset.distribution_short_steps
-    return speeds.sort(dim=1).values, sorted_short_profiles(speeds, short) if short else None
+def _window_profiles(windows: torch.Tensor, styled: torch.Tensor | None, preset: Preset) -> torch.Tensor:
+    """The 5 s windows' sorted speeds as the preset describes them: relative to the pace of ``styled``, the
+    windows of the motion they style (``distribution_relative: both``), else in millimetres or their logarithm."""
+    if preset.distribution_relative == "both":
+        if styled is None:
+            raise ValueError("distribution_relative needs the episodes' content")
+        return relative_speeds(windows, styled, preset.distribution_relative_floor_mm).sort(dim=1).values
+    return sorted_speed_profiles(windows, preset.distribution_log_speed_floor_mm)
 
 
 def distribution_term(generated: torch.Tensor, profiles: DemonstrationProfiles, preset: Preset,
                       content: torch.Tensor | None = None) -> torch.Tensor:
     """The weighted energy distances of the batch's Generated windows (B, T, 3) to the demonstration's
-    (window_distribution.py): of their sorted speeds, of their short windows' when the preset has them, and of
-    their autocorrelations (of G's windows, or of G minus the content (B, T, 3) with
-    ``distribution_autocorrelation_of: offset``) when it has that weight."""
+    (window_distribution.py): of their sorted speeds, of their short windows' when the preset has them (in
+    millimetres, their logarithm, or relative to the pace of the content (B, T, 3)), and of their
+    autocorrelations (of G's windows, or of G minus the content with ``distribution_autocorrelation_of:
+    offset``) when it has that weight."""
     windows = trailing_windows(generated, preset.window_steps, preset.distribution_every)
-    floor = preset.distribution_log_speed_floor_mm
+    content_windows = (None if content is None
+                       else trailing_windows(content, preset.window_steps, preset.distribution_every))
     term = generated.new_zeros(())
-    if preset.distribution_relative_speeds:
-        if content is None:
-            raise ValueError("distribution_relative_speeds needs the episodes' content")
-        speeds, short_speeds = _relative_profiles(
-            windows, trailing_windows(content, preset.window_steps, preset.distribution_every), preset)
-        term = term + preset.distribution_weight * energy_distance(speeds, profiles.speeds)
-        if short_speeds is not None and profiles.short_speeds is not None:
-            term = term + preset.distribution_weight * energy_distance(short_speeds, profiles.short_speeds)
-    elif preset.distribution_weight:
-        term = term + preset.distribution_weight * energy_distance(sorted_speed_profiles(windows, floor),
-                                                                   profiles.speeds)
-    if profiles.short_speeds is not None and not preset.distribution_relative_speeds:
-        short = preset.distribution_short_steps
+    if preset.distribution_weight:
         term = term + preset.distribution_weight * energy_distance(
-            sorted_speed_profiles(trailing_windows(generated, short, short), floor), profiles.short_speeds)
+            _window_profiles(windows, content_windows, preset), profiles.speeds)
+    if profiles.short_speeds is not None:
+        short = preset.distribution_short_steps
+        if preset.distribution_relative == "none":
+            short_speeds = sorted_speed_profiles(trailing_windows(generated, short, short),
+                                                 preset.distribution_log_speed_floor_mm)
+        elif content_windows is None:
+            raise ValueError("distribution_relative needs the episodes' content")
+        else:
+            short_speeds = sorted_short_profiles(
+                relative_speeds(windows, content_windows, preset.distribution_relative_floor_mm), short)
+        weight = preset.distribution_short_weight or preset.distribution_weight
+        term = term + weight * energy_distance(short_speeds, profiles.short_speeds)
     if profiles.autocorrelation is not None:
         described = windows
         if preset.distribution_autocorrelation_of == "offset":

@@ -211,7 +211,7 @@ def test_relative_speeds_ask_for_the_bursts_at_the_operator_pace_whatever_the_pa
     # that moves steadily at 1 mm per step. In millimetres, bursts around that slower pace are still far from
     # the demonstration; relative to the pace they match it, and a steady G does not.
     preset = dataclasses.replace(TINY, window_steps=9, distribution_weight=1.0, distribution_every=4,
-                                 distribution_short_steps=5, distribution_relative_speeds=True)
+                                 distribution_short_steps=5, distribution_relative="both")
     burst_speeds = ([1.5] * 4 + [4.5] * 4) * 5
     demonstration = torch.stack([_line_at_speeds(burst_speeds[k:k + 8]) for k in range(0, 32, 4)])
     profiles = demonstration_profiles_of(demonstration.numpy(), preset)
@@ -220,10 +220,21 @@ def test_relative_speeds_ask_for_the_bursts_at_the_operator_pace_whatever_the_pa
                           _line_at_speeds([s / 3 for s in burst_speeds[:20]])])
     assert float(distribution_term(bursts, profiles, preset, content)) < 1e-3
     assert float(distribution_term(content, profiles, preset, content)) > 0.2
-    in_mm = dataclasses.replace(preset, distribution_relative_speeds=False)
+    in_mm = dataclasses.replace(preset, distribution_relative="none")
     assert float(distribution_term(bursts, demonstration_profiles_of(demonstration.numpy(), in_mm), in_mm)) > 1.0
     with pytest.raises(ValueError, match="needs the episodes' content"):
         distribution_term(bursts, profiles, preset)
+    # "short": the 5 s windows in millimetres, their short runs relative to the pace, at their own weight
+    short_only = dataclasses.replace(preset, distribution_relative="short", distribution_short_weight=7.0)
+    long_in_mm = dataclasses.replace(in_mm, distribution_short_steps=0)
+    assert float(distribution_term(bursts, demonstration_profiles_of(demonstration.numpy(), short_only), short_only,
+                                   content)) == pytest.approx(float(distribution_term(
+                                       bursts, demonstration_profiles_of(demonstration.numpy(), long_in_mm),
+                                       long_in_mm)), abs=1e-3)
+    steady_short = distribution_term(content, demonstration_profiles_of(demonstration.numpy(), short_only),
+                                     short_only, content)
+    steady_long = distribution_term(content, demonstration_profiles_of(demonstration.numpy(), long_in_mm), long_in_mm)
+    assert float(steady_short - steady_long) > 7 * 0.2 * 0.5  # the short runs' relative term, at weight 7
 
 
 def _zigzag(count: int, length: int, period: int, rng: np.random.Generator) -> torch.Tensor:

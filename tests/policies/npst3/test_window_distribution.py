@@ -91,5 +91,5 @@ def test_relative_speeds_read_the_rhythm_around_the_styled_pace_not_the_pace():
     assert float(still.max()) == pytest.approx(4.0)
     short = sorted_short_profiles(torch.arange(7.0)[None].flip(1), 3)  # the oldest step (6) is left over
     torch.testing.assert_close(short, torch.tensor([[3.0, 4.0, 5.0], [0.0, 1.0, 2.0]]))
-    with pytest.raises(ValueError, match="distribution_relative_speeds"):
-        dataclasses.replace(BACKPROP, distribution_relative_speeds=True)
+    with pytest.raises(ValueError, match="distribution_relative"):
+        dataclasses.replace(BACKPROP, distribution_relative="both")
