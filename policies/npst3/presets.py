@@ -152,6 +152,14 @@ class Preset:
     # whatever that pace is. "none": speeds in millimetres, which the content's pace (content_speed_mm) mostly sets
     distribution_relative: str = "none"
     distribution_relative_floor_mm: float = 1.0
+    # times (p_G - p_S)², p a share of steps slower than distribution_pause_below of a pace, counted softly (a
+    # logistic of width distribution_pause_softness) so that it has a gradient: p_S of the take's steps against
+    # their window's mean speed, p_G of the batch's Generated steps against the content's same step, over the steps
+    # where the content moves at least distribution_relative_floor_mm (hesitating while the operator moves, not
+    # stopping with the operator). A pause is a few steps of the take's that the energy distances hardly see; 0: off
+    distribution_pause_weight: float = 0.0
+    distribution_pause_below: float = 0.15
+    distribution_pause_softness: float = 0.1
     # the short windows' term's weight; 0: distribution_weight (relative speeds are unitless, so the same pull
     # needs another weight than millimetres do)
     distribution_short_weight: float = 0.0
@@ -237,6 +245,12 @@ class Preset:
                              f"floor {self.distribution_log_speed_floor_mm}")
         if self.distribution_relative == "short" and not self.distribution_short_steps:
             raise ValueError("preset field distribution_relative 'short' needs distribution_short_steps")
+        if self.distribution_pause_weight < 0 or self.distribution_pause_weight and not (
+                0 < self.distribution_pause_below < 1 and self.distribution_pause_softness > 0):
+            raise ValueError(f"preset field distribution_pause_weight must not be negative, distribution_pause_below "
+                             f"must lie within (0, 1) and distribution_pause_softness be positive; got "
+                             f"{self.distribution_pause_weight}, {self.distribution_pause_below} and "
+                             f"{self.distribution_pause_softness}")
         if self.distribution_short_weight < 0 or self.distribution_short_weight and not self.distribution_short_steps:
             raise ValueError(f"preset field distribution_short_weight must not be negative and needs "
                              f"distribution_short_steps, got {self.distribution_short_weight}")
@@ -246,9 +260,11 @@ class Preset:
                              f"distribution_autocorrelation_lags must be within [1, window_steps - 3 "
                              f"({self.window_steps - 3})], got {self.distribution_autocorrelation_weight} and "
                              f"{self.distribution_autocorrelation_lags}")
-        if (self.distribution_weight or self.distribution_autocorrelation_weight) and self.trainer != "backprop":
-            raise ValueError("preset field distribution_weight needs trainer 'backprop', as does "
-                             "distribution_autocorrelation_weight: they score a batch of episodes")
+        if (self.distribution_weight or self.distribution_autocorrelation_weight or self.distribution_pause_weight) \
+                and self.trainer != "backprop":
+            raise ValueError("preset field distribution_weight needs trainer 'backprop', as do "
+                             "distribution_autocorrelation_weight and distribution_pause_weight: they score a batch "
+                             "of episodes")
         if self.intent_channels and (self.trainer != "backprop" or self.window_mode != "sliding"):
             raise ValueError("preset field intent_channels needs trainer 'backprop' and window_mode 'sliding': "
                              "only the backprop trainer and the sliding online policy feed the intent")

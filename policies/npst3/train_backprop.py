@@ -44,6 +44,7 @@ from policies.npst3.style_data import StyleData, training_windows
 from policies.npst3.train import TrainConfig
 from policies.npst3.window_distribution import (
     energy_distance,
+    pause_share,
     relative_speeds,
     sorted_short_profiles,
     sorted_speed_profiles,
@@ -157,6 +158,7 @@ class DemonstrationProfiles:
     speeds: torch.Tensor
     short_speeds: torch.Tensor | None
     autocorrelation: torch.Tensor | None
+    pause_share: float | None = None  # of the take's steps (None without ``distribution_pause_weight``)
 
 
 def demonstration_profiles_of(style_windows: np.ndarray, preset: Preset) -> DemonstrationProfiles:
@@ -170,10 +172,13 @@ def demonstration_profiles_of(style_windows: np.ndarray, preset: Preset) -> Demo
     else:  # a take's window styles itself
         short_speeds = sorted_short_profiles(relative_speeds(windows, windows, preset.distribution_relative_floor_mm),
                                              short)
+    pauses = (float(pause_share(relative_speeds(windows, windows, preset.distribution_relative_floor_mm),
+                                preset.distribution_pause_below, preset.distribution_pause_softness))
+              if preset.distribution_pause_weight else None)
     return DemonstrationProfiles(
         _window_profiles(windows, windows, preset), short_speeds,
         velocity_autocorrelation(windows, preset.distribution_autocorrelation_lags)
-        if preset.distribution_autocorrelation_weight else None)
+        if preset.distribution_autocorrelation_weight else None, pauses)
 
 
 def _window_profiles(windows: torch.Tensor, styled: torch.Tensor | None, preset: Preset) -> torch.Tensor:
@@ -192,7 +197,7 @@ def distribution_term(generated: torch.Tensor, profiles: DemonstrationProfiles, 
     (window_distribution.py): of their sorted speeds, of their short windows' when the preset has them (in
     millimetres, their logarithm, or relative to the pace of the content (B, T, 3)), and of their
     autocorrelations (of G's windows, or of G minus the content with ``distribution_autocorrelation_of:
-    offset``) when it has that weight."""
+    offset``) when it has that weight, and the squared difference of their pause shares when it has that one."""
     windows = trailing_windows(generated, preset.window_steps, preset.distribution_every)
     content_windows = (None if content is None
                        else trailing_windows(content, preset.window_steps, preset.distribution_every))
@@ -212,6 +217,16 @@ def distribution_term(generated: torch.Tensor, profiles: DemonstrationProfiles, 
                 relative_speeds(windows, content_windows, preset.distribution_relative_floor_mm), short)
         weight = preset.distribution_short_weight or preset.distribution_weight
         term = term + weight * energy_distance(short_speeds, profiles.short_speeds)
+    if profiles.pause_share is not None:
+        if content_windows is None:
+            raise ValueError("distribution_pause_weight needs the episodes' content")
+        # G's pauses while the operator moves: each step against the content's own step, the steps where the
+        # content is slower than the floor left out (following the operator's stops is not the take's hesitation)
+        content_steps = torch.diff(content_windows, dim=1).norm(dim=2)
+        moving = content_steps >= preset.distribution_relative_floor_mm
+        share = pause_share(torch.diff(windows, dim=1).norm(dim=2) / content_steps.clamp(min=preset.distribution_relative_floor_mm),
+                            preset.distribution_pause_below, preset.distribution_pause_softness, moving)
+        term = term + preset.distribution_pause_weight * (share - profiles.pause_share) ** 2
     if profiles.autocorrelation is not None:
         described = windows
         if preset.distribution_autocorrelation_of == "offset":
@@ -294,7 +309,7 @@ def train_backprop(config: TrainConfig, style_data: StyleData, loss_network: Aut
         episode_return, totals = episode_returns(loss_network, preset, episodes, generated, overflow,
                                                  kinematic_reference)
         loss = -episode_return.mean() + preset.actor_saturation_penalty * saturation
-        if preset.distribution_weight or preset.distribution_autocorrelation_weight:
+        if preset.distribution_weight or preset.distribution_autocorrelation_weight or preset.distribution_pause_weight:
             distribution = distribution_term(generated, demonstration_profiles, preset, episodes.content)
             totals["distribution"] = float(distribution.detach())
             loss = loss + distribution

@@ -40,6 +40,16 @@ def relative_speeds(windows: torch.Tensor, styled: torch.Tensor, floor_mm: float
     return torch.diff(windows, dim=1).norm(dim=2) / pace
 
 
+def pause_share(speeds: torch.Tensor, below: float, softness: float, counted: torch.Tensor | None = None) -> torch.Tensor:
+    """The share of ``speeds`` (relative to a pace) under ``below``, each step counted by a logistic of width
+    ``softness`` around it (1 well below, 0 well above) so that the share has a gradient; over the steps where
+    ``counted`` (a boolean mask of the same shape) is true, all of them without it."""
+    slow = torch.sigmoid((below - speeds) / softness)
+    if counted is None:
+        return slow.mean()
+    return (slow * counted).sum() / counted.sum().clamp(min=1)
+
+
 def sorted_short_profiles(speeds: torch.Tensor, short: int) -> torch.Tensor:
     """(N, S) speeds -> (N · (S // short), short): the runs of ``short`` steps cut end to end from each row's
     newest step back, each sorted."""

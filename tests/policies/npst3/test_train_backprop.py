@@ -237,6 +237,26 @@ def test_relative_speeds_ask_for_the_bursts_at_the_operator_pace_whatever_the_pa
     assert float(steady_short - steady_long) > 7 * 0.2 * 0.5  # the short runs' relative term, at weight 7
 
 
+def test_the_pause_term_pays_for_hesitating_while_the_operator_moves_not_for_stopping_with_it():
+    preset = dataclasses.replace(TINY, window_steps=9, distribution_every=4, distribution_pause_weight=1.0,
+                                 distribution_pause_softness=0.02)
+    hesitant = ([3.0] * 3 + [0.0]) * 10  # a quarter of the steps paused, at 3 mm per step otherwise
+    demonstration = torch.stack([_line_at_speeds(hesitant[k:k + 8]) for k in range(0, 32, 4)])
+    profiles = demonstration_profiles_of(demonstration.numpy(), preset)
+    assert profiles.pause_share == pytest.approx(0.25, abs=1e-3)
+    content = torch.stack([_line_at_speeds([2.0] * 20)] * 2)
+    pausing = torch.stack([_line_at_speeds([s * 2 / 3 for s in hesitant[:20]])] * 2)
+    assert float(distribution_term(pausing, profiles, preset, content)) < 1e-4
+    assert float(distribution_term(content, profiles, preset, content)) == pytest.approx(0.25 ** 2, abs=1e-3)
+    # an operator who stops a quarter of the time, followed exactly: no step counts, so no pause either
+    stopping = torch.stack([_line_at_speeds([s * 2 / 3 for s in hesitant[:20]])] * 2)
+    assert float(distribution_term(stopping, profiles, preset, stopping)) == pytest.approx(0.25 ** 2, abs=1e-3)
+    with pytest.raises(ValueError, match="needs the episodes' content"):
+        distribution_term(pausing, profiles, preset)
+    with pytest.raises(ValueError, match="distribution_pause_below"):
+        dataclasses.replace(preset, distribution_pause_below=1.5)
+
+
 def _zigzag(count: int, length: int, period: int, rng: np.random.Generator) -> torch.Tensor:
     """(count, length, 3) windows that step +s then -s along one axis, period/2 steps each way: a cycle."""
     half = period // 2
