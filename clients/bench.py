@@ -90,9 +90,11 @@ TICK_P99_TARGET = 1.5  # tick p99 at most this many times the core's p99
 OVERRUN_TARGET = 0.001  # overruns at most this share of ticks
 
 
-def _core_times(config: DaemonConfig, seconds: float, results) -> None:
+def _core_times(config: DaemonConfig, seconds: float, paced: bool, results) -> None:
     """In a process of its own: the irreducible core of a tick (one Ruckig update towards a moving
-    target, one IK solve, one ``mj_step``) back to back, without pacing; every iteration's seconds."""
+    target, one IK solve, one ``mj_step``) back to back, or ``paced`` by the loop's own clock (sleeping
+    to each deadline); every iteration's seconds, the wait not counted."""
+    from service.pacing import RealTimeClock
     from service.robots.ik import DifferentialIK  # only the baseline's process loads the robot
     from service.robots.panda import MujocoPanda
     from service.teleop.smoother import CartesianSmoother
@@ -104,8 +106,11 @@ def _core_times(config: DaemonConfig, seconds: float, results) -> None:
     smoother.reset(robot.tool_position())
     trajectory = shape_trajectory("figure8", ShapeSpec(speed=0.15))
     times: list[float] = []
+    clock = RealTimeClock(dt) if paced else None
     start = time.perf_counter()
     while time.perf_counter() - start < seconds:
+        if clock is not None:
+            clock.wait()
         target = trajectory(len(times) * dt)
         began = time.perf_counter()
         smoother.track(target, np.zeros(3))
@@ -116,12 +121,12 @@ def _core_times(config: DaemonConfig, seconds: float, results) -> None:
     results.put(times)
 
 
-def core_baseline(config: DaemonConfig, seconds: float) -> np.ndarray:
+def core_baseline(config: DaemonConfig, seconds: float, paced: bool = False) -> np.ndarray:
     import multiprocessing
 
     context = multiprocessing.get_context("spawn")
     results = context.Queue()
-    process = context.Process(target=_core_times, args=(config, seconds, results), name="npst-bench-core")
+    process = context.Process(target=_core_times, args=(config, seconds, paced, results), name="npst-bench-core")
     process.start()
     times = results.get(timeout=seconds + 120.0)
     process.join()
@@ -258,6 +263,8 @@ def bench_loop(seconds: float, config_path: str | None) -> int:
           f"Zenoh from another process; isolation '{config.control.isolation}'; load average "
           f"{os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs")
     core = _percentiles(core_baseline(config, seconds).tolist(), 1e6)
+    # not the target's baseline: the same core under the loop's sleeping clock shows what pacing alone costs
+    paced_core = _percentiles(core_baseline(config, seconds, paced=True).tolist(), 1e6)
     with tempfile.TemporaryDirectory() as folder:
         config.zenoh.listen = [free_local_endpoint()]
         config.recording.directory = folder
@@ -285,6 +292,7 @@ def bench_loop(seconds: float, config_path: str | None) -> int:
             daemon.stop()
         recorded = daemon.recorder is not None
     print(_format("core: Ruckig + IK + mj_step, unpaced", core, "us"))
+    print(_format("core, paced by the loop's clock (a diagnostic)", paced_core, "us"))
     for name, phase in phases.items():
         ticks = phase["ticks"]
         begin, end = phase["window"]
@@ -324,6 +332,8 @@ def bench_loop(seconds: float, config_path: str | None) -> int:
     print(f"  targets, {name}:")
     for what, ok, value in checks:
         print(f"    {'met   ' if ok else 'MISSED'} {what}: {value}")
+    print(f"  diagnostic: the paced core's p99 is {paced_core['p99'] / core['p99']:.2f}x the unpaced core's; the tick's "
+          f"p99 is {ticks['p99'] / paced_core['p99']:.2f}x the paced core's")
     return 0
 
 
