@@ -160,6 +160,13 @@ class Preset:
     distribution_pause_weight: float = 0.0
     distribution_pause_below: float = 0.15
     distribution_pause_softness: float = 0.1
+    # times the mean squared difference between the slowest distribution_slow_tail_share of G's steps and of the
+    # take's, as quantiles (distribution_slow_tail_levels of them), each step's speed read against a pace as by the
+    # pause count above: where the energy distances and the count leave G's slowest steps at half the pace, this
+    # pulls exactly those steps towards the take's hesitations; 0: off
+    distribution_slow_tail_weight: float = 0.0
+    distribution_slow_tail_share: float = 0.1
+    distribution_slow_tail_levels: int = 20
     # the short windows' term's weight; 0: distribution_weight (relative speeds are unitless, so the same pull
     # needs another weight than millimetres do)
     distribution_short_weight: float = 0.0
@@ -197,6 +204,12 @@ class Preset:
     kinematic_span: int = 1  # samples whose kinematic mean and spread the kinematic loss compares (losses.py)
     checkpoint_every_episodes: int = 50
     log_every_episodes: int = 5
+
+    @property
+    def scores_batches(self) -> bool:
+        """True when a batch-level term (train_backprop.distribution_term) is on."""
+        return bool(self.distribution_weight or self.distribution_autocorrelation_weight
+                    or self.distribution_pause_weight or self.distribution_slow_tail_weight)
 
     def __post_init__(self) -> None:
         for name, allowed in CHOICES.items():
@@ -251,6 +264,12 @@ class Preset:
                              f"must lie within (0, 1) and distribution_pause_softness be positive; got "
                              f"{self.distribution_pause_weight}, {self.distribution_pause_below} and "
                              f"{self.distribution_pause_softness}")
+        if self.distribution_slow_tail_weight < 0 or self.distribution_slow_tail_weight and not (
+                0 < self.distribution_slow_tail_share <= 1 and self.distribution_slow_tail_levels >= 1):
+            raise ValueError(f"preset field distribution_slow_tail_weight must not be negative, "
+                             f"distribution_slow_tail_share must lie within (0, 1] and distribution_slow_tail_levels "
+                             f"be at least 1; got {self.distribution_slow_tail_weight}, "
+                             f"{self.distribution_slow_tail_share} and {self.distribution_slow_tail_levels}")
         if self.distribution_short_weight < 0 or self.distribution_short_weight and not self.distribution_short_steps:
             raise ValueError(f"preset field distribution_short_weight must not be negative and needs "
                              f"distribution_short_steps, got {self.distribution_short_weight}")
@@ -260,11 +279,10 @@ class Preset:
                              f"distribution_autocorrelation_lags must be within [1, window_steps - 3 "
                              f"({self.window_steps - 3})], got {self.distribution_autocorrelation_weight} and "
                              f"{self.distribution_autocorrelation_lags}")
-        if (self.distribution_weight or self.distribution_autocorrelation_weight or self.distribution_pause_weight) \
-                and self.trainer != "backprop":
+        if self.scores_batches and self.trainer != "backprop":
             raise ValueError("preset field distribution_weight needs trainer 'backprop', as do "
-                             "distribution_autocorrelation_weight and distribution_pause_weight: they score a batch "
-                             "of episodes")
+                             "distribution_autocorrelation_weight, distribution_pause_weight and "
+                             "distribution_slow_tail_weight: they score a batch of episodes")
         if self.intent_channels and (self.trainer != "backprop" or self.window_mode != "sliding"):
             raise ValueError("preset field intent_channels needs trainer 'backprop' and window_mode 'sliding': "
                              "only the backprop trainer and the sliding online policy feed the intent")

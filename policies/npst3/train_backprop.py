@@ -159,6 +159,7 @@ class DemonstrationProfiles:
     short_speeds: torch.Tensor | None
     autocorrelation: torch.Tensor | None
     pause_share: float | None = None  # of the take's steps (None without ``distribution_pause_weight``)
+    slow_tail: torch.Tensor | None = None  # the take's slow quantiles (None without ``distribution_slow_tail_weight``)
 
 
 def demonstration_profiles_of(style_windows: np.ndarray, preset: Preset) -> DemonstrationProfiles:
@@ -175,10 +176,28 @@ def demonstration_profiles_of(style_windows: np.ndarray, preset: Preset) -> Demo
     pauses = (float(pause_share(relative_speeds(windows, windows, preset.distribution_relative_floor_mm),
                                 preset.distribution_pause_below, preset.distribution_pause_softness))
               if preset.distribution_pause_weight else None)
+    tail = (_slow_quantiles(relative_speeds(windows, windows, preset.distribution_relative_floor_mm).flatten(), preset)
+            if preset.distribution_slow_tail_weight else None)
     return DemonstrationProfiles(
         _window_profiles(windows, windows, preset), short_speeds,
         velocity_autocorrelation(windows, preset.distribution_autocorrelation_lags)
-        if preset.distribution_autocorrelation_weight else None, pauses)
+        if preset.distribution_autocorrelation_weight else None, pauses, tail)
+
+
+def _slow_quantiles(speeds: torch.Tensor, preset: Preset) -> torch.Tensor:
+    """The quantiles of a pooled sample of relative speeds at the levels spread evenly over its slowest share."""
+    count, share = preset.distribution_slow_tail_levels, preset.distribution_slow_tail_share
+    levels = (torch.arange(count, dtype=speeds.dtype) + 0.5) / count * share
+    return torch.quantile(speeds, levels)
+
+
+def _paced_by_content(windows: torch.Tensor, content_windows: torch.Tensor,
+                      preset: Preset) -> tuple[torch.Tensor, torch.Tensor]:
+    """G's steps against the content's same step, and where the content moves at least the relative floor:
+    hesitating while the operator moves, not stopping with the operator."""
+    content_steps = torch.diff(content_windows, dim=1).norm(dim=2)
+    floor = preset.distribution_relative_floor_mm
+    return torch.diff(windows, dim=1).norm(dim=2) / content_steps.clamp(min=floor), content_steps >= floor
 
 
 def _window_profiles(windows: torch.Tensor, styled: torch.Tensor | None, preset: Preset) -> torch.Tensor:
@@ -197,7 +216,8 @@ def distribution_term(generated: torch.Tensor, profiles: DemonstrationProfiles, 
     (window_distribution.py): of their sorted speeds, of their short windows' when the preset has them (in
     millimetres, their logarithm, or relative to the pace of the content (B, T, 3)), and of their
     autocorrelations (of G's windows, or of G minus the content with ``distribution_autocorrelation_of:
-    offset``) when it has that weight, and the squared difference of their pause shares when it has that one."""
+    offset``) when it has that weight, the squared difference of their pause shares and of their slowest steps'
+    quantiles when it has those."""
     windows = trailing_windows(generated, preset.window_steps, preset.distribution_every)
     content_windows = (None if content is None
                        else trailing_windows(content, preset.window_steps, preset.distribution_every))
@@ -220,13 +240,15 @@ def distribution_term(generated: torch.Tensor, profiles: DemonstrationProfiles, 
     if profiles.pause_share is not None:
         if content_windows is None:
             raise ValueError("distribution_pause_weight needs the episodes' content")
-        # G's pauses while the operator moves: each step against the content's own step, the steps where the
-        # content is slower than the floor left out (following the operator's stops is not the take's hesitation)
-        content_steps = torch.diff(content_windows, dim=1).norm(dim=2)
-        moving = content_steps >= preset.distribution_relative_floor_mm
-        share = pause_share(torch.diff(windows, dim=1).norm(dim=2) / content_steps.clamp(min=preset.distribution_relative_floor_mm),
-                            preset.distribution_pause_below, preset.distribution_pause_softness, moving)
+        paced, moving = _paced_by_content(windows, content_windows, preset)
+        share = pause_share(paced, preset.distribution_pause_below, preset.distribution_pause_softness, moving)
         term = term + preset.distribution_pause_weight * (share - profiles.pause_share) ** 2
+    if profiles.slow_tail is not None:
+        if content_windows is None:
+            raise ValueError("distribution_slow_tail_weight needs the episodes' content")
+        paced, moving = _paced_by_content(windows, content_windows, preset)
+        term = term + preset.distribution_slow_tail_weight * (
+            (_slow_quantiles(paced[moving], preset) - profiles.slow_tail) ** 2).mean()
     if profiles.autocorrelation is not None:
         described = windows
         if preset.distribution_autocorrelation_of == "offset":
@@ -309,7 +331,7 @@ def train_backprop(config: TrainConfig, style_data: StyleData, loss_network: Aut
         episode_return, totals = episode_returns(loss_network, preset, episodes, generated, overflow,
                                                  kinematic_reference)
         loss = -episode_return.mean() + preset.actor_saturation_penalty * saturation
-        if preset.distribution_weight or preset.distribution_autocorrelation_weight or preset.distribution_pause_weight:
+        if preset.scores_batches:
             distribution = distribution_term(generated, demonstration_profiles, preset, episodes.content)
             totals["distribution"] = float(distribution.detach())
             loss = loss + distribution

@@ -257,6 +257,25 @@ def test_the_pause_term_pays_for_hesitating_while_the_operator_moves_not_for_sto
         dataclasses.replace(preset, distribution_pause_below=1.5)
 
 
+def test_the_slow_tail_term_pulls_the_slowest_steps_towards_the_takes_hesitations():
+    preset = dataclasses.replace(TINY, window_steps=9, distribution_every=4, distribution_slow_tail_weight=1.0,
+                                 distribution_slow_tail_share=0.2, distribution_slow_tail_levels=4)
+    hesitant = ([3.0] * 3 + [0.0]) * 10  # a quarter of the steps paused
+    demonstration = torch.stack([_line_at_speeds(hesitant[k:k + 8]) for k in range(0, 32, 4)])
+    profiles = demonstration_profiles_of(demonstration.numpy(), preset)
+    assert profiles.slow_tail is not None and float(profiles.slow_tail.abs().max()) < 1e-6
+    content = torch.stack([_line_at_speeds([2.0] * 20)] * 2)
+    pausing = torch.stack([_line_at_speeds([s * 2 / 3 for s in hesitant[:20]])] * 2)
+    assert float(distribution_term(pausing, profiles, preset, content)) < 1e-6
+    slowed = torch.stack([_line_at_speeds([2.0, 2.0, 2.0, 1.0] * 5)] * 2).requires_grad_()  # half the pace
+    term = distribution_term(slowed, profiles, preset, content)
+    assert float(term.detach()) == pytest.approx(0.25, abs=1e-3)  # every slow quantile at 0.5 of the pace against 0
+    term.backward()
+    assert slowed.grad is not None and float(slowed.grad.abs().sum()) > 0
+    with pytest.raises(ValueError, match="distribution_slow_tail_share"):
+        dataclasses.replace(preset, distribution_slow_tail_share=0.0)
+
+
 def _zigzag(count: int, length: int, period: int, rng: np.random.Generator) -> torch.Tensor:
     """(count, length, 3) windows that step +s then -s along one axis, period/2 steps each way: a cycle."""
     half = period // 2
