@@ -152,8 +152,8 @@ def episode_returns(loss_network: Autoencoder, preset: Preset, episodes: Episode
 @dataclass
 class DemonstrationProfiles:
     """What the distribution term compares the Generated windows with: the demonstration windows' sorted
-    speeds, those of the short windows cut end to end from them (None without ``distribution_short_steps``)
-    and their velocity autocorrelations (None without ``distribution_autocorrelation_weight``)."""
+    speeds, those of the short windows cut end to end from them (None without ``distribution_short_steps``),
+    their velocity autocorrelations, pause share and slowest steps' quantiles (each None without its weight)."""
 
     speeds: torch.Tensor
     short_speeds: torch.Tensor | None
@@ -164,24 +164,22 @@ class DemonstrationProfiles:
 
 def demonstration_profiles_of(style_windows: np.ndarray, preset: Preset) -> DemonstrationProfiles:
     windows = torch.as_tensor(style_windows, dtype=torch.float32)
+    own_pace = relative_speeds(windows, windows, preset.distribution_relative_floor_mm)  # a take styles itself
     short = preset.distribution_short_steps
     if not short:
         short_speeds = None
     elif preset.distribution_relative == "none":
         short_speeds = sorted_speed_profiles(trailing_windows(windows, short, short),
                                              preset.distribution_log_speed_floor_mm)
-    else:  # a take's window styles itself
-        short_speeds = sorted_short_profiles(relative_speeds(windows, windows, preset.distribution_relative_floor_mm),
-                                             short)
-    pauses = (float(pause_share(relative_speeds(windows, windows, preset.distribution_relative_floor_mm),
-                                preset.distribution_pause_below, preset.distribution_pause_softness))
-              if preset.distribution_pause_weight else None)
-    tail = (_slow_quantiles(relative_speeds(windows, windows, preset.distribution_relative_floor_mm).flatten(), preset)
-            if preset.distribution_slow_tail_weight else None)
+    else:
+        short_speeds = sorted_short_profiles(own_pace, short)
     return DemonstrationProfiles(
         _window_profiles(windows, windows, preset), short_speeds,
         velocity_autocorrelation(windows, preset.distribution_autocorrelation_lags)
-        if preset.distribution_autocorrelation_weight else None, pauses, tail)
+        if preset.distribution_autocorrelation_weight else None,
+        float(pause_share(own_pace, preset.distribution_pause_below, preset.distribution_pause_softness))
+        if preset.distribution_pause_weight else None,
+        _slow_quantiles(own_pace.flatten(), preset) if preset.distribution_slow_tail_weight else None)
 
 
 def _slow_quantiles(speeds: torch.Tensor, preset: Preset) -> torch.Tensor:
