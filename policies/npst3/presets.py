@@ -12,6 +12,7 @@ were trained with, so their files load and run unchanged.
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 from dataclasses import dataclass, field
 
 import yaml
@@ -395,6 +396,18 @@ BACKPROP = dataclasses.replace(
 )
 
 PRESETS: dict[str, Preset] = {p.name: p for p in (THESIS, CPU, SLIDING, BACKPROP)}
+
+
+NAME_IN_FILES_MAX = 100  # characters of a preset's name in a file name; most file systems stop at 255 bytes
+
+
+def file_name_of(preset: Preset) -> str:
+    """The preset's name as file names carry it (checkpoints, recordings): itself if short, else its first
+    characters and a digest of the whole, so that many ``--set`` overrides still give a distinct, valid name."""
+    if len(preset.name) <= NAME_IN_FILES_MAX:
+        return preset.name
+    digest = hashlib.sha1(preset.name.encode()).hexdigest()[:12]
+    return f"{preset.name[:NAME_IN_FILES_MAX - len(digest) - 1]}~{digest}"
 
 
 def get_preset(name: str) -> Preset:

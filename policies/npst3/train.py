@@ -25,7 +25,7 @@ from tqdm import tqdm
 from policies.npst3.autoencoder import Autoencoder
 from policies.npst3.environment import ENVIRONMENT_LOSSES, StyleEpisode
 from policies.npst3.policy_file import save_policy
-from policies.npst3.presets import Preset
+from policies.npst3.presets import Preset, file_name_of
 from policies.npst3.replay_buffer import ReplayBuffer
 from policies.npst3.style_data import StyleData, training_windows
 from policies.npst3.td3 import TD3
@@ -57,7 +57,7 @@ class TrainConfig:
 
     @property
     def run_name(self) -> str:
-        return f"{self.style}-{self.preset.name}-seed{self.seed}"
+        return f"{self.style}-{file_name_of(self.preset)}-seed{self.seed}"
 
     @property
     def checkpoint_path(self) -> Path:
@@ -125,7 +125,7 @@ def _recording(config: TrainConfig, first_episode: int) -> rr.RecordingStream | 
         return None
     Path(config.run_dir).mkdir(parents=True, exist_ok=True)
     stream = rr.RecordingStream(f"npst-train-{config.style}")
-    stream.save(str(Path(config.run_dir) / f"train-{config.style}-{config.preset.name}-from{first_episode:05d}.rrd"))
+    stream.save(str(Path(config.run_dir) / f"train-{config.style}-{file_name_of(config.preset)}-from{first_episode:05d}.rrd"))
     return stream
 
 

@@ -39,7 +39,7 @@ from policies.npst3.intent import intent_sequences
 from policies.npst3.losses import LOSS_NAMES, kinematic_target
 from policies.npst3.networks import Actor
 from policies.npst3.policy_file import save_policy
-from policies.npst3.presets import Preset, offset_limits
+from policies.npst3.presets import Preset, file_name_of, offset_limits
 from policies.npst3.style_data import StyleData, training_windows
 from policies.npst3.train import TrainConfig
 from policies.npst3.window_distribution import (
@@ -312,7 +312,7 @@ def train_backprop(config: TrainConfig, style_data: StyleData, loss_network: Aut
     if config.run_dir is not None:
         Path(config.run_dir).mkdir(parents=True, exist_ok=True)
         recording = rr.RecordingStream(f"npst-train-{config.style}")
-        recording.save(str(Path(config.run_dir) / f"train-{config.style}-{preset.name}-from{iteration:05d}.rrd"))
+        recording.save(str(Path(config.run_dir) / f"train-{config.style}-{file_name_of(preset)}-from{iteration:05d}.rrd"))
     started = time.perf_counter() - seconds
 
     def metadata() -> dict:

@@ -12,7 +12,7 @@ from policies.npst3.autoencoder import Autoencoder
 from policies.npst3.environment import StyleEpisode
 from policies.npst3.losses import kinematic_target
 from policies.npst3.networks import Actor
-from policies.npst3.presets import BACKPROP
+from policies.npst3.presets import BACKPROP, with_overrides
 from policies.npst3.style_data import procedural_style_data
 from policies.npst3.train import TrainConfig
 from policies.npst3.train_backprop import (
@@ -123,6 +123,24 @@ def test_training_raises_the_return_and_a_resumed_run_is_the_same_run(tmp_path):
             return float(episode_returns(loss_network, TINY, fixed, generated, overflow, reference)[0].mean())
 
     assert mean_return(trained) > mean_return(untrained) + 1.0
+
+
+def test_a_run_with_many_overrides_still_writes_its_checkpoint_and_recording(tmp_path):
+    # each override lengthens the preset's name, which names the files: past ~255 bytes the OS refuses them
+    overrides = [f"reward.{name}=0" for name in ("style", "position", "endpoint", "velocity", "kinematic")]
+    overrides += ["distribution_weight=1", "distribution_every=4", "distribution_slow_tail_weight=200",
+                  "distribution_slow_tail_share=0.5", "distribution_slow_tail_levels=3"]
+    preset = with_overrides(TINY, overrides * 2)
+    assert len(preset.name) > 300
+    torch.manual_seed(0)
+    data = procedural_style_data("calm", preset)
+    data = dataclasses.replace(data, windows=data.windows[:, :preset.window_steps] - data.windows[:, :1])
+    config = _config(tmp_path, "long", preset=preset, total_steps=3 * 20)
+    train_backprop(config, data, Autoencoder(channels=8).eval())
+    assert config.checkpoint_path.is_file() and len(config.checkpoint_path.name) < 200
+    assert len(list((tmp_path / "long" / "runs").glob("*.rrd"))) == 1
+    other = with_overrides(TINY, overrides * 2 + ["distribution_slow_tail_levels=4"])
+    assert _config(tmp_path, "long", preset=other).checkpoint_path != config.checkpoint_path  # never resumes it
 
 
 def test_backprop_needs_sliding_windows():
