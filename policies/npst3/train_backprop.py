@@ -198,14 +198,19 @@ def _paced_by_content(windows: torch.Tensor, content_windows: torch.Tensor,
     return torch.diff(windows, dim=1).norm(dim=2) / content_steps.clamp(min=floor), content_steps >= floor
 
 
-def _window_profiles(windows: torch.Tensor, styled: torch.Tensor | None, preset: Preset) -> torch.Tensor:
+def _window_profiles(windows: torch.Tensor, styled: torch.Tensor, preset: Preset) -> torch.Tensor:
     """The 5 s windows' sorted speeds as the preset describes them: relative to the pace of ``styled``, the
     windows of the motion they style (``distribution_relative: both``), else in millimetres or their logarithm."""
     if preset.distribution_relative == "both":
-        if styled is None:
-            raise ValueError("distribution_relative needs the episodes' content")
         return relative_speeds(windows, styled, preset.distribution_relative_floor_mm).sort(dim=1).values
     return sorted_speed_profiles(windows, preset.distribution_log_speed_floor_mm)
+
+
+def _reads_content(preset: Preset) -> bool:
+    """True when the distribution term compares G with the content it styles, not with the take alone."""
+    return (preset.distribution_relative != "none" or bool(preset.distribution_pause_weight)
+            or bool(preset.distribution_slow_tail_weight)
+            or bool(preset.distribution_autocorrelation_weight and preset.distribution_autocorrelation_of == "offset"))
 
 
 def distribution_term(generated: torch.Tensor, profiles: DemonstrationProfiles, preset: Preset,
@@ -216,9 +221,14 @@ def distribution_term(generated: torch.Tensor, profiles: DemonstrationProfiles, 
     autocorrelations (of G's windows, or of G minus the content with ``distribution_autocorrelation_of:
     offset``) when it has that weight, the squared difference of their pause shares and of their slowest steps'
     quantiles when it has those."""
+    if content is None and _reads_content(preset):
+        raise ValueError("this preset's distribution term (distribution_relative, distribution_pause_weight, "
+                         "distribution_slow_tail_weight or distribution_autocorrelation_of 'offset') needs the "
+                         "episodes' content")
     windows = trailing_windows(generated, preset.window_steps, preset.distribution_every)
-    content_windows = (None if content is None
-                       else trailing_windows(content, preset.window_steps, preset.distribution_every))
+    # without the content nothing below reads content_windows (checked above)
+    content_windows = windows if content is None else trailing_windows(content, preset.window_steps,
+                                                                       preset.distribution_every)
     term = generated.new_zeros(())
     if preset.distribution_weight:
         term = term + preset.distribution_weight * energy_distance(
@@ -228,31 +238,23 @@ def distribution_term(generated: torch.Tensor, profiles: DemonstrationProfiles, 
         if preset.distribution_relative == "none":
             short_speeds = sorted_speed_profiles(trailing_windows(generated, short, short),
                                                  preset.distribution_log_speed_floor_mm)
-        elif content_windows is None:
-            raise ValueError("distribution_relative needs the episodes' content")
         else:
             short_speeds = sorted_short_profiles(
                 relative_speeds(windows, content_windows, preset.distribution_relative_floor_mm), short)
         weight = preset.distribution_short_weight or preset.distribution_weight
         term = term + weight * energy_distance(short_speeds, profiles.short_speeds)
-    if profiles.pause_share is not None:
-        if content_windows is None:
-            raise ValueError("distribution_pause_weight needs the episodes' content")
+    if profiles.pause_share is not None or profiles.slow_tail is not None:
         paced, moving = _paced_by_content(windows, content_windows, preset)
-        share = pause_share(paced, preset.distribution_pause_below, preset.distribution_pause_softness, moving)
-        term = term + preset.distribution_pause_weight * (share - profiles.pause_share) ** 2
-    if profiles.slow_tail is not None:
-        if content_windows is None:
-            raise ValueError("distribution_slow_tail_weight needs the episodes' content")
-        paced, moving = _paced_by_content(windows, content_windows, preset)
-        term = term + preset.distribution_slow_tail_weight * (
-            (_slow_quantiles(paced[moving], preset) - profiles.slow_tail) ** 2).mean()
+        if profiles.pause_share is not None:
+            share = pause_share(paced, preset.distribution_pause_below, preset.distribution_pause_softness, moving)
+            term = term + preset.distribution_pause_weight * (share - profiles.pause_share) ** 2
+        if profiles.slow_tail is not None:
+            term = term + preset.distribution_slow_tail_weight * (
+                (_slow_quantiles(paced[moving], preset) - profiles.slow_tail) ** 2).mean()
     if profiles.autocorrelation is not None:
         described = windows
         if preset.distribution_autocorrelation_of == "offset":
-            if content is None:
-                raise ValueError("distribution_autocorrelation_of 'offset' needs the episodes' content")
-            described = trailing_windows(generated - content, preset.window_steps, preset.distribution_every)
+            described = windows - content_windows
         term = term + preset.distribution_autocorrelation_weight * energy_distance(
             velocity_autocorrelation(described, preset.distribution_autocorrelation_lags), profiles.autocorrelation)
     return term
