@@ -27,9 +27,10 @@ import torch
 
 from policies.npst3.presets import Preset
 
-ACTION_MODES = ("velocity", "content_offset", "content_velocity", "squashed_velocity")
+ACTION_MODES = ("velocity", "content_offset", "content_velocity", "squashed_velocity", "squashed_tempo")
 WINDOW_MODES = ("restart", "sliding")
-OFFSET_MODES = ("content_velocity", "squashed_velocity")  # modes whose offset from the content is limited
+OFFSET_MODES = ("content_velocity", "squashed_velocity", "squashed_tempo")  # modes whose offset is limited
+TEMPO_MODES = ("squashed_tempo",)  # modes whose actor has a fourth output, the tempo
 # modes whose G is the content plus an offset, so a window need not start anywhere (sliding windows)
 ANCHORED_MODES = ("content_offset", *OFFSET_MODES)
 Array = TypeVar("Array", np.ndarray, torch.Tensor)
@@ -38,6 +39,28 @@ Array = TypeVar("Array", np.ndarray, torch.Tensor)
 def max_action_mm(preset: Preset) -> float:
     """The per-axis bound of an action: the actor's tanh output times this."""
     return preset.action_scale * preset.robot_threshold_mm
+
+
+def action_size(action_mode: str) -> int:
+    """How many outputs the actor has: three per-axis millimetres, and the tempo in the tempo modes."""
+    return 4 if action_mode in TEMPO_MODES else 3
+
+
+def scale_action(pre_tanh: torch.Tensor, max_action: float, action_mode: str) -> torch.Tensor:
+    """The actor's (B, action_size) pre-tanh outputs -> the action: tanh times ``max_action`` mm per axis,
+    and the tempo (tempo modes) as tanh alone, in [-1, 1]."""
+    bounded = torch.tanh(pre_tanh)
+    if action_mode not in TEMPO_MODES:
+        return bounded * max_action
+    return torch.cat([bounded[:, :3] * max_action, bounded[:, 3:]], dim=1)
+
+
+def unlimited_offset(generated_last: Array, content_next: Array, action: Array, content_last: Array) -> Array:
+    """An offset mode's G[t] - C[t] + a (+ p·(C[t+1] - C[t]) with a tempo): the next offset before its limit."""
+    offset = generated_last - content_last + action[..., :3]
+    if action.shape[-1] == 4:
+        offset = offset + action[..., 3:] * (content_next - content_last)
+    return offset
 
 
 def squash(offset_mm: Array, limit_mm: float) -> Array:
@@ -70,7 +93,7 @@ def next_generated_point(action_mode: str, generated_last: Array, content_next: 
     if action_mode in OFFSET_MODES:
         if content_last is None:
             raise ValueError(f"action_mode {action_mode!r} needs content_last")
-        unlimited = generated_last - content_last + action_mm
+        unlimited = unlimited_offset(generated_last, content_next, action_mm, content_last)
         if action_mode == "content_velocity":
             if isinstance(unlimited, torch.Tensor):
                 return content_next + unlimited.clamp(-offset_limit_mm, offset_limit_mm)
@@ -83,6 +106,9 @@ def check_modes(preset: Preset) -> None:
     """A clear error for a preset whose action or window mode is unknown or cannot work."""
     if preset.action_mode not in ACTION_MODES:
         raise ValueError(f"action_mode must be one of {', '.join(ACTION_MODES)}, got {preset.action_mode!r}")
+    if preset.action_mode in TEMPO_MODES and preset.trainer != "backprop":
+        raise ValueError(f"action_mode {preset.action_mode!r} needs trainer 'backprop': TD3's critic, replay "
+                         "buffer and exploration noise take three-dimensional actions")
     if preset.window_mode not in WINDOW_MODES:
         raise ValueError(f"window_mode must be one of {', '.join(WINDOW_MODES)}, got {preset.window_mode!r}")
     if preset.window_mode == "sliding":

@@ -18,7 +18,14 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from policies.npst3.actions import OFFSET_MODES, check_modes, max_action_mm, next_generated_point, sliding_window
+from policies.npst3.actions import (
+    OFFSET_MODES,
+    check_modes,
+    max_action_mm,
+    next_generated_point,
+    sliding_window,
+    unlimited_offset,
+)
 from policies.npst3.autoencoder import Autoencoder
 from policies.npst3.content import thesis_content
 from policies.npst3.losses import LOSS_NAMES, LossForm, kinematic_target, reward, step_losses
@@ -111,7 +118,8 @@ class StyleEpisode:
         value = float(reward(losses, preset.reward)[0])
         overflow = 0.0
         if preset.action_mode in OFFSET_MODES:
-            unlimited = self.generated[-2] + self.content[n - 1] - self.content[n - 2] + action
+            unlimited = self.content[n - 1] + unlimited_offset(self.generated[-2], self.content[n - 1], action,
+                                                               self.content[n - 2])
             overflow = float(np.mean(((unlimited - point) / preset.robot_threshold_mm) ** 2))
         value -= preset.reward.overflow * overflow
         return self.observation(), value, done, losses.as_floats() | {"overflow": overflow}

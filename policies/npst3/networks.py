@@ -20,6 +20,7 @@ from __future__ import annotations
 import torch
 from torch import nn
 
+from policies.npst3.actions import action_size, scale_action
 from policies.npst3.intent import intent_decay
 from policies.npst3.presets import Preset, offset_limits
 
@@ -142,7 +143,7 @@ class Actor(_WindowNetwork):
         self.register_buffer("generated_seen", seen, persistent=False)
         widths = (self.trunk_features + self.intent_channels, *preset.actor_hidden)
         self.hidden = nn.Sequential(*[_dense(a, b, preset.batch_norm_eps) for a, b in zip(widths[:-1], widths[1:])])
-        self.output = _small_uniform_(nn.Linear(widths[-1], 3), preset.output_init)
+        self.output = _small_uniform_(nn.Linear(widths[-1], action_size(preset.action_mode)), preset.output_init)
         if preset.weight_init == "keras":
             keras_init_(self, self.output)
         self.info: dict = {}  # style name, preset, loss network: filled in by the loader, not saved as weights
@@ -162,8 +163,8 @@ class Actor(_WindowNetwork):
     def forward(self, content: torch.Tensor, generated: torch.Tensor,
                 intent: torch.Tensor | None = None) -> torch.Tensor:
         """(B, 50, 3) mm windows (and, if the actor has one, its (B, intent_channels) intent) -> (B, 3) action
-        in mm per step."""
-        return torch.tanh(self.pre_tanh(content, generated, intent)) * self.max_action_mm
+        in mm per step, and the tempo in a tempo mode (actions.py)."""
+        return scale_action(self.pre_tanh(content, generated, intent), self.max_action_mm, self.action_mode)
 
 
 class Critic(_WindowNetwork):

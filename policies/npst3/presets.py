@@ -77,7 +77,7 @@ class Preset:
     input_alignment: str = "left"  # "left": samples from index 0, zeros after; "right": newest sample last
     # "velocity" (thesis): G[t+1] = G[t] + a.  "content_offset": G[t+1] = C[t+1] + a.  "content_velocity":
     # G[t+1] = G[t] + (C[t+1] - C[t]) + a, offset G - C clipped to offset_limit_mm (environment.py)
-    action_mode: str = "velocity"  # also "squashed_velocity": see policies/npst3/actions.py
+    action_mode: str = "velocity"  # also "squashed_velocity", "squashed_tempo": see policies/npst3/actions.py
     # "restart": each 50-sample window starts afresh (the thesis). "sliding": the windows the policy sees and
     # the losses score are the newest window_steps samples of an episode_steps-long trajectory, so online
     # there is no window start at all (policies/npst3/actions.py, environment.py)

@@ -30,7 +30,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
-from policies.npst3.actions import check_modes, next_generated_point
+from policies.npst3.actions import check_modes, next_generated_point, scale_action, unlimited_offset
 from policies.npst3.autoencoder import Autoencoder
 from policies.npst3.content import thesis_content
 from policies.npst3.direct_optimization import WEIGHT_OF, EpisodeLosses
@@ -125,9 +125,9 @@ def rollout(actor: Actor, preset: Preset, episodes: EpisodeBatch) -> tuple[torch
     for n in range(1, content.shape[1]):
         intent = None if episodes.intent is None else episodes.intent[:, n - 1]
         pre_tanh = actor.pre_tanh(*sliding_observation(content, generated, preset.window_steps), intent)
-        action = torch.tanh(pre_tanh) * actor.max_action_mm
+        action = scale_action(pre_tanh, actor.max_action_mm, preset.action_mode)
         point = next_generated_point(preset.action_mode, generated[-1], content[:, n], action, content[:, n - 1], limit)
-        unlimited = generated[-1] + content[:, n] - content[:, n - 1] + action
+        unlimited = content[:, n] + unlimited_offset(generated[-1], content[:, n], action, content[:, n - 1])
         overflow.append((((unlimited - point) / preset.robot_threshold_mm) ** 2).mean(dim=1))
         saturation.append((pre_tanh ** 2).mean())
         generated.append(point)

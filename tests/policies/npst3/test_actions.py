@@ -2,14 +2,18 @@ import dataclasses
 
 import numpy as np
 import pytest
+import torch
 
 from policies.npst3.actions import (
+    action_size,
     check_modes,
     held_offset_mm,
     max_action_mm,
     next_generated_point,
+    scale_action,
     sliding_window,
     squash,
+    unlimited_offset,
 )
 from policies.npst3.presets import CPU, SLIDING
 
@@ -52,6 +56,24 @@ def test_clip_mode_is_absorbing_where_the_squash_is_not():
         next_generated_point("teleport", np.zeros(3), content, np.zeros(3), content)
 
 
+def test_the_tempo_holds_generated_still_follows_or_doubles_the_pace():
+    generated, content_last, content_next = np.array([3.0, -2.0, 1.0]), np.zeros(3), np.array([7.0, 0.0, 0.0])
+    move = lambda action: next_generated_point("squashed_tempo", generated, content_next, np.asarray(action),
+                                               content_last, 30.0)
+    held = move([0.0, 0.0, 0.0, -1.0])
+    np.testing.assert_allclose(held, generated, atol=0.05)  # still, but for the squash's pull of a small offset
+    np.testing.assert_allclose(move([1.0, 0.0, 0.0, 0.0]),  # no tempo: the squashed velocity mode
+                               next_generated_point("squashed_velocity", generated, content_next,
+                                                    np.array([1.0, 0.0, 0.0]), content_last, 30.0))
+    twice = move([0.0, 0.0, 0.0, 1.0]) - generated
+    assert twice[0] == pytest.approx(7.0 + 30.0 * np.tanh((3.0 + 14.0 - 7.0) / 30.0) - 3.0)  # 2 x 7 mm, squashed
+    np.testing.assert_allclose(unlimited_offset(generated, content_next, np.array([0.0, 0, 0, -1.0]), content_last),
+                               generated - content_next)  # before the squash, exactly still
+    assert action_size("squashed_tempo") == 4 and action_size("squashed_velocity") == 3
+    scaled = scale_action(torch.tensor([[10.0, -10.0, 0.0, -10.0]]), 18.0, "squashed_tempo")
+    np.testing.assert_allclose(scaled.numpy(), [[18.0, -18.0, 0.0, -1.0]], atol=1e-5)  # the tempo is not in mm
+
+
 def test_sliding_window_takes_the_newest_samples():
     history = np.arange(10)[:, None] * np.ones(3)
     np.testing.assert_array_equal(sliding_window(history, 4, 50)[:, 0], [0, 1, 2, 3])
@@ -65,6 +87,7 @@ def test_sliding_window_takes_the_newest_samples():
     (dict(episode_steps=20), "episode_steps"),
     (dict(window_mode="tumbling"), "window_mode"),
     (dict(action_mode="teleport"), "action_mode"),
+    (dict(action_mode="squashed_tempo"), "needs trainer 'backprop'"),
 ])
 def test_check_modes_names_what_cannot_work(change, message):
     with pytest.raises(ValueError, match=message):

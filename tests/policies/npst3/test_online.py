@@ -168,10 +168,12 @@ def test_sliding_policy_online_is_exactly_its_training_environment():
     assert online.windows_started == 1  # a stream, never a window restart
 
 
-@pytest.mark.parametrize("overrides", [{}, {"action_mode": "content_offset", "actor_reads_generated": False}])
+@pytest.mark.parametrize("overrides", [{}, {"action_mode": "content_offset", "actor_reads_generated": False},
+                                       {"action_mode": "squashed_tempo"}])
 def test_an_intent_policy_online_is_its_training_rollout_on_the_same_intent(overrides):
     """The runtime feeds the actor the intent it draws (seeded) exactly as the trainer's rollout does; a
-    content_offset actor (the offset itself, no state of its own) too, and it stays within its bound."""
+    content_offset actor (the offset itself, no state of its own) too, and a tempo actor slowed to a crawl
+    (its fourth output near -1); each stays within its bound."""
     from policies.npst3.environment import content_walk
     from policies.npst3.intent import intent_sequences
     from policies.npst3.presets import BACKPROP
@@ -180,6 +182,9 @@ def test_an_intent_policy_online_is_its_training_rollout_on_the_same_intent(over
     preset = dataclasses.replace(BACKPROP, initial_offset_mm=0.0, episode_steps=79, intent_channels=3, **overrides)
     torch.manual_seed(3)
     actor = Actor(preset).eval()
+    if preset.action_mode == "squashed_tempo":
+        with torch.no_grad():
+            actor.output.bias[3] = -3.0
     actor.info = {"style": "calm", "preset": preset, "loss_network": Autoencoder(channels=8).eval()}
     content = content_walk(np.random.default_rng(4), preset, preset.episode_steps + 1)
     intent = intent_sequences(np.random.default_rng(11), preset, 1, preset.episode_steps)
@@ -195,6 +200,9 @@ def test_an_intent_policy_online_is_its_training_rollout_on_the_same_intent(over
     np.testing.assert_allclose(np.asarray(targets) - base, trained[1:], atol=1e-3)
     offsets = np.abs(np.asarray(targets) - base - content[1:])
     assert offsets.max() <= actor.offset_limits_mm[-1] + 1e-6
+    if preset.action_mode == "squashed_tempo":  # far slower than the operator while the offset has room
+        steps = lambda x: np.linalg.norm(np.diff(x, axis=0), axis=1)
+        assert np.all(steps(np.asarray(targets)[:3]) < 0.5 * steps(content[1:4]))
     actor.info["preset"] = dataclasses.replace(preset, intent_channels=0, window_mode="restart")
     with pytest.raises(ValueError, match="sliding windows only"):
         OnlineStyleTransfer(actor)

@@ -73,17 +73,22 @@ def test_the_rollout_and_its_return_are_the_environments(velocity_loss):
         assert float(returns[index]) == pytest.approx(total, rel=1e-4)
 
 
-def test_gradients_reach_every_actor_weight_through_the_rollout():
+@pytest.mark.parametrize("action_mode", ["squashed_velocity", "squashed_tempo"])
+def test_gradients_reach_every_actor_weight_through_the_rollout(action_mode):
+    """The tempo's output too: its weights get a gradient through G."""
     torch.manual_seed(0)
+    preset = dataclasses.replace(TINY, action_mode=action_mode)
     loss_network = Autoencoder(channels=8).eval().requires_grad_(False)
-    windows = procedural_style_data("angry", TINY).windows[:, :TINY.window_steps]
-    actor = Actor(TINY).eval()
-    episodes = sample_episodes(np.random.default_rng(2), TINY, windows - windows[:, :1], 2)
-    generated, overflow, _ = rollout(actor, TINY, episodes)
-    returns, _ = episode_returns(loss_network, TINY, episodes, generated, overflow,
-                                 kinematic_target(torch.as_tensor(windows, dtype=torch.float32), TINY.kinematic_span))
+    windows = procedural_style_data("angry", preset).windows[:, :preset.window_steps]
+    actor = Actor(preset).eval()
+    episodes = sample_episodes(np.random.default_rng(2), preset, windows - windows[:, :1], 2)
+    generated, overflow, _ = rollout(actor, preset, episodes)
+    returns, _ = episode_returns(loss_network, preset, episodes, generated, overflow,
+                                 kinematic_target(torch.as_tensor(windows, dtype=torch.float32), preset.kinematic_span))
     returns.mean().backward()
     assert all(p.grad is not None and float(p.grad.abs().sum()) > 0 for p in actor.parameters())
+    assert actor.output.weight.shape[0] == (4 if action_mode == "squashed_tempo" else 3)
+    assert float(actor.output.weight.grad[-1].abs().sum()) > 0
 
 
 def _config(tmp_path, name, **overrides):
