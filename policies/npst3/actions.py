@@ -56,7 +56,8 @@ def scale_action(pre_tanh: torch.Tensor, max_action: float, action_mode: str) ->
 
 
 def unlimited_offset(generated_last: Array, content_next: Array, action: Array, content_last: Array) -> Array:
-    """An offset mode's G[t] - C[t] + a (+ p·(C[t+1] - C[t]) with a tempo): the next offset before its limit."""
+    """An offset mode's G[t] - C[t] + a, plus p·(C[t+1] - C[t]) for an action of four elements (the tempo p
+    last): the next offset before its limit."""
     offset = generated_last - content_last + action[..., :3]
     if action.shape[-1] == 4:
         offset = offset + action[..., 3:] * (content_next - content_last)

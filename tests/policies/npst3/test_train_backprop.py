@@ -39,14 +39,19 @@ def _episode_of_environment(environment: StyleEpisode, episodes: EpisodeBatch, i
     environment.generated = episodes.start[index, None].double().numpy()
 
 
-@pytest.mark.parametrize("velocity_loss", ["speed", "quantiles"])
-def test_the_rollout_and_its_return_are_the_environments(velocity_loss):
-    preset = dataclasses.replace(TINY, velocity_loss=velocity_loss)
+@pytest.mark.parametrize("velocity_loss, action_mode", [("speed", "squashed_velocity"),
+                                                        ("quantiles", "squashed_velocity"),
+                                                        ("quantiles", "squashed_tempo")])
+def test_the_rollout_and_its_return_are_the_environments(velocity_loss, action_mode):
+    preset = dataclasses.replace(TINY, velocity_loss=velocity_loss, action_mode=action_mode)
     torch.manual_seed(0)
     loss_network = Autoencoder(channels=8).eval()
     windows = procedural_style_data("happy", preset).windows[:, :preset.window_steps]
     windows = windows - windows[:, :1]
     actor = Actor(preset).eval()
+    if action_mode == "squashed_tempo":  # a tempo that holds back: the overflow and the squash both count
+        with torch.no_grad():
+            actor.output.bias[3] = -1.5
     episodes = sample_episodes(np.random.default_rng(1), preset, windows, 2)
     reference = kinematic_target(torch.as_tensor(windows, dtype=torch.float32), preset.kinematic_span)
     with torch.no_grad():
