@@ -97,8 +97,11 @@ def test_late_commands_are_rejected_when_max_age_is_set(start_daemon):
     with client_of(daemon) as client:
         client.put("cmd", {"pos": HELD, "stamp": time.time() - 2.0})
         assert wait_for(lambda: inbox.rejected_by_reason.get("late") == 1)
-        client.put("cmd", {"pos": HELD, "stamp": time.time()})
-        assert wait_for(lambda: inbox.accepted == 1)
+        for _ in range(5):  # a put too close to the previous one is dropped by Zenoh's downsampling: send again
+            client.put("cmd", {"pos": HELD, "stamp": time.time()})
+            if wait_for(lambda: inbox.accepted == 1, timeout=2.0):
+                break
+        assert inbox.accepted == 1 and inbox.rejected_by_reason.get("late") == 1
 
 
 def first_in_control(inbox, first, second) -> None:
