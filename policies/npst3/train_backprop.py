@@ -165,16 +165,9 @@ class DemonstrationProfiles:
 def demonstration_profiles_of(style_windows: np.ndarray, preset: Preset) -> DemonstrationProfiles:
     windows = torch.as_tensor(style_windows, dtype=torch.float32)
     own_pace = relative_speeds(windows, windows, preset.distribution_relative_floor_mm)  # a take styles itself
-    short = preset.distribution_short_steps
-    if not short:
-        short_speeds = None
-    elif preset.distribution_relative == "none":
-        short_speeds = sorted_speed_profiles(trailing_windows(windows, short, short),
-                                             preset.distribution_log_speed_floor_mm)
-    else:
-        short_speeds = sorted_short_profiles(own_pace, short)
     return DemonstrationProfiles(
-        _window_profiles(windows, windows, preset), short_speeds,
+        _window_profiles(windows, own_pace, preset),
+        _short_profiles(windows, own_pace, preset) if preset.distribution_short_steps else None,
         velocity_autocorrelation(windows, preset.distribution_autocorrelation_lags)
         if preset.distribution_autocorrelation_weight else None,
         float(pause_share(own_pace, preset.distribution_pause_below, preset.distribution_pause_softness))
@@ -198,12 +191,24 @@ def _paced_by_content(windows: torch.Tensor, content_windows: torch.Tensor,
     return torch.diff(windows, dim=1).norm(dim=2) / content_steps.clamp(min=floor), content_steps >= floor
 
 
-def _window_profiles(windows: torch.Tensor, styled: torch.Tensor, preset: Preset) -> torch.Tensor:
-    """The 5 s windows' sorted speeds as the preset describes them: relative to the pace of ``styled``, the
-    windows of the motion they style (``distribution_relative: both``), else in millimetres or their logarithm."""
+def _window_profiles(windows: torch.Tensor, relative: torch.Tensor | None, preset: Preset) -> torch.Tensor:
+    """The 5 s windows' sorted speeds as the preset describes them: ``relative``, their speeds over the pace of
+    the motion they style (``distribution_relative: both``), else in millimetres or their logarithm."""
     if preset.distribution_relative == "both":
-        return relative_speeds(windows, styled, preset.distribution_relative_floor_mm).sort(dim=1).values
+        assert relative is not None  # both callers compute it whenever distribution_relative is not "none"
+        return relative.sort(dim=1).values
     return sorted_speed_profiles(windows, preset.distribution_log_speed_floor_mm)
+
+
+def _short_profiles(samples: torch.Tensor, relative: torch.Tensor | None, preset: Preset) -> torch.Tensor:
+    """The half-second runs' sorted speeds, the same description for the take and for G: cut end to end from
+    ``samples`` in millimetres or their logarithm, or (``distribution_relative`` short or both) from
+    ``relative``, the 5 s windows' speeds over the pace of the motion they style."""
+    short = preset.distribution_short_steps
+    if preset.distribution_relative == "none":
+        return sorted_speed_profiles(trailing_windows(samples, short, short), preset.distribution_log_speed_floor_mm)
+    assert relative is not None  # both callers compute it whenever distribution_relative is not "none"
+    return sorted_short_profiles(relative, short)
 
 
 def _reads_content(preset: Preset) -> bool:
@@ -229,20 +234,15 @@ def distribution_term(generated: torch.Tensor, profiles: DemonstrationProfiles, 
     # without the content nothing below reads content_windows (checked above)
     content_windows = windows if content is None else trailing_windows(content, preset.window_steps,
                                                                        preset.distribution_every)
+    relative = None if preset.distribution_relative == "none" else relative_speeds(
+        windows, content_windows, preset.distribution_relative_floor_mm)
     term = generated.new_zeros(())
     if preset.distribution_weight:
         term = term + preset.distribution_weight * energy_distance(
-            _window_profiles(windows, content_windows, preset), profiles.speeds)
+            _window_profiles(windows, relative, preset), profiles.speeds)
     if profiles.short_speeds is not None:
-        short = preset.distribution_short_steps
-        if preset.distribution_relative == "none":
-            short_speeds = sorted_speed_profiles(trailing_windows(generated, short, short),
-                                                 preset.distribution_log_speed_floor_mm)
-        else:
-            short_speeds = sorted_short_profiles(
-                relative_speeds(windows, content_windows, preset.distribution_relative_floor_mm), short)
         weight = preset.distribution_short_weight or preset.distribution_weight
-        term = term + weight * energy_distance(short_speeds, profiles.short_speeds)
+        term = term + weight * energy_distance(_short_profiles(generated, relative, preset), profiles.short_speeds)
     if profiles.pause_share is not None or profiles.slow_tail is not None:
         paced, moving = _paced_by_content(windows, content_windows, preset)
         if profiles.pause_share is not None:
