@@ -93,10 +93,12 @@ OVERRUN_TARGET = 0.001  # overruns at most this share of ticks
 def _core_times(config: DaemonConfig, seconds: float, paced: bool, results) -> None:
     """In a process of its own: the irreducible core of a tick (one Ruckig update towards a moving
     target, one IK solve, one ``mj_step``) back to back, or ``paced`` by the loop's own clock (sleeping
-    to each deadline); every iteration's seconds, the wait not counted."""
+    or spinning to each deadline, as ``control.wait`` says), on the loop's CPUs where ``control.cpus``
+    names them; every iteration's seconds, the wait not counted."""
     from service.pacing import RealTimeClock
     from service.robots.ik import DifferentialIK  # only the baseline's process loads the robot
     from service.robots.panda import MujocoPanda
+    from service.teleop.placement import place_process
     from service.teleop.smoother import CartesianSmoother
 
     dt = 1.0 / config.control.physics_rate_hz
@@ -106,7 +108,9 @@ def _core_times(config: DaemonConfig, seconds: float, paced: bool, results) -> N
     smoother.reset(robot.tool_position())
     trajectory = shape_trajectory("figure8", ShapeSpec(speed=0.15))
     times: list[float] = []
-    clock = RealTimeClock(dt) if paced else None
+    if config.control.cpus:  # where the daemon's loop will run
+        place_process(set(config.control.cpus))
+    clock = RealTimeClock(dt, spin=config.control.wait == "spin") if paced else None
     start = time.perf_counter()
     while time.perf_counter() - start < seconds:
         if clock is not None:
@@ -119,6 +123,12 @@ def _core_times(config: DaemonConfig, seconds: float, paced: bool, results) -> N
         robot.step()
         times.append(time.perf_counter() - began)
     results.put(times)
+
+
+def _placement(config: DaemonConfig) -> str:
+    control = config.control
+    where = f"control process on CPUs {control.cpus}" if control.cpus else "CPUs chosen by the OS"
+    return f"{where}, waiting by {control.wait}"
 
 
 def core_baseline(config: DaemonConfig, seconds: float, paced: bool = False) -> np.ndarray:
@@ -260,10 +270,10 @@ def bench_loop(seconds: float, config_path: str | None) -> int:
     period_ms = 1e3 / rate
     config.control.tick_stats_window = max(config.control.tick_stats_window, int(2.5 * rate))  # 2 s between reads
     print(f"npst bench loop: {seconds:.0f} s per phase at {rate} Hz; commands at {LOOP_COMMAND_RATE_HZ:.0f} Hz over "
-          f"Zenoh from another process; isolation '{config.control.isolation}'; load average "
+          f"Zenoh from another process; isolation '{config.control.isolation}'; {_placement(config)}; load average "
           f"{os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs")
     core = _percentiles(core_baseline(config, seconds).tolist(), 1e6)
-    # not the target's baseline: the same core under the loop's sleeping clock shows what pacing alone costs
+    # not the target's baseline: the same core under the loop's clock shows what pacing alone costs
     paced_core = _percentiles(core_baseline(config, seconds, paced=True).tolist(), 1e6)
     with tempfile.TemporaryDirectory() as folder:
         config.zenoh.listen = [free_local_endpoint()]

@@ -81,6 +81,9 @@ control:
   process_link_period_s: 0.005      # how often it hands events, style changes and policy steps to the daemon
   realtime_priority: 10             # SCHED_FIFO priority of the control process's threads (0: ordinary scheduling;
                                     # needs CAP_SYS_NICE or an rtprio limit, else ordinary, with an info event)
+  cpus: []                          # CPUs of the control process, e.g. [3]; the daemon and its policy worker on the
+                                    # others ([]: the operating system places them)
+  wait: sleep                       # sleep | spin: busy-wait each tick (warm caches, shorter ticks; needs cpus)
   thread_stop_timeout_s: 5.0        # longest wait at shutdown for each thread (control, I/O)
   planner_stop_timeout_s: 10.0      # longest wait at shutdown for OET's planner thread (paint, iron)
 

@@ -169,6 +169,13 @@ class ControlConfig:
     """SCHED_FIFO priority of the control process's threads (``isolation: process``), so that ordinary
     processes cannot hold the loop off its CPU; needs CAP_SYS_NICE or an ``rtprio`` limit, else the loop runs
     with ordinary scheduling and says so. 0: ordinary scheduling. The policy worker stays ordinary."""
+    cpus: list[int] = field(default_factory=list)
+    """CPUs the control process (``isolation: process``) runs on; the daemon, Zenoh and the policy worker then
+    run on the others. Empty: the operating system places every process. Give the loop a CPU nothing else
+    needs (on Linux, one kept from other programs with ``isolcpus`` or a cpuset, where the lab can)."""
+    wait: Literal["sleep", "spin"] = "sleep"
+    """How the control process waits for each tick: ``sleep`` frees its CPU until the deadline; ``spin`` keeps
+    it busy (the loop's caches stay warm, the tick's compute is shorter), so it needs ``cpus`` of its own."""
     thread_stop_timeout_s: float = bounded(5.0, min=0.1, max=120.0)
     """Longest wait at shutdown for each of the daemon's threads (control, I/O) to end."""
     planner_stop_timeout_s: float = bounded(10.0, min=0.1, max=600.0)
@@ -252,6 +259,20 @@ class DaemonConfig:
     def __post_init__(self) -> None:
         if self.mode == "teleop":
             _check_panda(self)
+            _check_placement(self.control)
+
+
+def _check_placement(control: ControlConfig) -> None:
+    """``cpus`` and ``wait`` place the control process: they need one (whether the CPUs exist is checked
+    when it starts, on the machine that runs it)."""
+    if control.cpus and control.isolation != "process":
+        raise ConfigError("config key 'control.cpus' needs control.isolation: process (a thread cannot have CPUs "
+                          "of its own)")
+    if any(cpu < 0 for cpu in control.cpus) or len(set(control.cpus)) != len(control.cpus):
+        raise ConfigError(f"config key 'control.cpus' = {control.cpus} must list distinct CPU numbers >= 0")
+    if control.wait == "spin" and not control.cpus:
+        raise ConfigError("config key 'control.wait' = spin needs control.cpus: a spinning loop holds its CPU, "
+                          "which the daemon's Zenoh threads and the policy worker would otherwise wait for")
 
 
 def _check_panda(config: DaemonConfig) -> None:

@@ -9,6 +9,7 @@ half-done tick put it, and the physics keeps running until the daemon exits.
 
 from __future__ import annotations
 
+import os
 import threading
 import time
 import traceback
@@ -16,10 +17,17 @@ from typing import Protocol
 
 
 class RealTimeClock:
-    """Sleeps until each tick's deadline; late ticks are counted, never skipped."""
+    """Waits until each tick's deadline; late ticks are counted, never skipped.
 
-    def __init__(self, period: float) -> None:
+    ``spin``: wait busy instead of asleep, so the CPU stays awake and its caches keep the loop's working set
+    (only for a loop with a CPU of its own: it holds that CPU all the time). The spin yields the CPU at every
+    turn: under SCHED_FIFO a thread that never yields keeps every other thread of its priority on that CPU
+    (the control process's link thread) from running at all.
+    """
+
+    def __init__(self, period: float, spin: bool = False) -> None:
         self.period = period
+        self.spin = spin
         self.ticks = 0
         self.overruns = 0
         self.real_time_factor = 0.0
@@ -30,7 +38,11 @@ class RealTimeClock:
         """Block until the next tick is due (call once before each tick)."""
         now = time.monotonic()
         if now < self._deadline:
-            time.sleep(self._deadline - now)
+            if self.spin:
+                while time.monotonic() < self._deadline:
+                    os.sched_yield()
+            else:
+                time.sleep(self._deadline - now)
         elif now - self._deadline > self.period:
             self.overruns += 1
             if now - self._deadline > 0.1:  # far behind (machine stalled): resynchronise, don't sprint
@@ -71,9 +83,10 @@ class PacedLoop:
         loop.run(stop_event, mode)   # on the control thread; returns once stop_event is set
     """
 
-    def __init__(self, period: float) -> None:
+    def __init__(self, period: float, spin: bool = False) -> None:
         self.period = period
-        self.clock = RealTimeClock(period)  # replaced when ``run`` starts: figures of 0 until then
+        self.spin = spin
+        self.clock = RealTimeClock(period, spin)  # replaced when ``run`` starts: figures of 0 until then
 
     @property
     def overruns(self) -> int:
@@ -86,7 +99,7 @@ class PacedLoop:
     def run(self, stop: threading.Event, mode: PacedMode) -> None:
         # The clock starts with the loop: the time a mode takes to get ready after building its loop
         # would otherwise count as an overrun and lower the real-time factor.
-        self.clock = RealTimeClock(self.period)
+        self.clock = RealTimeClock(self.period, self.spin)
         while not stop.is_set():
             self.clock.wait()
             if mode.faulted:

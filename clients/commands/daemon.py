@@ -37,12 +37,15 @@ def flag_values(args: argparse.Namespace) -> list[tuple[str, Any]]:
 def handle(args: argparse.Namespace) -> int:
     from service.bus import load_zenoh_file
     from service.config import ConfigError, load_config
+    from service.teleop.placement import PlacementError, other_cpus
 
     try:
         config = load_config(config_path(args), args.overrides, flag_values(args))
         if config.zenoh.config_file:
             load_zenoh_file(config.zenoh.config_file)
-    except ConfigError as error:
+        if config.mode == "teleop" and config.control.cpus:
+            other_cpus(config.control.cpus)  # the CPUs exist on this machine, and some are left
+    except (ConfigError, PlacementError) as error:
         log.error("%s", error)
         return 2
     from service.daemon import run_daemon  # loads MuJoCo, Ruckig and Rerun: only once the config is good

@@ -35,6 +35,7 @@ from service.teleop.control_messages import (
 )
 from service.teleop.control_slots import CommandSlot, RingLatencies, RingTickStatistics, SharedInboxView, SnapshotSlot
 from service.teleop.loop import ControlLoop, build_panda_loop
+from service.teleop.placement import place_process
 from service.teleop.shared_slots import SharedCounters, SharedRing
 from service.teleop.style_stage import StyleError
 
@@ -135,6 +136,9 @@ def serve_control(conn, config: DaemonConfig, commands: CommandSlot, counters: S
     link_thread = threading.Thread(target=link.run, name="control-link", daemon=True)
     link_thread.start()
     take_realtime_priority(config.control.realtime_priority, events)
+    if config.control.cpus:  # after the policy worker started: it stays on the daemon's CPUs
+        place_process(set(config.control.cpus))
+        events.put("info", f"control loop on CPUs {sorted(config.control.cpus)}, waiting by {config.control.wait}")
     failure = None
     try:
         loop.run(stop)

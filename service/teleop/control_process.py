@@ -57,6 +57,7 @@ from service.teleop.control_slots import (
 )
 from service.teleop.inbox import CommandInbox
 from service.teleop.loop import RawSnapshot, build_snapshot
+from service.teleop.placement import PlacementError, other_cpus, place_process
 from service.teleop.shared_slots import SharedCounters, SharedRing
 from service.teleop.state import Snapshot, Status
 from service.teleop.style_stage import NO_STYLE, PolicyStep, StyleError, StyleState
@@ -127,6 +128,13 @@ class ControlProcess:
         from service.teleop.control_child import serve_control  # noqa: PLC0415 - the child's entry point
 
         timeout = self._config.control.process_start_timeout_s
+        if self._config.control.cpus:
+            # The whole daemon (Zenoh's threads included) off the loop's CPUs, before the control process
+            # and its policy worker are started from here and inherit it; the control process then moves itself.
+            try:
+                place_process(other_cpus(self._config.control.cpus))
+            except PlacementError as error:
+                raise ControlProcessFailed(str(error)) from None
         parent, child = self._context.Pipe()
         # Not daemonic: a daemonic process may not start the policy worker. So that an interpreter that
         # exits without stopping the daemon does not wait on it forever, it is ended at exit.

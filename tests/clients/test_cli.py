@@ -72,6 +72,12 @@ def test_set_out_of_range_exits_2_naming_the_key(command):
     assert result.returncode == 2 and "KEY=VALUE" in result.stderr
 
 
+def test_a_daemon_given_cpus_it_cannot_run_on_exits_2_saying_which_it_may():
+    result = npst("daemon", "--no-record", "--duration", "1", *NO_STYLES, "--set", "control.cpus=[4095]")
+    assert result.returncode == 2
+    assert "'control.cpus' = [4095]: this process may run only on CPUs" in result.stderr
+
+
 def test_daemon_flags_are_config_keys_applied_after_the_file_and_set():
     args = cli.build_parser().parse_args(["daemon", "--robot", "left", "--no-record", "--listen", "tcp/127.0.0.1:7501",
                                           "--set", "recording.enabled=true", "--set", "robot.name=right"])

@@ -41,6 +41,11 @@ def test_empty_file_gives_defaults(tmp_path):
     ("policy:\n  max_offset_m: 0\n", "policy.max_offset_m"),
     ("recording:\n  max_total_mb: -5\n", "recording.max_total_mb"),
     ("robot:\n  joints:\n    max_jerk: [1, 2]\n", "robot.joints.max_jerk"),
+    ("control:\n  wait: spin\n", "control.wait"),
+    ("control:\n  cpus: [1, 1]\n", "control.cpus"),
+    ("control:\n  cpus: [-1]\n", "control.cpus"),
+    ("control:\n  cpus: [1]\n  isolation: thread\n", "control.cpus"),
+    ("control:\n  wait: nap\n", "control.wait"),
 ])
 def test_bad_values_name_the_key(tmp_path, text, key):
     with pytest.raises(ConfigError) as error:

@@ -59,6 +59,30 @@ def test_ticks_at_the_period_and_starts_its_clock_when_it_runs():
     assert mode.holds == 0 and not mode.faulted
 
 
+@pytest.mark.parametrize("spin", [False, True])
+def test_a_spinning_clock_keeps_the_same_period_and_holds_its_cpu_while_a_sleeping_one_frees_it(spin):
+    loop = PacedLoop(PERIOD, spin=spin)
+    mode = CountingMode()
+    stop = threading.Event()
+    cpu: list[float] = []
+
+    def run() -> None:
+        started = time.thread_time()
+        loop.run(stop, mode)
+        cpu.append(time.thread_time() - started)
+
+    runner = threading.Thread(target=run)
+    runner.start()
+    time.sleep(0.4)
+    stop.set()
+    runner.join(5.0)
+    assert 0.4 / PERIOD * 0.8 <= mode.ticks <= 0.4 / PERIOD * 1.1
+    if spin:
+        assert cpu[0] > 0.2  # busy about the whole time (less only if the machine gives it less)
+    else:
+        assert cpu[0] < 0.1  # 200 ticks of nothing
+
+
 def test_a_tick_that_raises_faults_the_mode_once_and_the_hold_step_runs_from_then_on():
     loop = PacedLoop(PERIOD)
     mode = CountingMode(fail_at=10)

@@ -175,6 +175,37 @@ def test_the_control_process_runs_at_the_configured_real_time_priority_or_says_w
             daemon.stop()
 
 
+def affinities(pid: int) -> set[frozenset[int]]:
+    """The CPUs each thread of ``pid`` may run on."""
+    return {frozenset(os.sched_getaffinity(int(task))) for task in os.listdir(f"/proc/{pid}/task")}
+
+
+def test_with_cpus_of_its_own_the_loop_runs_there_and_the_daemon_and_policy_worker_on_the_others():
+    from service.teleop.placement import place_process
+
+    usable = set(os.sched_getaffinity(0))
+    if len(usable) < 2:
+        pytest.skip("one CPU: none to give the loop alone")
+    loop_cpu = max(usable)
+    config = config_for()
+    config.policy.styles = ["calm"]  # a policy worker, started from the control process
+    config.control.cpus = [loop_cpu]
+    config.control.wait = "spin"
+    try:
+        with serving(config) as (daemon, client):
+            control = daemon.mode.control.pid
+            assert affinities(control) == {frozenset({loop_cpu})}
+            (worker,) = spawned_children(control)
+            assert affinities(worker) == {frozenset(usable - {loop_cpu})}
+            assert affinities(os.getpid()) == {frozenset(usable - {loop_cpu})}  # Zenoh's threads too
+            send_for(client, 1.0, (0.55, 0.1, 0.45))
+            state = client.state(fresh=True)
+            assert state["overruns"] <= 0.01 * state["sim_time"] * config.control.physics_rate_hz
+            assert max(abs(a - b) for a, b in zip(state["ee_position"], (0.55, 0.1, 0.45))) < 0.01
+    finally:
+        place_process(usable)  # this test process is the daemon's: give the other tests every CPU back
+
+
 def test_events_of_the_control_process_keep_the_time_they_happened_at(tmp_path):
     import threading
 
