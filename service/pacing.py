@@ -1,7 +1,7 @@
 """Real-time pacing of a fixed-rate loop, and the one paced loop every mode runs in.
 
-:class:`RealTimeClock` sleeps to each tick's deadline and keeps the health figures the daemon reports
-(overruns, real-time factor). :class:`PacedLoop` ticks a mode with it until told to stop and gives all
+:class:`RealTimeClock` waits for each tick's deadline (asleep, or spinning) and keeps the health figures
+the daemon reports (overruns, real-time factor). :class:`PacedLoop` ticks a mode with it until told to stop and gives all
 modes the same failure path: a tick that raises faults the mode, and from then on the loop ticks the
 mode's hold-on-fault step instead, so the robot is brought to rest and held there, never left where a
 half-done tick put it, and the physics keeps running until the daemon exits.
