@@ -175,7 +175,9 @@ class ControlConfig:
     needs (on Linux, one kept from other programs with ``isolcpus`` or a cpuset, where the lab can)."""
     wait: Literal["sleep", "spin"] = "sleep"
     """How the control process waits for each tick: ``sleep`` frees its CPU until the deadline; ``spin`` keeps
-    it busy (the loop's caches stay warm, the tick's compute is shorter), so it needs ``cpus`` of its own."""
+    it busy (the loop's caches stay warm, the tick's compute is shorter), so it needs ``cpus`` of its own. At a
+    real-time priority the spin also leaves that CPU's own kernel threads only Linux's real-time throttling
+    share (``kernel.sched_rt_runtime_us``, 5 % by default): give it a CPU kept free of other work."""
     thread_stop_timeout_s: float = bounded(5.0, min=0.1, max=120.0)
     """Longest wait at shutdown for each of the daemon's threads (control, I/O) to end."""
     planner_stop_timeout_s: float = bounded(10.0, min=0.1, max=600.0)
