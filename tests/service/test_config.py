@@ -117,7 +117,7 @@ def test_every_mode_scoped_key_is_a_config_field():
             node = getattr(node, part)
 
 
-@pytest.mark.parametrize("name", ["default.yaml", "teo-paint.yaml", "teo-iron.yaml"])
+@pytest.mark.parametrize("name", ["default.yaml", "teo-paint.yaml", "teo-iron.yaml", "teleop-own-cpu.yaml"])
 def test_the_shipped_files_load_without_warnings(name, caplog):
     load_config(ROOT / "config" / name)
     assert not [r for r in caplog.records if r.levelname == "WARNING"], caplog.text
