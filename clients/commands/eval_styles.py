@@ -1,10 +1,14 @@
-"""``npst eval styles``: the style-fidelity evaluation of the shipped NPST3 policies, and
-``npst eval select``: choose one of a style's candidate policies (seeds, snapshots) on the validation shapes.
+"""``npst eval styles``: the style-fidelity evaluation of the shipped NPST3 policies; ``npst eval select``:
+choose one of a style's candidate policies (seeds, snapshots) on the validation shapes; ``npst eval gate``:
+whether a candidate set replaces the shipped one, judged on the evaluation shapes.
 
     npst eval styles [--data DIR] [--weights DIR] [--styles angry happy ...] [--json PATH] [--update-metadata]
                      [--validation] [--path daemon] [--strengths 0.25 0.5 0.75] [--policies DIR] [--record FILE.rrd]
                      [--classifier] [--reward-share]
     npst eval select --style sad CANDIDATE.pt|DIR ... [--data DIR] [--install WEIGHTS_DIR] [--path smoother]
+    npst eval gate CANDIDATE_DIR [--weights DIR] [--data DIR] [--json PATH] [--path smoother]
+
+``npst eval gate`` exits 0 when the candidate set replaces the shipped one, 1 when it does not, 2 on bad input.
 """
 
 from __future__ import annotations
@@ -84,6 +88,17 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
     _add_path_argument(select, "smoother")
     _add_steps_argument(select)
     select.set_defaults(handler=run_eval_select)
+
+    gate = targets.add_parser("gate", help="whether a candidate set of style policies replaces the shipped set, "
+                                           "both judged on the evaluation shapes in one run")
+    gate.add_argument("candidate", type=Path,
+                      help="folder of <style>.pt files (with their .json); the styles it lacks come from --weights")
+    gate.add_argument("--weights", type=Path, default=DEFAULT_WEIGHTS, help="the shipped set (default: the tree's)")
+    gate.add_argument("--data", type=Path, help="folder of recorded style takes (default: procedural demonstrations)")
+    gate.add_argument("--json", type=Path, help="also write both sets' figures and the verdict as JSON here")
+    _add_steps_argument(gate)
+    _add_path_argument(gate, "smoother")
+    gate.set_defaults(handler=run_eval_gate)
     return styles
 
 
@@ -237,3 +252,52 @@ def run_eval_select(args: argparse.Namespace) -> int:
         target.with_suffix(".json").write_text(json.dumps(meta, indent=2, sort_keys=True) + "\n")
         print(f"installed {target}")
     return 0
+
+
+def run_eval_gate(args: argparse.Namespace) -> int:
+    import torch
+
+    from policies.npst3.evaluation.evaluate import EVAL_STEPS, EvaluationSettings, evaluate_styles
+    from policies.npst3.evaluation.gate import format_gate, gate, set_score
+    from policies.npst3.evaluation.judges import fit_judges
+    from policies.npst3.online import PolicyFileError
+    from policies.npst3.policy_file import load_policy
+    from policies.npst3.style_data import style_set
+
+    torch.set_num_threads(1)
+    try:
+        _check_steps(args.steps)
+        if not args.candidate.is_dir():
+            raise ValueError(f"{args.candidate}: not a folder of <style>.pt files")
+        replaced = [style for style in EVAL_STYLES if (args.candidate / f"{style}.pt").is_file()]
+        if not replaced:
+            raise ValueError(f"{args.candidate}: no policy of any style ({', '.join(f'{s}.pt' for s in EVAL_STYLES)})")
+        shipped = {style: load_policy(args.weights / f"{style}.pt") for style in EVAL_STYLES}
+        candidate = {style: load_policy(args.candidate / f"{style}.pt") if style in replaced else shipped[style]
+                     for style in EVAL_STYLES}
+        for folder, policies in ((args.weights, shipped), (args.candidate, candidate)):
+            for style, policy in policies.items():
+                if policy.info["style"] != style:
+                    raise ValueError(f"{folder}/{style}.pt is a {policy.info['style']} policy")
+        settings = EvaluationSettings(steps=args.steps or EVAL_STEPS, path=args.path, strengths=())
+        first = shipped[EVAL_STYLES[0]]
+        data = style_set(args.data, first.info["preset"], EVAL_STYLES)
+    except (PolicyFileError, FileNotFoundError, ValueError) as error:
+        log.error("%s", error)
+        return 2
+    judges = fit_judges({s: d.windows for s, d in data.items()})
+    loss_network = first.info["loss_network"]
+    scores = {label: set_score(evaluate_styles(policies, data, loss_network, settings, judges))
+              for label, policies in (("shipped", shipped), ("candidate", candidate))}
+    verdict = gate(scores["shipped"], scores["candidate"])
+    source = f"recorded takes in {args.data}" if args.data else "procedural demonstrations (no --data given)"
+    print(f"demonstrations: {source}; shipped: {args.weights}; candidate: {args.candidate}; evaluation shapes, "
+          f"path {args.path}")
+    print(format_gate(scores["shipped"], scores["candidate"], verdict, replaced))
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        report = {label: {"diagonals": score.diagonals, "checks": score.checks, "mean": score.mean}
+                  for label, score in scores.items()}
+        report["verdict"] = {"replaces": verdict.replaces, "reasons": verdict.reasons, "replaced": replaced}
+        args.json.write_text(json.dumps(report, indent=2) + "\n")
+    return 0 if verdict.replaces else 1

@@ -127,3 +127,38 @@ def test_eval_select_installs_the_best_candidate(tmp_path, capsys, caplog):
     assert _run("eval", "select", "--style", "calm", str(tmp_path / "runs"), "--max-content-mm", "-1") == 1
     assert "nothing installed" in logged(caplog)
     assert json.loads((installed / "calm.json").read_text()) == meta
+
+
+def test_eval_gate_keeps_the_shipped_set_on_a_tie_and_refuses_bad_candidates(tmp_path, capsys, caplog):
+    net = Autoencoder(channels=8)
+    shipped, same, other = tmp_path / "shipped", tmp_path / "same", tmp_path / "other"
+    for index, style in enumerate(("happy", "calm", "sad", "angry")):
+        torch.manual_seed(index)
+        save_policy(shipped / f"{style}.pt", Actor(CPU), CPU, style, net, {"seed": index})
+    same.mkdir()
+    (same / "sad.pt").write_bytes((shipped / "sad.pt").read_bytes())
+    # the same file again: the evaluation is deterministic, so the figures tie and the shipped set stays
+    assert _run("eval", "gate", str(same), "--weights", str(shipped), "--steps", "60",
+                "--json", str(tmp_path / "gate.json")) == 1
+    out = capsys.readouterr().out
+    assert "NOT met: judges' mean" in out and "(sad replaced) does not replace" in out
+    report = json.loads((tmp_path / "gate.json").read_text())
+    assert report["verdict"]["replaces"] is False and report["shipped"] == report["candidate"]
+
+    torch.manual_seed(7)
+    save_policy(other / "sad.pt", Actor(CPU), CPU, "sad", net, {"seed": 7})
+    code = _run("eval", "gate", str(other), "--weights", str(shipped), "--steps", "60")
+    verdict = capsys.readouterr().out.splitlines()[-1]
+    assert (code, verdict.endswith("REPLACES the shipped set")) in ((0, True), (1, False))
+
+    (tmp_path / "empty").mkdir()
+    assert _run("eval", "gate", str(tmp_path / "empty"), "--weights", str(shipped)) == 2
+    assert "no policy of any style" in logged(caplog)
+    assert _run("eval", "gate", str(tmp_path / "missing"), "--weights", str(shipped)) == 2
+    assert "not a folder" in logged(caplog)
+    (tmp_path / "mislabelled").mkdir()
+    (tmp_path / "mislabelled" / "sad.pt").write_bytes((shipped / "calm.pt").read_bytes())
+    assert _run("eval", "gate", str(tmp_path / "mislabelled"), "--weights", str(shipped)) == 2
+    assert "is a calm policy" in logged(caplog)
+    assert _run("eval", "gate", str(same), "--weights", str(shipped), "--steps", "10") == 2
+    assert "at least 50" in logged(caplog)
