@@ -257,9 +257,9 @@ def run_eval_select(args: argparse.Namespace) -> int:
 def run_eval_gate(args: argparse.Namespace) -> int:
     import torch
 
-    from policies.npst3.evaluation.evaluate import EVAL_STEPS, EvaluationSettings, evaluate_styles
-    from policies.npst3.evaluation.gate import format_gate, gate, set_score
+    from policies.npst3.evaluation.gate import format_gate, gate, judge_sets
     from policies.npst3.evaluation.judges import fit_judges
+    from policies.npst3.evaluation.shapes import EVAL_STEPS, evaluation_shapes
     from policies.npst3.online import PolicyFileError
     from policies.npst3.policy_file import load_policy
     from policies.npst3.style_data import style_set
@@ -269,35 +269,31 @@ def run_eval_gate(args: argparse.Namespace) -> int:
         _check_steps(args.steps)
         if not args.candidate.is_dir():
             raise ValueError(f"{args.candidate}: not a folder of <style>.pt files")
-        replaced = [style for style in EVAL_STYLES if (args.candidate / f"{style}.pt").is_file()]
-        if not replaced:
+        brought = [style for style in EVAL_STYLES if (args.candidate / f"{style}.pt").is_file()]
+        if not brought:
             raise ValueError(f"{args.candidate}: no policy of any style ({', '.join(f'{s}.pt' for s in EVAL_STYLES)})")
         shipped = {style: load_policy(args.weights / f"{style}.pt") for style in EVAL_STYLES}
-        candidate = {style: load_policy(args.candidate / f"{style}.pt") if style in replaced else shipped[style]
-                     for style in EVAL_STYLES}
-        for folder, policies in ((args.weights, shipped), (args.candidate, candidate)):
+        replacements = {style: load_policy(args.candidate / f"{style}.pt") for style in brought}
+        for folder, policies in ((args.weights, shipped), (args.candidate, replacements)):
             for style, policy in policies.items():
                 if policy.info["style"] != style:
                     raise ValueError(f"{folder}/{style}.pt is a {policy.info['style']} policy")
-        settings = EvaluationSettings(steps=args.steps or EVAL_STEPS, path=args.path, strengths=())
-        first = shipped[EVAL_STYLES[0]]
-        data = style_set(args.data, first.info["preset"], EVAL_STYLES)
+        data = style_set(args.data, shipped[EVAL_STYLES[0]].info["preset"], EVAL_STYLES)
     except (PolicyFileError, FileNotFoundError, ValueError) as error:
         log.error("%s", error)
         return 2
     judges = fit_judges({s: d.windows for s, d in data.items()})
-    loss_network = first.info["loss_network"]
-    scores = {label: set_score(evaluate_styles(policies, data, loss_network, settings, judges))
-              for label, policies in (("shipped", shipped), ("candidate", candidate))}
+    shapes = evaluation_shapes(args.steps or EVAL_STEPS)
+    scores = dict(zip(("shipped", "candidate"), judge_sets(shipped, replacements, data, judges, shapes, args.path)))
     verdict = gate(scores["shipped"], scores["candidate"])
     source = f"recorded takes in {args.data}" if args.data else "procedural demonstrations (no --data given)"
     print(f"demonstrations: {source}; shipped: {args.weights}; candidate: {args.candidate}; evaluation shapes, "
           f"path {args.path}")
-    print(format_gate(scores["shipped"], scores["candidate"], verdict, replaced))
+    print(format_gate(scores["shipped"], scores["candidate"], verdict, brought))
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         report = {label: {"diagonals": score.diagonals, "checks": score.checks, "mean": score.mean}
                   for label, score in scores.items()}
-        report["verdict"] = {"replaces": verdict.replaces, "reasons": verdict.reasons, "replaced": replaced}
+        report["verdict"] = {"replaces": verdict.replaces, "reasons": verdict.reasons, "replaced": brought}
         args.json.write_text(json.dumps(report, indent=2) + "\n")
     return 0 if verdict.replaces else 1

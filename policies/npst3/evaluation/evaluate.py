@@ -214,13 +214,19 @@ def control_confusions(policies: dict[str, Actor], judges: FittedJudges, shapes:
     return out
 
 
+def judge_runs(runs: dict[str, ShapeRuns], style_data: dict[str, StyleData],
+               judges: FittedJudges) -> tuple[dict[str, np.ndarray], dict[str, MotionFigures]]:
+    """The judges' confusions and each style's motion figures, of runs already made."""
+    confusions = judges.confusions({style: r.windows for style, r in runs.items()})
+    motion = {style: pool(r.runs, style_data[style].windows) for style, r in runs.items()}
+    return confusions, motion
+
+
 def judge_policies(policies: dict[str, Actor], style_data: dict[str, StyleData], judges: FittedJudges,
                    shapes: dict[str, np.ndarray], path: str,
                    strength: float = 1.0) -> tuple[dict[str, ShapeRuns], dict[str, np.ndarray], dict[str, MotionFigures]]:
     runs = {style: policy_runs(policy, shapes, path, strength) for style, policy in policies.items()}
-    confusions = judges.confusions({style: r.windows for style, r in runs.items()})
-    motion = {style: pool(r.runs, style_data[style].windows) for style, r in runs.items()}
-    return runs, confusions, motion
+    return (runs, *judge_runs(runs, style_data, judges))
 
 
 def evaluate_styles(policies: dict[str, Actor], style_data: dict[str, StyleData], loss_network: Autoencoder,

@@ -21,8 +21,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from policies.npst3.evaluation.evaluate import StyleEvaluation
-from policies.npst3.evaluation.judges import diagonal
+from policies.npst3.evaluation.evaluate import ShapeRuns, judge_runs, policy_runs
+from policies.npst3.evaluation.judges import FittedJudges, diagonal
+from policies.npst3.networks import Actor
+from policies.npst3.style_data import StyleData
 
 UNREAD_JUDGE = "geometry"  # the judge no reward term reads: never traded away
 
@@ -51,15 +53,22 @@ class SetScore:
         return sum(len(by_check) for by_check in self.checks.values())
 
 
-def set_score(evaluation: StyleEvaluation) -> SetScore:
-    """The gate's figures of one ``evaluate_styles`` result of every style (the forced choice judged them all)."""
-    index = [evaluation.judge_styles.index(style) for style in evaluation.styles]
-    diagonals = {}
-    for judge, matrix in evaluation.judges.items():
-        shares = diagonal(matrix)
-        diagonals[judge] = {style: float(shares[i]) for style, i in zip(evaluation.styles, index)}
-    checks = {style: evaluation.motion[style].checks() for style in evaluation.styles}
-    return SetScore(diagonals, checks)
+def score_runs(runs: dict[str, ShapeRuns], style_data: dict[str, StyleData], judges: FittedJudges) -> SetScore:
+    """The gate's figures of one set's runs (every style: the forced choice judges them together)."""
+    confusions, motion = judge_runs(runs, style_data, judges)
+    index = [judges.styles.index(style) for style in runs]
+    diagonals = {judge: {style: float(diagonal(matrix)[i]) for style, i in zip(runs, index)}
+                 for judge, matrix in confusions.items()}
+    return SetScore(diagonals, {style: figures.checks() for style, figures in motion.items()})
+
+
+def judge_sets(shipped: dict[str, Actor], replacements: dict[str, Actor], style_data: dict[str, StyleData],
+               judges: FittedJudges, shapes: dict[str, np.ndarray], path: str) -> tuple[SetScore, SetScore]:
+    """The shipped set's score and the candidate's (the shipped set with ``replacements``); the styles not
+    replaced are run once for both (a run is deterministic)."""
+    runs = {style: policy_runs(policy, shapes, path) for style, policy in shipped.items()}
+    candidate = runs | {style: policy_runs(policy, shapes, path) for style, policy in replacements.items()}
+    return score_runs(runs, style_data, judges), score_runs(candidate, style_data, judges)
 
 
 @dataclass(frozen=True)
