@@ -57,8 +57,10 @@ def score_runs(runs: dict[str, ShapeRuns], style_data: dict[str, StyleData], jud
     """The gate's figures of one set's runs (every style: the forced choice judges them together)."""
     confusions, motion = judge_runs(runs, style_data, judges)
     index = [judges.styles.index(style) for style in runs]
-    diagonals = {judge: {style: float(diagonal(matrix)[i]) for style, i in zip(runs, index)}
-                 for judge, matrix in confusions.items()}
+    diagonals = {}
+    for judge, matrix in confusions.items():
+        shares = diagonal(matrix)
+        diagonals[judge] = {style: float(shares[i]) for style, i in zip(runs, index)}
     return SetScore(diagonals, {style: figures.checks() for style, figures in motion.items()})
 
 
