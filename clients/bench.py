@@ -110,7 +110,7 @@ def _core_times(config: DaemonConfig, seconds: float, paced: bool, results) -> N
     times: list[float] = []
     if config.control.cpus:  # where the daemon's loop will run
         place_process(set(config.control.cpus))
-    clock = RealTimeClock(dt, spin=config.control.wait == "spin") if paced else None
+    clock = RealTimeClock(dt, spin=config.control.spins) if paced else None
     start = time.perf_counter()
     while time.perf_counter() - start < seconds:
         if clock is not None:

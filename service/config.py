@@ -183,6 +183,11 @@ class ControlConfig:
     planner_stop_timeout_s: float = bounded(10.0, min=0.1, max=600.0)
     """Longest wait at shutdown for OET's planner thread (paint, iron) to finish the plan under way."""
 
+    @property
+    def spins(self) -> bool:
+        """Whether the loop busy-waits to each tick (``wait: spin``)."""
+        return self.wait == "spin"
+
 
 @dataclass
 class PolicyConfig:
@@ -272,7 +277,7 @@ def _check_placement(control: ControlConfig) -> None:
                           "of its own)")
     if any(cpu < 0 for cpu in control.cpus) or len(set(control.cpus)) != len(control.cpus):
         raise ConfigError(f"config key 'control.cpus' = {control.cpus} must list distinct CPU numbers >= 0")
-    if control.wait == "spin" and not control.cpus:
+    if control.spins and not control.cpus:
         raise ConfigError("config key 'control.wait' = spin needs control.cpus: a spinning loop holds its CPU, "
                           "which the daemon's Zenoh threads and the policy worker would otherwise wait for")
 

@@ -181,7 +181,7 @@ class ControlLoop:
         self.smoother = CartesianSmoother(config.robot.cartesian, config.robot.workspace, self.dt)
         self.statistics: TickRecorder = TickStatistics(config.control.tick_stats_window)
         self.latencies: LatencyRecorder = LatencyLog()
-        self.pacing = PacedLoop(self.dt, spin=config.control.wait == "spin")
+        self.pacing = PacedLoop(self.dt, spin=config.control.spins)
         self._on_snapshot = on_snapshot  # called on the control thread with each snapshot (a control process copies it out)
         self.status = Status.IDLE
         self.sim_time = 0.0
