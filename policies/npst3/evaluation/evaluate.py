@@ -163,7 +163,7 @@ class StrengthResult:
 @dataclass
 class StyleEvaluation:
     styles: tuple[str, ...]  # the policies'
-    judge_styles: tuple[str, ...]  # the judges' (the judges' matrices are over these; rows of unjudged ones empty)
+    judge_styles: tuple[str, ...]  # the judges' (their matrices' rows, and columns with none last; rows of unjudged ones empty)
     settings: EvaluationSettings
     shape_names: list[str]
     held_out: dict[str, np.ndarray]  # per judge, on take windows it was not built from
@@ -182,7 +182,8 @@ class StyleEvaluation:
     def to_dict(self) -> dict:
         listed = lambda matrices: {k: v.tolist() for k, v in matrices.items()}  # noqa: E731
         return {
-            "styles": list(self.styles), "judge_styles": list(self.judge_styles), "settings": asdict(self.settings),
+            "styles": list(self.styles), "judge_styles": list(self.judge_styles),
+            "judge_columns": [*self.judge_styles, "none"], "settings": asdict(self.settings),
             "shapes": self.shape_names,
             "judges": {"held_out": listed(self.held_out), "policies": listed(self.judges),
                        "controls": {c: listed(m) for c, m in self.controls.items()}},

@@ -9,9 +9,11 @@ bounded by the accelerations, see its module). Each is cross-fitted over blocks 
 (:mod:`.folds`): its held-out accuracy counts only take windows it was not built from. New motion is
 judged by the judge built from all the take windows.
 
-A judge's confusion matrix has the intended style in rows and the one recognised in columns.
-DTW and Laban label every window on its own (the nearest style); forced choice labels the windows
-of a group together, one per intended style, each style given once.
+A judge's confusion matrix has the intended style in rows and the one recognised in columns, with
+one column more, last: the windows recognised as no style. DTW, Laban and geometry label every window
+on its own, with the nearest style, or none where the window is farther from it than most of that
+style's own held-out take windows are (:class:`OpenSetJudge`); forced choice labels the windows of a
+group together, one per intended style, each style given once (its last column stays empty).
 """
 
 from __future__ import annotations
@@ -37,7 +39,8 @@ def forced_choice_possible(styles_offered: int) -> bool:
 
 
 class Judge(Protocol):
-    name: str
+    @property
+    def name(self) -> str: ...
 
     @property
     def styles(self) -> tuple[str, ...]: ...
@@ -58,17 +61,48 @@ def build_judge(name: str, windows_by_style: dict[str, np.ndarray], parameters: 
     raise ValueError(f"unknown judge {name!r} (use one of {', '.join(JUDGE_NAMES)})")
 
 
+@dataclass(frozen=True)
+class OpenSetJudge:
+    """A nearest-style judge that may answer none: a window whose cost to its nearest style is above that
+    style's threshold is recognised as no style. The thresholds come from the takes alone (the
+    ``reject_quantile`` of each style's held-out take windows' costs to their own style)."""
+
+    inner: Judge
+    thresholds: np.ndarray  # (styles,), in the inner judge's cost units
+
+    @property
+    def name(self) -> str:
+        return self.inner.name
+
+    @property
+    def styles(self) -> tuple[str, ...]:
+        return self.inner.styles
+
+    def costs(self, windows: np.ndarray) -> np.ndarray:
+        return self.inner.costs(windows)
+
+
+def recognised(judge: Judge, costs: np.ndarray) -> np.ndarray:
+    """Each window's label from its (N, styles) costs: the nearest style's index, or ``len(styles)``
+    (none) where an open-set judge turns the window away."""
+    nearest = costs.argmin(axis=1)
+    if not isinstance(judge, OpenSetJudge):
+        return nearest
+    rejected = costs[np.arange(len(costs)), nearest] > judge.thresholds[nearest]
+    return np.where(rejected, len(judge.styles), nearest)
+
+
 def judge_confusion(judge: Judge, windows_by_intended: dict[str, np.ndarray],
                     parameters: JudgeParameters = JUDGE_PARAMETERS) -> np.ndarray:
-    """(n, n) counts over the judge's styles, rows of styles not offered left empty (forced choice:
-    expected counts over equally good assignments, among the offered styles only, and nothing where
-    fewer than two are offered: one output alone cannot be told from anything)."""
+    """(n, n + 1) counts over the judge's styles and none, rows of styles not offered left empty (forced
+    choice: expected counts over equally good assignments, among the offered styles only, and nothing
+    where fewer than two are offered: one output alone cannot be told from anything)."""
     unknown = [s for s in windows_by_intended if s not in judge.styles]
     if unknown:
         raise ValueError(f"windows for {', '.join(unknown)}, a style the judge does not know ({', '.join(judge.styles)})")
     n = len(judge.styles)
     offered = [judge.styles.index(s) for s in windows_by_intended]
-    matrix = np.zeros((n, n))
+    matrix = np.zeros((n, n + 1))
     if judge.name == "forced-choice":
         counts = {len(w) for w in windows_by_intended.values()}
         if len(counts) > 1:
@@ -80,7 +114,7 @@ def judge_confusion(judge: Judge, windows_by_intended: dict[str, np.ndarray],
         return matrix
     for i, windows in zip(offered, windows_by_intended.values()):
         if len(windows):
-            matrix[i] = np.bincount(judge.costs(windows).argmin(axis=1), minlength=n)
+            matrix[i] = np.bincount(recognised(judge, judge.costs(windows)), minlength=n + 1)
     return matrix
 
 
@@ -102,28 +136,62 @@ class FittedJudges:
         return {name: judge_confusion(judge, windows_by_intended, self.parameters) for name, judge in self.judges.items()}
 
 
-def held_out_confusion(name: str, windows_by_style: dict[str, np.ndarray], parameters: JudgeParameters) -> np.ndarray:
-    """A judge's confusion on the takes, each block of each take judged by the judge built from the
-    rest (less ``gap`` windows either side). Forced choice groups the k-th held-out window of every
-    style's block, as many groups as the shortest block has windows."""
+def cross_fitted_costs(name: str, windows_by_style: dict[str, np.ndarray],
+                       parameters: JudgeParameters) -> dict[str, np.ndarray]:
+    """Per style, the (N_s, styles) costs of its take windows, each block judged by the judge built
+    from the rest (less ``gap`` windows either side)."""
+    splits = {s: time_folds(len(w), parameters.folds, parameters.gap) for s, w in windows_by_style.items()}
+    parts: dict[str, list[np.ndarray]] = {s: [] for s in windows_by_style}
+    for fold in range(parameters.folds):
+        judge = build_judge(name, {s: w[splits[s][fold][0]] for s, w in windows_by_style.items()}, parameters)
+        for s, w in windows_by_style.items():
+            parts[s].append(judge.costs(w[splits[s][fold][1]]))
+    return {s: np.concatenate(p) for s, p in parts.items()}
+
+
+def rejection_thresholds(held_out_costs: dict[str, np.ndarray], quantile: float) -> np.ndarray:
+    """Per style, the ``quantile`` of its held-out take windows' costs to their own style."""
+    return np.array([np.quantile(costs[:, k], quantile) for k, costs in enumerate(held_out_costs.values())])
+
+
+def forced_choice_held_out(windows_by_style: dict[str, np.ndarray], parameters: JudgeParameters) -> np.ndarray:
+    """The forced choice's confusion on the takes, cross-fitted: the k-th held-out window of every
+    style's block make one group, as many groups as the shortest block has windows."""
     splits = {s: time_folds(len(w), parameters.folds, parameters.gap) for s, w in windows_by_style.items()}
     n = len(windows_by_style)
-    matrix = np.zeros((n, n))
+    matrix = np.zeros((n, n + 1))
     for fold in range(parameters.folds):
         train = {s: w[splits[s][fold][0]] for s, w in windows_by_style.items()}
         test = {s: w[splits[s][fold][1]] for s, w in windows_by_style.items()}
-        if name == "forced-choice":
-            shortest = min(len(t) for t in test.values())
-            test = {s: t[:shortest] for s, t in test.items()}
-        matrix += judge_confusion(build_judge(name, train, parameters), test, parameters)
+        shortest = min(len(t) for t in test.values())
+        test = {s: t[:shortest] for s, t in test.items()}
+        matrix += judge_confusion(build_judge("forced-choice", train, parameters), test, parameters)
     return matrix
+
+
+def fit_judge(name: str, windows_by_style: dict[str, np.ndarray], parameters: JudgeParameters) -> tuple[Judge, np.ndarray]:
+    """One judge built from every take window, and its held-out confusion on the takes. A nearest-style
+    judge is open-set where ``parameters.reject_quantile`` is set, its thresholds from the held-out costs
+    (so on the takes it turns away about 1 - quantile of each style's windows, by construction)."""
+    if name == "forced-choice":
+        return build_judge(name, windows_by_style, parameters), forced_choice_held_out(windows_by_style, parameters)
+    held_out_costs = cross_fitted_costs(name, windows_by_style, parameters)
+    judge: Judge = build_judge(name, windows_by_style, parameters)
+    if parameters.reject_quantile is not None:
+        # The thresholds come from judges built from three blocks of four; the judge built from all the
+        # windows sits a little nearer to new motion, so it turns away slightly fewer than the takes'.
+        judge = OpenSetJudge(judge, rejection_thresholds(held_out_costs, parameters.reject_quantile))
+    n = len(windows_by_style)
+    matrix = np.zeros((n, n + 1))
+    for i, costs in enumerate(held_out_costs.values()):
+        matrix[i] = np.bincount(recognised(judge, costs), minlength=n + 1)
+    return judge, matrix
 
 
 def fit_judges(windows_by_style: dict[str, np.ndarray], parameters: JudgeParameters = JUDGE_PARAMETERS) -> FittedJudges:
     """Every judge, built from all the take windows, with its cross-fitted held-out confusion."""
     if len(windows_by_style) < 2:
         raise ValueError("judging a style needs at least two styles to tell apart")
-    return FittedJudges(tuple(windows_by_style),
-                        {name: build_judge(name, windows_by_style, parameters) for name in JUDGE_NAMES},
-                        {name: held_out_confusion(name, windows_by_style, parameters) for name in JUDGE_NAMES},
-                        parameters)
+    fitted = {name: fit_judge(name, windows_by_style, parameters) for name in JUDGE_NAMES}
+    return FittedJudges(tuple(windows_by_style), {name: judge for name, (judge, _) in fitted.items()},
+                        {name: held_out for name, (_, held_out) in fitted.items()}, parameters)

@@ -76,10 +76,17 @@ class JudgeParameters:
     laban: LabanJudgeParameters = field(default_factory=LabanJudgeParameters)
     forced_choice: ForcedChoiceParameters = field(default_factory=ForcedChoiceParameters)
     geometry: GeometryJudgeParameters = field(default_factory=GeometryJudgeParameters)
+    # The nearest-style judges (DTW, Laban, geometry) may answer "no style": a window farther from its
+    # nearest style than this quantile of that style's own held-out take windows is recognised as none,
+    # so motion unlike every take is not given the least unlike style by elimination. 0.95: one real
+    # take window in twenty is turned away. None: every window is given its nearest style.
+    reject_quantile: float | None = 0.95
 
     def __post_init__(self) -> None:
         if self.rate_hz <= 0:
             raise ValueError(f"rate_hz must be positive, got {self.rate_hz}")
+        if self.reject_quantile is not None and not 0.0 < self.reject_quantile <= 1.0:
+            raise ValueError(f"reject_quantile must be in (0, 1] or None, got {self.reject_quantile}")
         if self.folds < 2 or self.gap < 0:
             raise ValueError(f"need folds >= 2 and gap >= 0, got {self.folds} and {self.gap}")
 

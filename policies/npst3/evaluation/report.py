@@ -53,8 +53,10 @@ def format_judges(evaluation: StyleEvaluation) -> str:
             best_control = np.fmax(best_control, control_diagonal)
             lines.append(_row(f"{name}: control {control}", control_diagonal, pooled(by_judge[name]), width))
         margin = policy - best_control
-        lines.append(f"{name + ': policy - best control':{width}}"
-                     + "".join("    n/a" if np.isnan(m) else f"{100 * m:+6.0f} " for m in margin))
+        for label, values in (("policy", margin), ("takes", diagonal(evaluation.held_out[name]) - best_control)):
+            # The takes' line: whether the volunteer's own held-out windows would clear the margin.
+            lines.append(f"{f'{name}: {label} - best control':{width}}"
+                         + "".join("    n/a" if np.isnan(m) else f"{100 * m:+6.0f} " for m in values))
         above = margin[judged] >= CONTROL_MARGIN
         verdicts.append(f"{name}: diagonal {100 * pooled(matrix):.0f}% "
                         f"({'pass' if pooled(matrix) >= JUDGE_TARGET else 'FAIL'} >= {100 * JUDGE_TARGET:.0f}%), "
@@ -62,6 +64,11 @@ def format_judges(evaluation: StyleEvaluation) -> str:
                         f"{100 * CONTROL_MARGIN:.0f} points above every control "
                         f"({'pass' if np.all(above) else 'FAIL'})")
     lines += verdicts
+    quantile = JUDGE_PARAMETERS.reject_quantile
+    if quantile is not None:
+        lines.append(f"(dtw, laban and geometry may answer no style: a window farther from its nearest style than "
+                     f"{100 * quantile:.0f} % of that style's held-out take windows counts as none, for policies, "
+                     f"controls and takes alike; the forced choice gives each style once)")
     lines.append(f"judge parameters: {JUDGE_PARAMETERS}")
     return "\n".join(lines)
 

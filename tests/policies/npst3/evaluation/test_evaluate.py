@@ -46,13 +46,14 @@ def test_evaluation_judges_policies_beside_controls_and_formats_everything():
     assert set(evaluation.judges) == {"dtw", "laban", "forced-choice", "geometry"}
     assert set(evaluation.controls) == {"operator", "oscillator", "jitter"}
     for matrix in evaluation.judges.values():
-        assert matrix.shape == (4, 4) and matrix.sum() == pytest.approx(4 * 6)  # 6 shapes x 1 window x 4 styles
+        assert matrix.shape == (4, 5) and matrix.sum() == pytest.approx(4 * 6)  # 6 shapes x 1 window x 4 styles; none last
     np.testing.assert_allclose(np.diag(evaluation.controls["operator"]["forced-choice"]), 6 / 4)  # chance
     assert [s.strength for s in evaluation.strengths] == [0.5]
     figures = evaluation.figures["calm"]
     assert figures.content_mean_mm < 60 and figures.step_p99_ms > 0 and np.isnan(figures.recognised)
     text = format_evaluation(evaluation)
-    for expected in ("Figure 28", "control jitter", "Motion targets", "strength 0.50", "held out", "path ideal"):
+    for expected in ("Figure 28", "control jitter", "takes - best control", "no style", "Motion targets", "strength 0.50",
+                     "held out", "path ideal"):
         assert expected in text
     report = evaluation.to_dict()
     json.dumps(report)

@@ -1,8 +1,18 @@
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
-from policies.npst3.evaluation.judges import JUDGE_NAMES, build_judge, diagonal, fit_judges, judge_confusion
+from policies.npst3.evaluation.judges import (
+    JUDGE_NAMES,
+    OpenSetJudge,
+    build_judge,
+    cross_fitted_costs,
+    diagonal,
+    fit_judges,
+    judge_confusion,
+)
 from policies.npst3.evaluation.parameters import JUDGE_PARAMETERS, DtwJudgeParameters, JudgeParameters
 from policies.npst3.presets import CPU
 from policies.npst3.style_data import style_set
@@ -19,7 +29,7 @@ def test_judges_are_cross_fitted_and_tell_procedural_styles_apart():
     judges = fit_judges(_procedural())
     assert set(judges.judges) == set(JUDGE_NAMES) == set(judges.held_out)
     for name, matrix in judges.held_out.items():
-        assert matrix.shape == (4, 4)
+        assert matrix.shape == (4, 5)  # the last column: recognised as no style
         assert np.trace(matrix) / matrix.sum() > 0.5, name  # chance: 0.25
 
 
@@ -46,6 +56,38 @@ def test_a_subset_of_styles_is_judged_among_all_and_chosen_among_itself():
     assert judges.confusions({"calm": windows["calm"][:6]})["forced-choice"].sum() == 0  # one output: no choice
 
 
+def test_motion_unlike_every_take_is_recognised_as_no_style_and_takes_mostly_are_not():
+    windows = _procedural()
+    judges = fit_judges(windows)
+    closed = fit_judges(windows, replace(JUDGE_PARAMETERS, reject_quantile=None))
+    # A take window shaken by 40 mm per sample: far faster and more erratic than any procedural style.
+    shaken = windows["calm"][:8] + np.random.default_rng(0).normal(0, 40.0, windows["calm"][:8].shape)
+    for name in ("dtw", "laban", "geometry"):
+        judge = judges.judges[name]
+        assert isinstance(judge, OpenSetJudge), name
+        matrix = judges.confusions({"calm": shaken})[name]
+        assert matrix[judges.styles.index("calm"), -1] == 8, name  # every shaken window: none
+        # Of the take windows given their own style, at most 1 - 0.95 (and one for the quantile's rounding)
+        # are turned away; a window nearer another style may be turned away by that style's threshold.
+        drop = diagonal(closed.held_out[name]) - diagonal(judges.held_out[name])
+        assert np.all((drop >= 0) & (drop <= 0.05 + 1 / judges.held_out[name].sum(axis=1))), name
+    assert judges.confusions({"calm": shaken})["forced-choice"][:, -1].sum() == 0  # it gives a style, always
+
+
+def test_the_thresholds_are_the_quantile_of_each_styles_own_held_out_costs():
+    windows = _procedural()
+    parameters = replace(JUDGE_PARAMETERS, reject_quantile=0.5)
+    judge = fit_judges(windows, parameters).judges["laban"]
+    assert isinstance(judge, OpenSetJudge)
+    costs = cross_fitted_costs("laban", windows, parameters)
+    for k, style in enumerate(windows):
+        own = costs[style][:, k]
+        assert judge.thresholds[k] == pytest.approx(np.median(own))
+    closed = fit_judges(windows, replace(JUDGE_PARAMETERS, reject_quantile=None))
+    assert not isinstance(closed.judges["laban"], OpenSetJudge)
+    assert all(m[:, -1].sum() == 0 for m in closed.held_out.values())  # nothing turned away
+
+
 def test_bad_input_is_refused():
     windows = _procedural()
     judge = build_judge("dtw", windows, JUDGE_PARAMETERS)
@@ -62,6 +104,8 @@ def test_bad_input_is_refused():
         JudgeParameters(folds=1)
     with pytest.raises(ValueError, match="neighbours"):
         DtwJudgeParameters(neighbours=0)
+    with pytest.raises(ValueError, match="reject_quantile"):
+        JudgeParameters(reject_quantile=0.0)
 
 
 @pytest.mark.skipif(not TAKES.is_dir(), reason=f"the recorded style takes are not here ({TAKES})")
