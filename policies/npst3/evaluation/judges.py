@@ -118,11 +118,20 @@ def judge_confusion(judge: Judge, windows_by_intended: dict[str, np.ndarray],
     return matrix
 
 
-def diagonal(matrix: np.ndarray) -> np.ndarray:
-    """Per intended style, the share recognised as intended (NaN for a style without windows)."""
+def _row_share(counts: np.ndarray, matrix: np.ndarray) -> np.ndarray:
     totals = matrix.sum(axis=1)
     with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(totals > 0, np.diag(matrix) / totals, np.nan)
+        return np.where(totals > 0, counts / totals, np.nan)
+
+
+def diagonal(matrix: np.ndarray) -> np.ndarray:
+    """Per intended style, the share recognised as intended (NaN for a style without windows)."""
+    return _row_share(np.diag(matrix), matrix)
+
+
+def none_share(matrix: np.ndarray) -> np.ndarray:
+    """Per intended style, the share recognised as no style (NaN for a style without windows)."""
+    return _row_share(matrix[:, -1], matrix)
 
 
 @dataclass(frozen=True)

@@ -6,7 +6,7 @@ import numpy as np
 
 from policies.npst3.evaluation.classifier import format_confusion
 from policies.npst3.evaluation.evaluate import StyleEvaluation
-from policies.npst3.evaluation.judges import diagonal, forced_choice_possible
+from policies.npst3.evaluation.judges import diagonal, forced_choice_possible, none_share
 from policies.npst3.evaluation.motion_targets import MOTION_TARGETS, MotionFigures, MotionTargets
 from policies.npst3.evaluation.parameters import JUDGE_PARAMETERS
 
@@ -47,6 +47,9 @@ def format_judges(evaluation: StyleEvaluation) -> str:
             continue
         policy = diagonal(matrix)
         lines.append(_row(f"{name}: policies", policy, pooled(matrix), width))
+        if matrix[:, -1].any():
+            lines.append(_row(f"{name}: policies, as no style", none_share(matrix),
+                              float(matrix[:, -1].sum() / max(matrix.sum(), 1e-12)), width))
         best_control = np.zeros(len(styles))
         for control, by_judge in evaluation.controls.items():
             control_diagonal = diagonal(by_judge[name])

@@ -12,6 +12,7 @@ from policies.npst3.evaluation.judges import (
     diagonal,
     fit_judges,
     judge_confusion,
+    none_share,
 )
 from policies.npst3.evaluation.parameters import JUDGE_PARAMETERS, DtwJudgeParameters, JudgeParameters
 from policies.npst3.presets import CPU
@@ -67,6 +68,7 @@ def test_motion_unlike_every_take_is_recognised_as_no_style_and_takes_mostly_are
         assert isinstance(judge, OpenSetJudge), name
         matrix = judges.confusions({"calm": shaken})[name]
         assert matrix[judges.styles.index("calm"), -1] == 8, name  # every shaken window: none
+        assert none_share(matrix)[judges.styles.index("calm")] == 1.0 and np.isnan(none_share(matrix)[0]), name
         # Of the take windows given their own style, at most 1 - 0.95 (and one for the quantile's rounding)
         # are turned away; a window nearer another style may be turned away by that style's threshold.
         drop = diagonal(closed.held_out[name]) - diagonal(judges.held_out[name])
