@@ -15,6 +15,8 @@ The actor maximises the first critic (``actor_critics='q1'``, Fujimoto et al.) o
 from __future__ import annotations
 
 import copy
+from collections.abc import Iterator
+from contextlib import contextmanager
 
 import numpy as np
 import torch
@@ -35,6 +37,22 @@ def soft_update(target: torch.nn.Module, source: torch.nn.Module, tau: float) ->
         t.mul_(1.0 - tau).add_(s, alpha=tau)
     for target_buffer, source_buffer in zip(target.buffers(), source.buffers()):
         target_buffer.copy_(source_buffer)
+
+
+@contextmanager
+def gradients_off(*networks: torch.nn.Module) -> Iterator[None]:
+    """No weight gradients for ``networks`` inside the block. The actor's loss goes through both critics,
+    whose weight gradients it has no use for (the critic step clears them): without them autograd
+    also skips the critics' state branches, which hold most of their convolutions (half the actor
+    step's time with the thesis' networks). The actor's gradient is the same."""
+    parameters = [p for network in networks for p in network.parameters() if p.requires_grad]
+    for parameter in parameters:
+        parameter.requires_grad_(False)
+    try:
+        yield
+    finally:
+        for parameter in parameters:
+            parameter.requires_grad_(True)
 
 
 def frozen_copy(network: torch.nn.Module) -> torch.nn.Module:
@@ -111,16 +129,17 @@ class TD3:
             self._training_mode(self.actor)
             self.qf1.eval()  # score the actor's actions with the critics' running statistics
             self.qf2.eval()
-            pre_tanh = self.actor.pre_tanh(batch["content"], batch["generated"])
-            action = torch.tanh(pre_tanh) * self.max_action
-            q = self.qf1(batch["content"], batch["generated"], action)
-            if p.actor_critics == "mean":
-                q = 0.5 * (q + self.qf2(batch["content"], batch["generated"], action))
-            actor_loss = -q.mean()
-            if p.actor_saturation_penalty > 0:
-                actor_loss = actor_loss + p.actor_saturation_penalty * (pre_tanh ** 2).mean()
-            self.actor_optimizer.zero_grad()
-            actor_loss.backward()
+            with gradients_off(self.qf1, self.qf2):
+                pre_tanh = self.actor.pre_tanh(batch["content"], batch["generated"])
+                action = torch.tanh(pre_tanh) * self.max_action
+                q = self.qf1(batch["content"], batch["generated"], action)
+                if p.actor_critics == "mean":
+                    q = 0.5 * (q + self.qf2(batch["content"], batch["generated"], action))
+                actor_loss = -q.mean()
+                if p.actor_saturation_penalty > 0:
+                    actor_loss = actor_loss + p.actor_saturation_penalty * (pre_tanh ** 2).mean()
+                self.actor_optimizer.zero_grad()
+                actor_loss.backward()
             self.actor_optimizer.step()
             self.actor.eval()
             stats["actor_loss"] = actor_loss.item()

@@ -7,7 +7,7 @@ import torch
 torch.set_num_threads(1)  # shared CI cores: no thread oversubscription
 
 from policies.npst3.presets import CPU, THESIS
-from policies.npst3.td3 import TD3, soft_update
+from policies.npst3.td3 import TD3, gradients_off, soft_update
 
 TINY = dataclasses.replace(CPU, conv_channels=(4, 4, 4), actor_hidden=(16, 16), critic_extra_hidden=16,
                            batch_size=8)
@@ -104,6 +104,33 @@ def test_the_actor_maximises_the_mean_of_both_critics():
         q2 = agent.qf2(batch["content"], batch["generated"], action)
     assert stats["actor_loss"] == pytest.approx(float(-(0.5 * (q1 + q2)).mean()), rel=1e-5)
     assert stats["actor_loss"] != pytest.approx(float(-q1.mean()), rel=1e-3)
+
+
+def test_the_actor_step_takes_the_same_gradient_without_the_critics_weight_gradients():
+    preset = dataclasses.replace(TINY_THESIS, policy_delay=1, actor_lr=0.0, critic_lr=0.0)
+    torch.manual_seed(0)
+    agent = TD3(preset, "cpu")
+    batch = _batch()
+    for network in (agent.actor, agent.qf1, agent.qf2):
+        network.eval()  # inference batch norm, as the update runs them
+    action = torch.tanh(agent.actor.pre_tanh(batch["content"], batch["generated"])) * agent.max_action
+    q = 0.5 * (agent.qf1(batch["content"], batch["generated"], action)
+               + agent.qf2(batch["content"], batch["generated"], action))
+    reference = torch.autograd.grad(-q.mean(), list(agent.actor.parameters()))  # through critics that want gradients
+    agent.update(batch)
+    for parameter, expected in zip(agent.actor.parameters(), reference):
+        torch.testing.assert_close(parameter.grad, expected)
+    assert all(p.requires_grad for network in (agent.qf1, agent.qf2) for p in network.parameters())
+
+
+def test_gradients_off_restores_the_weights_even_when_the_block_fails():
+    network = torch.nn.Linear(2, 2)
+    network.bias.requires_grad_(False)  # already off: stays off
+    with pytest.raises(RuntimeError):
+        with gradients_off(network):
+            assert not network.weight.requires_grad
+            raise RuntimeError("inside")
+    assert network.weight.requires_grad and not network.bias.requires_grad
 
 
 @pytest.mark.parametrize("every_step", [True, False])
