@@ -4,9 +4,12 @@ whether a candidate set replaces the shipped one, judged on the evaluation shape
 
     npst eval styles [--data DIR] [--weights DIR] [--styles angry happy ...] [--json PATH] [--update-metadata]
                      [--validation] [--path daemon] [--strengths 0.25 0.5 0.75] [--policies DIR] [--record FILE.rrd]
-                     [--classifier] [--reward-share]
+                     [--classifier] [--reward-share] [--closed-set]
     npst eval select --style sad CANDIDATE.pt|DIR ... [--data DIR] [--install WEIGHTS_DIR] [--path smoother]
     npst eval gate CANDIDATE_DIR [--weights DIR] [--data DIR] [--json PATH] [--path smoother]
+
+``--closed-set`` (all three) judges with every window given its nearest style, as before the judges could
+answer none, to compare with figures made then.
 
 ``npst eval gate`` exits 0 when the candidate set replaces the shipped one, 1 when it does not, 2 on bad input.
 """
@@ -17,6 +20,11 @@ import argparse
 import json
 import logging
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from policies.npst3.evaluation.judges import FittedJudges
+    from policies.npst3.style_data import StyleData
 
 log = logging.getLogger(__name__)
 
@@ -33,6 +41,23 @@ def _add_path_argument(parser: argparse.ArgumentParser, default: str) -> None:
                         help="how the targets reach the robot: ideal tracking, the daemon's Ruckig smoother (set-point "
                              "taken as reached), or the daemon's whole path (smoother, IK, the Panda in MuJoCo; slowest)"
                              f" (default {default})")
+
+
+def _add_closed_set_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--closed-set", action="store_true",
+                        help="judges that give every window its nearest style, never none (the judges before "
+                             "reject_quantile; for comparing with figures made then)")
+
+
+def _fit_judges(data: dict[str, StyleData], closed_set: bool) -> FittedJudges:
+    """The judges of the takes in ``data``: the committed ones, or their closed-set form."""
+    from dataclasses import replace
+
+    from policies.npst3.evaluation.judges import fit_judges
+    from policies.npst3.evaluation.parameters import JUDGE_PARAMETERS
+
+    parameters = replace(JUDGE_PARAMETERS, reject_quantile=None) if closed_set else JUDGE_PARAMETERS
+    return fit_judges({s: d.windows for s, d in data.items()}, parameters)
 
 
 def _check_steps(steps: int | None) -> None:
@@ -73,6 +98,7 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
                         help="also fit the kinematic classifier, a diagnostic (about half a minute)")
     styles.add_argument("--reward-share", action="store_true",
                         help="each policy's return as a share of the direct optimum of its reward (minutes)")
+    _add_closed_set_argument(styles)
     styles.set_defaults(handler=run_eval_styles)
 
     select = targets.add_parser("select", help="choose one of a style's candidate policies on the validation shapes")
@@ -87,6 +113,7 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
                         help="average each snapshot's score with this many of its run's snapshots either side (0: off)")
     _add_path_argument(select, "smoother")
     _add_steps_argument(select)
+    _add_closed_set_argument(select)
     select.set_defaults(handler=run_eval_select)
 
     gate = targets.add_parser("gate", help="whether a candidate set of style policies replaces the shipped set, "
@@ -98,6 +125,7 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
     gate.add_argument("--json", type=Path, help="also write both sets' figures and the verdict as JSON here")
     _add_steps_argument(gate)
     _add_path_argument(gate, "smoother")
+    _add_closed_set_argument(gate)
     gate.set_defaults(handler=run_eval_gate)
     return styles
 
@@ -136,9 +164,7 @@ def run_eval_styles(args: argparse.Namespace) -> int:
     except (PolicyFileError, FileNotFoundError, ValueError) as error:
         log.error("%s", error)
         return 2
-    from policies.npst3.evaluation.judges import fit_judges
-
-    judges = fit_judges({s: d.windows for s, d in data.items()})
+    judges = _fit_judges(data, args.closed_set)
     evaluation = evaluate_styles(policies, data, first.info["loss_network"], settings, judges)
     source = f"recorded takes in {args.data}" if args.data else "procedural demonstrations (no --data given)"
     shapes = "validation shapes" if args.validation else "evaluation shapes"
@@ -199,7 +225,6 @@ def run_eval_select(args: argparse.Namespace) -> int:
 
     import torch
 
-    from policies.npst3.evaluation.judges import fit_judges
     from policies.npst3.evaluation.selection import SelectionLimits, format_scores, score_candidates
     from policies.npst3.evaluation.shapes import EVAL_STEPS
     from policies.npst3.online import PolicyFileError
@@ -224,7 +249,7 @@ def run_eval_select(args: argparse.Namespace) -> int:
     except (PolicyFileError, FileNotFoundError, ValueError) as error:
         log.error("%s", error)
         return 2
-    judges = fit_judges({s: d.windows for s, d in data.items()})
+    judges = _fit_judges(data, args.closed_set)
     scores = score_candidates(candidates, args.style, data, judges, first.info["loss_network"],
                               SelectionLimits(args.max_content_mm, args.max_endpoint_mm), args.steps or EVAL_STEPS,
                               args.neighbours, args.path)
@@ -258,7 +283,6 @@ def run_eval_gate(args: argparse.Namespace) -> int:
     import torch
 
     from policies.npst3.evaluation.gate import format_gate, gate, judge_sets
-    from policies.npst3.evaluation.judges import fit_judges
     from policies.npst3.evaluation.shapes import EVAL_STEPS, evaluation_shapes
     from policies.npst3.online import PolicyFileError
     from policies.npst3.policy_file import load_policy
@@ -282,7 +306,7 @@ def run_eval_gate(args: argparse.Namespace) -> int:
     except (PolicyFileError, FileNotFoundError, ValueError) as error:
         log.error("%s", error)
         return 2
-    judges = fit_judges({s: d.windows for s, d in data.items()})
+    judges = _fit_judges(data, args.closed_set)
     shapes = evaluation_shapes(args.steps or EVAL_STEPS)
     scores = dict(zip(("shipped", "candidate"), judge_sets(shipped, replacements, data, judges, shapes, args.path)))
     verdict = gate(scores["shipped"], scores["candidate"])

@@ -25,6 +25,7 @@ from policies.npst3.evaluation.controls import CONTROL_NAMES, make_control, offs
 from policies.npst3.evaluation.intent_use import IntentUse, intent_use
 from policies.npst3.evaluation.judges import FittedJudges, fit_judges
 from policies.npst3.evaluation.motion_targets import MotionFigures, RunFigures, limit_per_step, pool, run_figures
+from policies.npst3.evaluation.parameters import JUDGE_PARAMETERS, JudgeParameters
 from policies.npst3.evaluation.rollout import MODES, Rollout, Stepper, roll_out
 from policies.npst3.evaluation.shapes import EVAL_STEPS, evaluation_shapes, validation_shapes
 from policies.npst3.losses import style_loss
@@ -178,6 +179,7 @@ class StyleEvaluation:
     classifier_held_out_accuracy: float
     runs: dict[str, ShapeRuns] = field(default_factory=dict)  # per style, the policies' runs (strength 1)
     intent_use: dict[str, IntentUse] = field(default_factory=dict)  # the styles whose actor reads an intent
+    judge_parameters: JudgeParameters = JUDGE_PARAMETERS  # what the judges were fitted with
 
     def to_dict(self) -> dict:
         listed = lambda matrices: {k: v.tolist() for k, v in matrices.items()}  # noqa: E731
@@ -267,4 +269,4 @@ def evaluate_styles(policies: dict[str, Actor], style_data: dict[str, StyleData]
     intent = {s: intent_use(policies[s], runs[s].rollouts, WINDOW) for s in styles}
     return StyleEvaluation(styles, judges.styles, settings, list(shapes), judges.held_out, confusions, controls, motion,
                            strengths, figures, baseline, confusion, baseline_confusion, held_out_accuracy, runs,
-                           {s: use for s, use in intent.items() if use is not None})
+                           {s: use for s, use in intent.items() if use is not None}, judges.parameters)

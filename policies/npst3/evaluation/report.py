@@ -8,7 +8,6 @@ from policies.npst3.evaluation.classifier import format_confusion
 from policies.npst3.evaluation.evaluate import StyleEvaluation
 from policies.npst3.evaluation.judges import diagonal, forced_choice_possible, none_share
 from policies.npst3.evaluation.motion_targets import MOTION_TARGETS, MotionFigures, MotionTargets
-from policies.npst3.evaluation.parameters import JUDGE_PARAMETERS
 
 JUDGE_TARGET = 0.80  # every judge, on the diagonal
 CONTROL_MARGIN = 0.30  # every judge's diagonal on the policies above its diagonal on every control, per style
@@ -67,12 +66,14 @@ def format_judges(evaluation: StyleEvaluation) -> str:
                         f"{100 * CONTROL_MARGIN:.0f} points above every control "
                         f"({'pass' if np.all(above) else 'FAIL'})")
     lines += verdicts
-    quantile = JUDGE_PARAMETERS.reject_quantile
-    if quantile is not None:
+    quantile = evaluation.judge_parameters.reject_quantile
+    if quantile is None:
+        lines.append("(closed set: every window given its nearest style, never none)")
+    else:
         lines.append(f"(dtw, laban and geometry may answer no style: a window farther from its nearest style than "
                      f"{100 * quantile:.0f} % of that style's held-out take windows counts as none, for policies, "
                      f"controls and takes alike; the forced choice gives each style once)")
-    lines.append(f"judge parameters: {JUDGE_PARAMETERS}")
+    lines.append(f"judge parameters: {evaluation.judge_parameters}")
     return "\n".join(lines)
 
 

@@ -81,7 +81,14 @@ def test_eval_styles_prints_confusion_and_updates_metadata(tmp_path, capsys, cap
     assert "recognised" in json.loads((tmp_path / "calm.json").read_text())["evaluation"]
     assert json.loads((tmp_path / "r.json").read_text())["styles"] == ["happy", "calm", "sad", "angry"]
     assert _run("eval", "styles", "--weights", str(tmp_path), "--steps", "60", "--validation", "--styles", "calm") == 0
-    assert "validation shapes" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "validation shapes" in out and "may answer no style" in out
+    assert _run("eval", "styles", "--weights", str(tmp_path), "--steps", "60", "--closed-set", "--strengths",
+                "--json", str(tmp_path / "closed.json")) == 0
+    assert "closed set: every window given its nearest style" in capsys.readouterr().out
+    closed = json.loads((tmp_path / "closed.json").read_text())
+    assert closed["judge_columns"][-1] == "none"
+    assert all(row[-1] == 0 for kind in ("held_out", "policies") for m in closed["judges"][kind].values() for row in m)
     before = (tmp_path / "calm.json").read_text()
     assert _run("eval", "styles", "--weights", str(tmp_path), "--validation", "--update-metadata") == 2
     assert "drop --validation" in logged(caplog)
