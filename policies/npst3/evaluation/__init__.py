@@ -4,7 +4,7 @@
 - ``shapes``: the operator trajectories (evaluation shapes for reporting, validation shapes for choosing)
 - ``folds``: consecutive blocks of a take in time, for cross-fitting
 - ``dtw_judge`` / ``laban_judge`` / ``forced_choice`` / ``geometry_judge``: the judges, none of them a
-  training reward; ``centroids``: the nearest-centroid part two of them share
+  training reward; ``centroids``: the nearest-centroid part three of them share
 - ``judges``: the judges fitted on the takes (open set: they may answer no style), their held-out accuracy
   and their confusion matrices
 - ``classifier``: the kinematic-statistics classifier, a diagnostic only (it reads what the cpu reward reads)
