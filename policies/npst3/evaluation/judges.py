@@ -18,6 +18,7 @@ group together, one per intended style, each style given once (its last column s
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -145,16 +146,25 @@ class FittedJudges:
         return {name: judge_confusion(judge, windows_by_intended, self.parameters) for name, judge in self.judges.items()}
 
 
+def _folds(windows_by_style: dict[str, np.ndarray], parameters: JudgeParameters
+           ) -> Iterator[tuple[dict[str, np.ndarray], dict[str, np.ndarray]]]:
+    """Per fold, (the windows a judge is built from, the held-out block), per style (``gap`` windows
+    either side of the block in neither)."""
+    splits = {s: time_folds(len(w), parameters.folds, parameters.gap) for s, w in windows_by_style.items()}
+    for fold in range(parameters.folds):
+        yield ({s: w[splits[s][fold][0]] for s, w in windows_by_style.items()},
+               {s: w[splits[s][fold][1]] for s, w in windows_by_style.items()})
+
+
 def cross_fitted_costs(name: str, windows_by_style: dict[str, np.ndarray],
                        parameters: JudgeParameters) -> dict[str, np.ndarray]:
     """Per style, the (N_s, styles) costs of its take windows, each block judged by the judge built
-    from the rest (less ``gap`` windows either side)."""
-    splits = {s: time_folds(len(w), parameters.folds, parameters.gap) for s, w in windows_by_style.items()}
+    from the rest."""
     parts: dict[str, list[np.ndarray]] = {s: [] for s in windows_by_style}
-    for fold in range(parameters.folds):
-        judge = build_judge(name, {s: w[splits[s][fold][0]] for s, w in windows_by_style.items()}, parameters)
-        for s, w in windows_by_style.items():
-            parts[s].append(judge.costs(w[splits[s][fold][1]]))
+    for train, test in _folds(windows_by_style, parameters):
+        judge = build_judge(name, train, parameters)
+        for s, held_out in test.items():
+            parts[s].append(judge.costs(held_out))
     return {s: np.concatenate(p) for s, p in parts.items()}
 
 
@@ -166,15 +176,12 @@ def rejection_thresholds(held_out_costs: dict[str, np.ndarray], quantile: float)
 def forced_choice_held_out(windows_by_style: dict[str, np.ndarray], parameters: JudgeParameters) -> np.ndarray:
     """The forced choice's confusion on the takes, cross-fitted: the k-th held-out window of every
     style's block make one group, as many groups as the shortest block has windows."""
-    splits = {s: time_folds(len(w), parameters.folds, parameters.gap) for s, w in windows_by_style.items()}
     n = len(windows_by_style)
     matrix = np.zeros((n, n + 1))
-    for fold in range(parameters.folds):
-        train = {s: w[splits[s][fold][0]] for s, w in windows_by_style.items()}
-        test = {s: w[splits[s][fold][1]] for s, w in windows_by_style.items()}
+    for train, test in _folds(windows_by_style, parameters):
         shortest = min(len(t) for t in test.values())
-        test = {s: t[:shortest] for s, t in test.items()}
-        matrix += judge_confusion(build_judge("forced-choice", train, parameters), test, parameters)
+        matrix += judge_confusion(build_judge("forced-choice", train, parameters),
+                                  {s: t[:shortest] for s, t in test.items()}, parameters)
     return matrix
 
 
