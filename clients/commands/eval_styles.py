@@ -311,8 +311,10 @@ def run_eval_gate(args: argparse.Namespace) -> int:
     scores = dict(zip(("shipped", "candidate"), judge_sets(shipped, replacements, data, judges, shapes, args.path)))
     verdict = gate(scores["shipped"], scores["candidate"])
     source = f"recorded takes in {args.data}" if args.data else "procedural demonstrations (no --data given)"
+    quantile = judges.parameters.reject_quantile
+    judged = "closed-set judges" if quantile is None else f"open-set judges (reject_quantile {quantile})"
     print(f"demonstrations: {source}; shipped: {args.weights}; candidate: {args.candidate}; evaluation shapes, "
-          f"path {args.path}")
+          f"path {args.path}; {judged}")
     print(format_gate(scores["shipped"], scores["candidate"], verdict, brought))
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)

@@ -149,13 +149,16 @@ def test_eval_gate_keeps_the_shipped_set_on_a_tie_and_refuses_bad_candidates(tmp
                 "--json", str(tmp_path / "gate.json")) == 1
     out = capsys.readouterr().out
     assert "NOT met: judges' mean" in out and "(sad replaced) does not replace" in out
+    assert "open-set judges (reject_quantile 0.95)" in out
     report = json.loads((tmp_path / "gate.json").read_text())
     assert report["verdict"]["replaces"] is False and report["shipped"] == report["candidate"]
 
     torch.manual_seed(7)
     save_policy(other / "sad.pt", Actor(CPU), CPU, "sad", net, {"seed": 7})
-    code = _run("eval", "gate", str(other), "--weights", str(shipped), "--steps", "60")
-    verdict = capsys.readouterr().out.splitlines()[-1]
+    code = _run("eval", "gate", str(other), "--weights", str(shipped), "--steps", "60", "--closed-set")
+    out = capsys.readouterr().out
+    verdict = out.splitlines()[-1]
+    assert "closed-set judges" in out
     assert (code, verdict.endswith("REPLACES the shipped set")) in ((0, True), (1, False))
 
     (tmp_path / "empty").mkdir()
