@@ -39,8 +39,8 @@ def format_judges(evaluation: StyleEvaluation) -> str:
              f"{'judge / motion':{width}}" + "".join(f"{s:>7}" for s in styles) + f"{'all':>8}"]
     verdicts = []
     for name, matrix in evaluation.judges.items():
-        lines.append(_row(f"{name}: takes, held out", diagonal(evaluation.held_out[name]),
-                          pooled(evaluation.held_out[name]), width))
+        takes = diagonal(evaluation.held_out[name])
+        lines.append(_row(f"{name}: takes, held out", takes, pooled(evaluation.held_out[name]), width))
         if name == "forced-choice" and not forced_choice_judged(evaluation):
             verdicts.append(f"{name}: {FORCED_CHOICE_NOT_JUDGED} (got {', '.join(evaluation.styles)})")
             continue
@@ -55,7 +55,7 @@ def format_judges(evaluation: StyleEvaluation) -> str:
             best_control = np.fmax(best_control, control_diagonal)
             lines.append(_row(f"{name}: control {control}", control_diagonal, pooled(by_judge[name]), width))
         margin = policy - best_control
-        for label, values in (("policy", margin), ("takes", diagonal(evaluation.held_out[name]) - best_control)):
+        for label, values in (("policy", margin), ("takes", takes - best_control)):
             # The takes' line: whether the volunteer's own held-out windows would clear the margin.
             lines.append(f"{f'{name}: {label} - best control':{width}}"
                          + "".join("    n/a" if np.isnan(m) else f"{100 * m:+6.0f} " for m in values))
