@@ -135,7 +135,7 @@ def run_eval_styles(args: argparse.Namespace) -> int:
 
     from policies.npst3.evaluation.evaluate import EVAL_STEPS, EvaluationSettings, evaluate_styles
     from policies.npst3.evaluation.report import format_evaluation
-    from policies.npst3.evaluation.seeds import evaluate_seeds, format_seeds, group_by_style, policy_files
+    from policies.npst3.evaluation.seeds import evaluate_seeds, format_seeds, group_by_style, policy_files, seed_names
     from policies.npst3.evaluation.shapes import evaluation_shapes
     from policies.npst3.online import PolicyFileError, load_style_policies
     from policies.npst3.policy_file import load_policy
@@ -158,7 +158,8 @@ def run_eval_styles(args: argparse.Namespace) -> int:
         judged = tuple(dict.fromkeys([*args.styles, *EVAL_STYLES]))  # the judges tell every style from the others
         data = style_set(args.data, first.info["preset"], judged)
         seed_files = policy_files(args.policies) if args.policies is not None else []
-        seed_policies = group_by_style({str(path): load_policy(path) for path in seed_files}, tuple(args.styles))
+        seed_policies = group_by_style({name: load_policy(path) for name, path in
+                                        seed_names(args.policies, seed_files).items()}, tuple(args.styles))
         if args.policies is not None and not seed_policies:
             raise ValueError(f"{args.policies}: no policy files of the styles {', '.join(args.styles)}")
     except (PolicyFileError, FileNotFoundError, ValueError) as error:

@@ -32,6 +32,11 @@ def policy_files(folder: str | Path) -> list[Path]:
     return files
 
 
+def seed_names(folder: str | Path, files: list[Path]) -> dict[str, Path]:
+    """Each file by its path under ``folder``: with one folder per run the file names alone repeat."""
+    return {str(path.relative_to(folder)): path for path in files}
+
+
 def group_by_style(policies: dict[str, Actor], styles: tuple[str, ...]) -> dict[str, dict[str, Actor]]:
     """The policies of each of ``styles``, by the style their file records (others are left out)."""
     grouped: dict[str, dict[str, Actor]] = {}
@@ -117,8 +122,8 @@ def format_seeds(seeds: dict[str, StyleSeeds], path: str, judge_target: float = 
         verdict = "meets the targets" if not misses and judged else (
             "misses " + ", ".join(misses + ([] if judged else ["judges"])))
         total = len(seeds[style].seeds[0].motion.checks())
-        tied = ", ".join(Path(n).name for n in result.tied_with_median)
+        tied = ", ".join(result.tied_with_median)
         tie = f" (tied with {tied}, chosen by file name)" if tied else ""
         lines.append(f"{style:8}{len(result.seeds):>6}{cells}{f'{np.mean(met):.1f} of {total}':>13}  "
-                     f"{Path(median.name).name}{tie}: {verdict}")
+                     f"{median.name}{tie}: {verdict}")
     return "\n".join(lines)
