@@ -19,8 +19,8 @@ iterations), and its gradient vanishes near S. ``style_norm="squared"`` in :func
 shows it; the tests check both.
 
 The batch (the thesis says only "batch 100"): the current state, then half drawn from the states
-the run has visited and half from a bank of game states that Content's own episodes reach
-(``npst_bank_episodes`` from random starts, epsilon-greedy; :func:`state_bank`). With visited
+the run has visited and half (``npst_bank_share``) from a bank of game states that Content's own
+episodes reach (``npst_bank_episodes`` from random starts, epsilon-greedy; :func:`state_bank`). With visited
 states alone, G learns C's Q-values only where the style has taken it (for the nervous style, two
 cells) and has nothing to go on one cell further (docs/experiments.md).
 
@@ -174,8 +174,9 @@ def npst_run(preset: Preset, content: nn.Module, style: nn.Module, seed: int, la
             episode.positions.append(_position(game))
             # content step: one back-propagation step towards q_C on a batch of visited states
             rest = preset.npst_batch - 1
-            from_run = rng.integers(len(visited), size=rest - rest // 2 if bank else rest)
-            from_bank: np.ndarray | list[int] = rng.integers(len(bank), size=rest // 2) if bank else []
+            n_bank = int(rest * preset.npst_bank_share) if bank else 0
+            from_run = rng.integers(len(visited), size=rest - n_bank)
+            from_bank: np.ndarray | list[int] = rng.integers(len(bank), size=n_bank) if bank else []
             batch = torch.from_numpy(np.stack([visited[-1], *(visited[i] for i in from_run),
                                                *(bank[i] for i in from_bank)]))
             with torch.no_grad():

@@ -69,12 +69,17 @@ class Preset:
     # half a bank of game states (ours: the thesis does not say where the batch comes from)
     npst_bank_episodes: int = 20  # the bank: episodes of Content from random starts, epsilon-greedy (ours)
     npst_bank_epsilon: float = 0.5
+    npst_bank_share: float = 0.5  # share of the batch's other states drawn from the bank, the rest from the run (ours)
     lbfgs_iterations: int = 1  # internal L-BFGS-B iterations per environment step
     lbfgs_step: float = 1.0  # first-iteration step length in weight space (scipy: 1/||d||, i.e. 1)
     lbfgs_memory: int = 10
     lbfgs_bounds: float | None = None  # box |w - w_S| <= this per weight; None: unbounded (as the thesis)
     npst_runs: int = 10
     npst_episodes: int = 1  # N: environment episodes of one NPST run
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.npst_bank_share <= 1.0:
+            raise ValueError(f"npst_bank_share must be in [0, 1], got {self.npst_bank_share}")
 
     @property
     def observation_shape(self) -> tuple[int, int, int]:
@@ -110,7 +115,11 @@ FAST_CHANGES = {
 # On catch-ball, with the fast policies, the fall style is strong enough that one episode of content steps
 # at the thesis' lr 0.01 leaves G falling (0-10 % wins at any step length); lr 0.02 is the most wins that
 # keeps G's L_content clearly under the style's (docs/experiments.md).
-FAST_CATCH = THESIS_CATCH.replace(name="fast", training_epochs=1_000, lbfgs_step=0.02, npst_lr=0.02, **FAST_CHANGES)
+# A quarter of the content batch from the bank (half on the grid): more wins in both catch-ball NPST rows on
+# policy seeds 1-2 and NPST seeds 100-129 (docs/experiments.md); from the bank alone G fits states away from
+# the ball it is catching, from the run alone it keeps falling.
+FAST_CATCH = THESIS_CATCH.replace(name="fast", training_epochs=1_000, lbfgs_step=0.02, npst_lr=0.02,
+                                  npst_bank_share=0.25, **FAST_CHANGES)
 # On the grid the styles earn their reward on nearly every step, Content once, at the target: their
 # Q-values are about 1 / (1 - gamma) = 10 against Content's 0.2 at the start, and one episode of content
 # steps from G = S could not bring G's down to Content's scale, let alone to its 0.02 gaps between
@@ -124,7 +133,7 @@ FAST_GRID = THESIS_GRID.replace(name="fast", training_epochs=800, exploration_ep
     "double": True, "activation": "leaky_relu", "lbfgs_step": 0.03, "style_reward_scale": 0.1, "npst_lr": 0.05})
 # quick keeps the Algorithm 8 steps chosen with its own, less trained policies
 QUICK_CATCH = FAST_CATCH.replace(name="quick", training_epochs=300, exploration_epochs=30, npst_lr=0.01,
-                                 lbfgs_step=0.05)
+                                 lbfgs_step=0.05, npst_bank_share=0.5)
 QUICK_GRID = FAST_GRID.replace(name="quick", training_epochs=225, exploration_epochs=30)
 
 PRESETS = {("thesis", "catch"): THESIS_CATCH, ("thesis", "grid"): THESIS_GRID,

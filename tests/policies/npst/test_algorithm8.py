@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import torch
 
-from policies.npst.algorithm8 import npst_run, play, style_step
+from policies.npst.algorithm8 import npst_run, play, state_bank, style_step
 from policies.npst.networks import QNetwork, flat_weights, weight_distance
 from policies.npst.presets import get_preset
 from tests.npst_helpers import one_torch_thread  # noqa: F401 - autouse fixture
@@ -73,3 +73,29 @@ def test_box_bounds_hold_every_weight_near_the_style():
     _, generated = npst_run(preset, content, style, seed=0)
     assert float((flat_weights(generated) - flat_weights(style)).abs().max()) <= 1e-3 + 1e-7
     assert np.isfinite(weight_distance(generated, style))
+
+
+def test_bank_share_sets_where_the_content_batch_comes_from():
+    preset, content, style = _nets("catch")
+    bank = {state.tobytes() for state in state_bank(preset, content, seed=0)}
+
+    def bank_rows_per_batch(share):
+        shares = []
+
+        def count(_module, inputs):  # G is a deep copy of S, this hook with it
+            if len(inputs[0]) == preset.npst_batch:
+                shares.append(sum(row.numpy().tobytes() in bank for row in inputs[0]))
+
+        hook = style.register_forward_pre_hook(count)
+        try:
+            npst_run(preset.replace(npst_bank_share=share), content, style, seed=0)
+        finally:
+            hook.remove()
+        return np.mean(shares)
+
+    half = bank_rows_per_batch(0.5)
+    assert bank_rows_per_batch(1.0) >= preset.npst_batch - 1
+    assert half >= (preset.npst_batch - 1) // 2
+    assert bank_rows_per_batch(0.0) < half / 4  # the run's own states, some of which the bank holds too
+    with pytest.raises(ValueError, match="npst_bank_share"):
+        preset.replace(npst_bank_share=1.5)
