@@ -35,6 +35,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         group.add_argument("--record", type=Path, metavar="FILE.rrd", help="write a Rerun recording of the episodes")
     group.add_argument("--npst-preset", help="policy preset (default: quick with --quick, else fast)")
     group.add_argument("--npst-runs", type=int, help="NPST runs (= evaluation seeds) per row (default: the preset's, 10)")
+    group.add_argument("--npst-episodes", type=int, metavar="N",
+                       help="Algorithm 8's episodes per NPST run (default: the preset's, 1 as the thesis); G acts, and "
+                            "the wins and steps are read, in the last, from the same start each time")
     group.add_argument("--npst-tasks", default="catch,grid", help="comma-separated: catch, grid")
     group.add_argument("--policy-seed", type=int, default=0, help="seed of the trained Content and Style policies")
     group.add_argument("--npst-checkpoints", type=Path, default=Path("checkpoints/npst"))
@@ -125,6 +128,8 @@ def run(args: argparse.Namespace) -> int:
           f"first NPST seed {first_seed}; policies missing under {args.npst_checkpoints} are trained first")
     try:
         presets = {task: get_preset(preset_name, task) for task in tasks}
+        if args.npst_episodes is not None:
+            presets = {task: preset.replace(npst_episodes=args.npst_episodes) for task, preset in presets.items()}
         if getattr(args, "draw", False) and "grid" in presets:  # a bad board file fails now, not after the runs
             from policies.npst.teo_drawing import load_board_config
 

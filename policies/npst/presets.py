@@ -80,6 +80,8 @@ class Preset:
     def __post_init__(self) -> None:
         if not 0.0 <= self.npst_bank_share <= 1.0:
             raise ValueError(f"npst_bank_share must be in [0, 1], got {self.npst_bank_share}")
+        if self.npst_episodes < 1:
+            raise ValueError(f"npst_episodes must be at least 1, got {self.npst_episodes}")
 
     @property
     def observation_shape(self) -> tuple[int, int, int]:

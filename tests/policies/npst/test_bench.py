@@ -33,9 +33,11 @@ def test_bench_prints_both_tables_and_writes_a_verified_recording(tmp_path, monk
     result = subprocess.run([RERUN, "rrd", "verify", str(record)], capture_output=True, text=True,
                             env=dict(os.environ, RERUN_ANALYTICS="0"), timeout=60)
     assert result.returncode == 0, result.stdout + result.stderr
-    # a second run trains nothing
-    assert bench_npst.main(argv[:-2]) == 0
-    assert "policies ready in 0 s" in capsys.readouterr().out
+    # a second run trains nothing, also with more Algorithm 8 episodes (not a training field)
+    assert bench_npst.main(argv[:-2] + ["--npst-episodes", "2"]) == 0
+    out = capsys.readouterr().out
+    assert "policies ready in 0 s" in out and "npst_episodes 1 -> 2" in out
+    assert bench_npst.main(argv[:-2] + ["--npst-episodes", "0"]) == 2  # refused before anything runs
 
 
 def test_bench_is_wired_into_the_cli():
