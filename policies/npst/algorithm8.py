@@ -1,6 +1,7 @@
 """Algorithm 8 (NPST, discrete actions) and the episodes that the tables measure.
 
-One NPST run, for ``npst_episodes`` episodes (N; the thesis: one full episode):
+One NPST run, for ``npst_episodes`` episodes (N; the thesis: one full episode), each from the same
+evaluation start, the run's wins and steps those of the last, its L_content and L_style over all:
 
 - the Generated policy G starts as a copy of the Style policy S, whose weights w_S are stored;
 - at each environment step: act with a = argmax G(state); take one Adam step (``npst_lr``) of G
@@ -18,9 +19,9 @@ iteration on it steps straight onto w_S, undoing each content step in full (the 
 iterations), and its gradient vanishes near S. ``style_norm="squared"`` in :func:`style_step`
 shows it; the tests check both.
 
-The batch (the thesis says only "batch 100"): the current state, then half drawn from the states
-the run has visited and half (``npst_bank_share``) from a bank of game states that Content's own
-episodes reach (``npst_bank_episodes`` from random starts, epsilon-greedy; :func:`state_bank`). With visited
+The batch (the thesis says only "batch 100"): the current state, then a share ``npst_bank_share`` drawn
+from a bank of game states that Content's own episodes reach (``npst_bank_episodes`` from random starts,
+epsilon-greedy; :func:`state_bank`) and the rest from the states the run has visited. With visited
 states alone, G learns C's Q-values only where the style has taken it (for the nervous style, two
 cells) and has nothing to go on one cell further (docs/experiments.md).
 
@@ -172,7 +173,7 @@ def npst_run(preset: Preset, content: nn.Module, style: nn.Module, seed: int, la
             next_obs = game.step(action)
             episode.actions.append(action)
             episode.positions.append(_position(game))
-            # content step: one back-propagation step towards q_C on a batch of visited states
+            # content step: one back-propagation step towards q_C on a batch of the run's and the bank's states
             rest = preset.npst_batch - 1
             n_bank = int(rest * preset.npst_bank_share) if bank else 0
             from_run = rng.integers(len(visited), size=rest - n_bank)

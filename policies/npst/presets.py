@@ -65,8 +65,8 @@ class Preset:
     checkpoint_every: int = 100  # epochs
     # -- Algorithm 8 (NPST)
     npst_lr: float = 0.01  # Adam on L_content
-    npst_batch: int = 100  # states per content step: the current one, then half the run's visited states and
-    # half a bank of game states (ours: the thesis does not say where the batch comes from)
+    npst_batch: int = 100  # states per content step: the current one, then the run's visited states and a bank
+    # of game states (ours: the thesis does not say where the batch comes from)
     npst_bank_episodes: int = 20  # the bank: episodes of Content from random starts, epsilon-greedy (ours)
     npst_bank_epsilon: float = 0.5
     npst_bank_share: float = 0.5  # share of the batch's other states drawn from the bank, the rest from the run (ours)
@@ -118,8 +118,8 @@ FAST_CHANGES = {
 # at the thesis' lr 0.01 leaves G falling (0-10 % wins at any step length); lr 0.02 is the most wins that
 # keeps G's L_content clearly under the style's (docs/experiments.md).
 # A quarter of the content batch from the bank (half on the grid): more wins in both catch-ball NPST rows on
-# policy seeds 1-2 and NPST seeds 100-129 (docs/experiments.md); from the bank alone G fits states away from
-# the ball it is catching, from the run alone it keeps falling.
+# policy seeds 1-2 and NPST seeds 100-129; a batch from the bank alone or from the run alone won 3 and 4 of
+# the 60 fall runs (docs/experiments.md).
 FAST_CATCH = THESIS_CATCH.replace(name="fast", training_epochs=1_000, lbfgs_step=0.02, npst_lr=0.02,
                                   npst_bank_share=0.25, **FAST_CHANGES)
 # On the grid the styles earn their reward on nearly every step, Content once, at the target: their
