@@ -99,3 +99,14 @@ def test_bank_share_sets_where_the_content_batch_comes_from():
     assert bank_rows_per_batch(0.0) < half / 4  # the run's own states, some of which the bank holds too
     with pytest.raises(ValueError, match="npst_bank_share"):
         preset.replace(npst_bank_share=1.5)
+
+
+def test_more_episodes_replay_the_start_and_score_the_last():
+    preset, content, style = _nets("grid")
+    preset = preset.replace(max_steps=6, npst_episodes=2)
+    episode, _ = npst_run(preset, content, style, seed=2)
+    assert len(episode.actions) == len(episode.l_content) > episode.steps  # both episodes' steps, the last's count
+    first_start = episode.positions[0]
+    assert episode.positions[len(episode.actions) - episode.steps + 1] == first_start  # the second began there too
+    with pytest.raises(ValueError, match="npst_episodes"):
+        preset.replace(npst_episodes=0)
