@@ -178,6 +178,9 @@ class OetConfig:
     seed_current: bool = False
     """(ours) Put the perceived joints into each evolution's first population, so that small moves
     from where the arm is are searched from the start (the iron task turns it on)."""
+    seed_spread: float = bounded(0.0, min=0.0, max=1.0)
+    """(ours) With ``seed_current``, draw the rest of that first population around the perceived joints
+    (Gaussian, this sd as a fraction of each joint's range, clipped to the box); 0: uniform over the box."""
     retries_without_change: int = bounded(2, min=0, max=1000)
     """(ours) When the best waypoint of an evolution is predicted to move the features by no more than
     ``goal_tolerance`` (it would be a wasted waypoint), evolve again from a fresh population, up to this
@@ -208,6 +211,9 @@ class IronConfig:
     goal_tolerance: float = bounded(0.01, min=0.0, max=10.0)
     """(ours) A goal is met within this distance (features' units: 1 cm, or 3 N): IET's and OET's
     evolution of it stops there, and OET ends there at the last goal."""
+    oet_seed_spread: float = bounded(0.02, min=0.0, max=1.0)
+    """(ours) OET's first population per goal around the arm's joints (``OetConfig.seed_spread``): fewer
+    evaluations than uniform over the box on three sets of ten seeds (docs/experiments.md)."""
     demo_offset_xy: list[float] = bounded(default_factory=lambda: [0.0, 0.0], length=2, min=-10.0, max=10.0)
     """(ours) Added to the demonstrations' x and y (their frame's origin below TEO's mid-plane, as ours).
     Their z is shifted so that the lowest generalized z lies on the board, where the demonstrator pressed."""

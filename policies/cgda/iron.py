@@ -191,10 +191,12 @@ def iron_stops(config: IronConfig, n: int) -> tuple[StopConfig, StopConfig]:
 
 def iron_oet(config: IronConfig, oet: OetConfig) -> OetConfig:
     """OET's settings on the iron task: localization over goals j..j+2, the iron's goal tolerance, each
-    evolution seeded with the joints where the arm is (pressing is a small move from there), and a goal
+    evolution's first population drawn around the joints where the arm is (pressing is a small move
+    from there), and a goal
     no waypoint gets closer to skipped for the next one (instead of evolving it again from scratch)."""
     return replace(oet, localization_window=config.localization_window, goal_tolerance=config.goal_tolerance,
-                   seed_current=True, skip_unreachable=True, retries_without_change=0)
+                   seed_current=True, seed_spread=config.oet_seed_spread, skip_unreachable=True,
+                   retries_without_change=0)
 
 
 def iron_optimizer(optimizer: OptimizerConfig, config: IronConfig) -> OptimizerConfig:

@@ -213,7 +213,7 @@ class OetPlanner:
         best: tuple[OptimizationResult, np.ndarray] | None = None
         for attempt in range(1 + self.config.retries_without_change):
             # A retry starts afresh: seeded with where the arm is, the first evolution stayed there.
-            seeds = start.joints[None, :] if self.config.seed_current and attempt == 0 else None
+            seeds = self._first_population(start.joints) if self.config.seed_current and attempt == 0 else None
             result = self.optimizer.minimize(fitness, self.box, self.rng, self.stop, target=self.stop.tolerance,
                                              initial=seeds)
             evaluations += result.evaluations
@@ -225,6 +225,13 @@ class OetPlanner:
                     break
         assert best is not None  # the loop runs at least once: retries_without_change >= 0 (validated)
         return best[0], best[1], evaluations
+
+    def _first_population(self, joints: np.ndarray) -> np.ndarray:
+        """The perceived joints, then (with ``seed_spread``) the rest of the first population around them."""
+        if self.config.seed_spread <= 0:
+            return joints[None, :]
+        noise = self.rng.normal(size=(self.optimizer.population_size - 1, len(joints)))
+        return self.box.clip(np.vstack([joints, joints + noise * self.config.seed_spread * self.box.width]))
 
     def record_motion(self, seconds: float) -> None:
         """The executed motion of the last waypoint took ``seconds``."""

@@ -117,6 +117,11 @@ def evaluate_in_order(points: np.ndarray, counter: CountingObjective, budget: Bu
 class Optimizer(ABC):
     name: str
 
+    @property
+    @abstractmethod
+    def population_size(self) -> int:
+        """How many points the first population (or swarm) holds."""
+
     @abstractmethod
     def minimize(self, objective: Objective, box: Box, rng: np.random.Generator, stop: StopConfig,
                  target: float = float("-inf"), initial: np.ndarray | None = None) -> OptimizationResult:

@@ -30,6 +30,10 @@ class ParticleSwarm(Optimizer):
     def __init__(self, config: PsoConfig | None = None) -> None:
         self.config = config or PsoConfig()
 
+    @property
+    def population_size(self) -> int:
+        return self.config.swarm
+
     def start(self, box: Box) -> None:
         """Reset any per-run state (subclasses)."""
 

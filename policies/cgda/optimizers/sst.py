@@ -30,6 +30,10 @@ class SteadyStateTournament(Optimizer):
     def __init__(self, config: SstConfig | None = None) -> None:
         self.config = config or SstConfig()
 
+    @property
+    def population_size(self) -> int:
+        return self.config.population
+
     def crossover(self, a: np.ndarray, b: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         # Per gene on Python floats (the same IEEE arithmetic as numpy's, in the same order): for a few
         # genes, a dozen numpy calls per child cost more than the arithmetic.

@@ -106,3 +106,35 @@ def test_planner_from_config_with_constraints(teo):
     lower, upper = planner.executor.constraints.spatial[0].lower, planner.executor.constraints.spatial[0].upper
     tool = teo.simulator.tool_position(waypoint)
     assert np.all(tool >= lower) and np.all(tool <= upper)
+
+
+class _RecordingSst:
+    """The real SST optimiser, keeping the first population OET hands it."""
+
+    def __init__(self):
+        self.optimizer = make_optimizer()
+        self.population_size = self.optimizer.population_size
+        self.initial = []
+
+    def minimize(self, objective, box, rng, stop, target=float("-inf"), initial=None):
+        self.initial.append(initial)
+        return self.optimizer.minimize(objective, box, rng, stop, target, initial)
+
+
+@pytest.mark.parametrize("spread", [0.0, 0.02])
+def test_the_first_population_is_drawn_around_the_arm_with_a_seed_spread(teo, spread):
+    wall = PaintWall()
+    optimizer = _RecordingSst()
+    planner = OetPlanner(MentalExecutor(teo.simulator, wall), wall.action(), optimizer, StopConfig(),
+                         OetConfig(seed_current=True, seed_spread=spread), np.random.default_rng(0))
+    perceived = teo.world(wall, wall.centres).perceive()
+    assert planner.plan_next(perceived) is not None
+    first = optimizer.initial[0]
+    np.testing.assert_array_equal(first[0], planner.box.clip(perceived.joints))
+    if spread == 0.0:
+        assert len(first) == 1  # the rest uniform over the box, drawn by the optimiser
+    else:
+        assert len(first) == optimizer.population_size
+        assert np.all(first >= planner.box.lower) and np.all(first <= planner.box.upper)
+        sd = np.std(first[1:] - first[0], axis=0) / planner.box.width
+        assert np.all(sd < 3 * spread)  # near the arm: uniform over the box would give about 0.29

@@ -5,6 +5,8 @@ The figures were recorded from the planner before its performance work; any chan
 draws, to the order of the evaluations or to the arithmetic of a fitness changes them.
 """
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -28,8 +30,10 @@ def test_a_seeded_iron_oet_run_gives_the_recorded_evaluations_and_fitness(teo):
     action = bench.task.action()
     _, goal_stop = bench.stops(action.n)
     rng = np.random.default_rng(0)
+    # the first populations as they were drawn when these figures were recorded: the joints + uniform
+    oet = replace(bench.oet_config(), seed_spread=0.0)
     planner = OetPlanner(MentalExecutor(bench.simulator, bench.task), action,
-                         make_optimizer(bench.config.optimizer, "sst"), goal_stop, bench.oet_config(), rng)
+                         make_optimizer(bench.config.optimizer, "sst"), goal_stop, oet, rng)
     result = run_oet(planner, bench.world(action, teo.motion))
     assert result.goal_evaluations == [130, 330, 230, 180, 300, 420, 260, 140, 90, 140, 270]
     assert result.evaluations == 2580
