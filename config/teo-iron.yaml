@@ -34,7 +34,7 @@ cgda:                              # thesis values as defaults (see policies/cgd
     target_force: 30.0
     t_min_s: 3.0
     localization_window: 2         # goals j..j+2
-    oet_seed_spread: 0.02          # OET's first population around the arm: sd per joint, share of its range (ours)
+    seed_spread: 0.02              # IET's and OET's first population around the arm: sd per joint, share of its range (ours)
 
 recording:
   rate_hz: 30.0

@@ -103,7 +103,7 @@ def iron_episodes(bench: IronBench, action: GeneralizedAction, strategy: str, re
             result = run_oet(planner, world)
         else:
             result = run_offline(strategy, executor, action, optimizer, fte_stop if strategy == "fte" else goal_stop,
-                                 rng, world)
+                                 rng, world, seeding="around", seed_spread=bench.config.iron.seed_spread)
         forces = result.features[:, 3] * bench.config.iron.force_scale
         out.append(IronEpisode(result, world.peak_force, forces))
     return out

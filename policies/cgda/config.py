@@ -103,9 +103,13 @@ class OptimizerConfig:
 
 @dataclass
 class StrategyConfig:
-    seeding: Literal["none", "population", "waypoints"] = "none"
+    seeding: Literal["none", "population", "waypoints", "around"] = "none"
     """(ours) How IET seeds each goal's first population: at random, with the previous goal's final
-    population, or with the waypoints found so far (most recent first)."""
+    population, with the waypoints found so far (most recent first), or around the joints the previous
+    waypoint reached (``seed_spread``)."""
+    seed_spread: float = bounded(0.02, min=0.0, max=1.0)
+    """(ours) With seeding ``around``: the neighbours' sd, as a fraction of each joint's range (0: the joints
+    alone, the rest uniform over the box)."""
     fte_max_generations: int = bounded(100, min=1, max=1_000_000)
     """(ours) FTE evolves all the waypoints at once, in one evolution of this many generations."""
 
@@ -211,9 +215,10 @@ class IronConfig:
     goal_tolerance: float = bounded(0.01, min=0.0, max=10.0)
     """(ours) A goal is met within this distance (features' units: 1 cm, or 3 N): IET's and OET's
     evolution of it stops there, and OET ends there at the last goal."""
-    oet_seed_spread: float = bounded(0.02, min=0.0, max=1.0)
-    """(ours) OET's first population per goal around the arm's joints (``OetConfig.seed_spread``): fewer
-    evaluations than uniform over the box on three sets of ten seeds (docs/experiments.md)."""
+    seed_spread: float = bounded(0.02, min=0.0, max=1.0)
+    """(ours) IET's and OET's first population per goal around the arm's joints (IET seeding ``around``,
+    ``OetConfig.seed_spread``; 0: the joints and the rest uniform over the box): fewer evaluations than uniform on three sets of
+    ten seeds (docs/experiments.md)."""
     demo_offset_xy: list[float] = bounded(default_factory=lambda: [0.0, 0.0], length=2, min=-10.0, max=10.0)
     """(ours) Added to the demonstrations' x and y (their frame's origin below TEO's mid-plane, as ours).
     Their z is shifted so that the lowest generalized z lies on the board, where the demonstrator pressed."""

@@ -64,9 +64,10 @@ def _discrepancy(features: list[np.ndarray], goals: np.ndarray) -> float:
 
 
 def run_offline(strategy: str, executor: MentalExecutor, action: GeneralizedAction, optimizer: Optimizer,
-                stop: StopConfig, rng: np.random.Generator, world: ExecutedWorld, seeding: str = "none") -> EpisodeResult:
+                stop: StopConfig, rng: np.random.Generator, world: ExecutedWorld, seeding: str = "none",
+                seed_spread: float = 0.0) -> EpisodeResult:
     start = WorldState(world.searched_joints(), world.state)
-    trajectory = plan(strategy, executor, action, optimizer, stop, rng, start, seeding)
+    trajectory = plan(strategy, executor, action, optimizer, stop, rng, start, seeding, seed_spread)
     features, motions, wasted = [], [], 0
     for waypoint in trajectory.waypoints:
         step = world.execute(waypoint)

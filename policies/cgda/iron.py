@@ -195,7 +195,7 @@ def iron_oet(config: IronConfig, oet: OetConfig) -> OetConfig:
     from there), and a goal
     no waypoint gets closer to skipped for the next one (instead of evolving it again from scratch)."""
     return replace(oet, localization_window=config.localization_window, goal_tolerance=config.goal_tolerance,
-                   seed_current=True, seed_spread=config.oet_seed_spread, skip_unreachable=True,
+                   seed_current=True, seed_spread=config.seed_spread, skip_unreachable=True,
                    retries_without_change=0)
 
 

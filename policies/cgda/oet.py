@@ -46,6 +46,7 @@ from policies.cgda.generalization import GeneralizedAction
 from policies.cgda.localization import localize, next_target
 from policies.cgda.mental import MentalExecutor, TaskModel, ToolSimulator, WorldState
 from policies.cgda.optimizers import Box, OptimizationResult, Optimizer, make_optimizer
+from policies.cgda.optimizers.base import population_around
 
 
 @dataclass(frozen=True)
@@ -228,10 +229,7 @@ class OetPlanner:
 
     def _first_population(self, joints: np.ndarray) -> np.ndarray:
         """The perceived joints, then (with ``seed_spread``) the rest of the first population around them."""
-        if self.config.seed_spread <= 0:
-            return joints[None, :]
-        noise = self.rng.normal(size=(self.optimizer.population_size - 1, len(joints)))
-        return self.box.clip(np.vstack([joints, joints + noise * self.config.seed_spread * self.box.width]))
+        return population_around(joints, self.box, self.rng, self.optimizer.population_size, self.config.seed_spread)
 
     def record_motion(self, seconds: float) -> None:
         """The executed motion of the last waypoint took ``seconds``."""

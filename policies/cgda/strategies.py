@@ -28,6 +28,7 @@ from policies.cgda.dtw import DtwRows, dtw
 from policies.cgda.generalization import GeneralizedAction
 from policies.cgda.mental import MentalExecutor, WorldState
 from policies.cgda.optimizers import Box, Optimizer
+from policies.cgda.optimizers.base import population_around
 
 STRATEGIES = ("fte", "ie", "iet")
 
@@ -66,7 +67,7 @@ class _Forbidden:
 
 
 def plan_iet(executor: MentalExecutor, action: GeneralizedAction, optimizer: Optimizer, stop: StopConfig,
-             rng: np.random.Generator, start: WorldState, seeding: str = "none") -> Plan:
+             rng: np.random.Generator, start: WorldState, seeding: str = "none", seed_spread: float = 0.0) -> Plan:
     began = time.perf_counter()
     box = _box(executor)
     rows = DtwRows(action.goals)
@@ -92,6 +93,8 @@ def plan_iet(executor: MentalExecutor, action: GeneralizedAction, optimizer: Opt
             seeds = last_population
         elif seeding == "waypoints" and waypoints:
             seeds = np.array(waypoints[::-1])
+        elif seeding == "around":
+            seeds = population_around(state.joints, box, rng, optimizer.population_size, seed_spread)
         result = optimizer.minimize(fitness, box, rng, stop, target=prefix + stop.tolerance, initial=seeds)
         last_population = result.population
         evaluations += result.evaluations
@@ -166,9 +169,9 @@ PLANNERS = {"fte": plan_fte, "ie": plan_ie, "iet": plan_iet}
 
 
 def plan(strategy: str, executor: MentalExecutor, action: GeneralizedAction, optimizer: Optimizer, stop: StopConfig,
-         rng: np.random.Generator, start: WorldState, seeding: str = "none") -> Plan:
+         rng: np.random.Generator, start: WorldState, seeding: str = "none", seed_spread: float = 0.0) -> Plan:
     if strategy == "iet":
-        return plan_iet(executor, action, optimizer, stop, rng, start, seeding)
+        return plan_iet(executor, action, optimizer, stop, rng, start, seeding, seed_spread)
     try:
         planner = PLANNERS[strategy]
     except KeyError:

@@ -129,6 +129,17 @@ class Optimizer(ABC):
         ``stop`` budget runs out. ``initial`` (k, dim) seeds the first population."""
 
 
+def population_around(point: np.ndarray, box: Box, rng: np.random.Generator, size: int, spread: float) -> np.ndarray:
+    """(size, dim) ``point`` and ``size - 1`` Gaussian neighbours of it (sd ``spread`` x each gene's range),
+    clipped to the box: a first population for searching small moves from where the robot is. With
+    ``spread`` 0 only ``point`` (1, dim), and the optimiser draws the rest uniformly over the box."""
+    point = np.asarray(point, dtype=float)
+    if spread <= 0:
+        return box.clip(point[None, :])
+    noise = rng.normal(size=(size - 1, len(point)))
+    return box.clip(np.vstack([point, point + noise * spread * box.width]))
+
+
 def initial_population(box: Box, rng: np.random.Generator, size: int, initial: np.ndarray | None) -> np.ndarray:
     population = box.sample(rng, size)
     if initial is not None and len(initial):

@@ -9,6 +9,7 @@ from policies.cgda.mental import MentalExecutor
 from policies.cgda.oet import OetPlanner
 from policies.cgda.optimizers import make_optimizer
 from policies.cgda.paint import COLLABORATOR, ROBOT, PaintWall
+from tests.cgda_helpers import RecordingSst
 
 
 @pytest.fixture(scope="module")
@@ -108,23 +109,10 @@ def test_planner_from_config_with_constraints(teo):
     assert np.all(tool >= lower) and np.all(tool <= upper)
 
 
-class _RecordingSst:
-    """The real SST optimiser, keeping the first population OET hands it."""
-
-    def __init__(self):
-        self.optimizer = make_optimizer()
-        self.population_size = self.optimizer.population_size
-        self.initial = []
-
-    def minimize(self, objective, box, rng, stop, target=float("-inf"), initial=None):
-        self.initial.append(initial)
-        return self.optimizer.minimize(objective, box, rng, stop, target, initial)
-
-
 @pytest.mark.parametrize("spread", [0.0, 0.02])
 def test_the_first_population_is_drawn_around_the_arm_with_a_seed_spread(teo, spread):
     wall = PaintWall()
-    optimizer = _RecordingSst()
+    optimizer = RecordingSst()
     planner = OetPlanner(MentalExecutor(teo.simulator, wall), wall.action(), optimizer, StopConfig(),
                          OetConfig(seed_current=True, seed_spread=spread), np.random.default_rng(0))
     perceived = teo.world(wall, wall.centres).perceive()

@@ -8,6 +8,7 @@ from policies.cgda.optimizers import make_optimizer
 from policies.cgda.paint import PaintWall
 from policies.cgda.strategies import plan
 from service.robots.teo import TeoMentalSimulator
+from tests.cgda_helpers import RecordingSst
 
 
 @pytest.fixture(scope="module")
@@ -78,3 +79,18 @@ def test_each_strategy_counts_the_candidates_a_constraint_forbade(strategy):
     free = plan(strategy, MentalExecutor(TeoMentalSimulator(), wall), wall.action(), make_optimizer(),
                 StopConfig(max_generations=2), np.random.default_rng(3), constrained.initial(np.zeros(3)))
     assert free.forbidden == 0
+
+
+def test_iet_seeded_around_draws_each_first_population_near_the_joints_reached():
+    executor = MentalExecutor(TeoMentalSimulator(), PaintWall())
+    optimizer = RecordingSst()
+    start = executor.initial(np.zeros(3))
+    result = plan("iet", executor, executor.task.action(), optimizer, StopConfig(max_generations=2),
+                  np.random.default_rng(0), start, seeding="around", seed_spread=0.02)
+    reached = [start.joints, *result.waypoints[:-1]]
+    assert len(optimizer.initial) == len(reached) == 16
+    width = executor.simulator.upper - executor.simulator.lower
+    for first, joints in zip(optimizer.initial, reached):
+        assert first.shape == (optimizer.population_size, 3)
+        np.testing.assert_allclose(first[0], np.clip(joints, executor.simulator.lower, executor.simulator.upper))
+        assert np.all(np.std(first[1:] - first[0], axis=0) / width < 0.06)
