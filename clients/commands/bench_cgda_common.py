@@ -83,7 +83,7 @@ def offline_episodes(teo: Teo, task, action: GeneralizedAction, config: CgdaConf
         executor = MentalExecutor(teo.simulator, task, replace(constraints, rejected=0))
         world = teo.world(task, wall_cells)
         results.append(run_offline(strategy, executor, action, make_optimizer(config.optimizer, optimizer), stop,
-                                   rng, world, config.strategy.seeding))
+                                   rng, world, config.strategy.seeding, config.strategy.seed_spread))
     return Row(optimizer, results, time.perf_counter() - began)
 
 
