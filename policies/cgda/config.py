@@ -184,7 +184,8 @@ class OetConfig:
     from where the arm is are searched from the start (the iron task turns it on)."""
     seed_spread: float = bounded(0.0, min=0.0, max=1.0)
     """(ours) With ``seed_current``, draw the rest of that first population around the perceived joints
-    (Gaussian, this sd as a fraction of each joint's range, clipped to the box); 0: uniform over the box."""
+    (Gaussian, this sd as a fraction of each joint's range, clipped to the box); 0: the rest uniform over the
+    box."""
     retries_without_change: int = bounded(2, min=0, max=1000)
     """(ours) When the best waypoint of an evolution is predicted to move the features by no more than
     ``goal_tolerance`` (it would be a wasted waypoint), evolve again from a fresh population, up to this
@@ -217,8 +218,8 @@ class IronConfig:
     evolution of it stops there, and OET ends there at the last goal."""
     seed_spread: float = bounded(0.02, min=0.0, max=1.0)
     """(ours) IET's and OET's first population per goal around the arm's joints (IET seeding ``around``,
-    ``OetConfig.seed_spread``; 0: the joints and the rest uniform over the box): fewer evaluations than uniform on three sets of
-    ten seeds (docs/experiments.md)."""
+    ``OetConfig.seed_spread``; 0: the joints and the rest uniform over the box): fewer evaluations than
+    uniform over the box on three sets of ten seeds (docs/experiments.md)."""
     demo_offset_xy: list[float] = bounded(default_factory=lambda: [0.0, 0.0], length=2, min=-10.0, max=10.0)
     """(ours) Added to the demonstrations' x and y (their frame's origin below TEO's mid-plane, as ours).
     Their z is shifted so that the lowest generalized z lies on the board, where the demonstrator pressed."""

@@ -192,8 +192,8 @@ def iron_stops(config: IronConfig, n: int) -> tuple[StopConfig, StopConfig]:
 def iron_oet(config: IronConfig, oet: OetConfig) -> OetConfig:
     """OET's settings on the iron task: localization over goals j..j+2, the iron's goal tolerance, each
     evolution's first population drawn around the joints where the arm is (pressing is a small move
-    from there), and a goal
-    no waypoint gets closer to skipped for the next one (instead of evolving it again from scratch)."""
+    from there), and a goal no waypoint gets closer to skipped for the next one (instead of evolving it
+    again from scratch)."""
     return replace(oet, localization_window=config.localization_window, goal_tolerance=config.goal_tolerance,
                    seed_current=True, seed_spread=config.seed_spread, skip_unreachable=True,
                    retries_without_change=0)
