@@ -176,7 +176,8 @@ class OetConfig:
     max_steps_factor: float = bounded(3.0, min=1.0, max=1000.0)
     """(ours) The loop stops after ceil(factor * n) executed waypoints if the goal is not reached."""
     goal_tolerance: float = bounded(1e-6, min=0.0, max=1e9)
-    """The final goal is reached when the perceived features are this close to it."""
+    """The final goal is reached when the perceived features are this close to it; the loop also ends there
+    when no candidate would get closer to it by more than this."""
     localization_window: int = bounded(0, min=0, max=1_000_000)
     """0: localize over every goal at or after the last one reached; k > 0: only the next k."""
     seed_current: bool = False
@@ -215,7 +216,8 @@ class IronConfig:
     localization_window: int = bounded(2, min=0, max=1_000_000)
     goal_tolerance: float = bounded(0.01, min=0.0, max=10.0)
     """(ours) A goal is met within this distance (features' units: 1 cm, or 3 N): IET's and OET's
-    evolution of it stops there, and OET ends there at the last goal."""
+    evolution of it stops there, and OET ends there at the last goal, or when no candidate would get
+    closer to the last goal by more than this."""
     seed_spread: float = bounded(0.02, min=0.0, max=1.0)
     """(ours) IET's and OET's first population per goal around the arm's joints (IET seeding ``around``,
     ``OetConfig.seed_spread``; 0: the joints and the rest uniform over the box): fewer evaluations than

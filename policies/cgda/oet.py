@@ -7,7 +7,8 @@ perceived state against X_{j+1} (fitness: the Euclidean distance between the fea
 candidate and X_{j+1}; an evolution whose best waypoint would change the features by no more than
 ``goal_tolerance`` is run again, up to
 ``retries_without_change`` times), and execution by the caller. The loop ends when the perceived features reach
-X_n (within ``goal_tolerance``), when localized at X_n no candidate gets any closer to it, or after
+X_n (within ``goal_tolerance``), when localized at X_n no candidate gets closer to it by more than
+``goal_tolerance`` (further steps would only wiggle about it, each a whole evolution), or after
 ceil(max_steps_factor * n) waypoints. Goals after j that P_t already meets within ``goal_tolerance`` are
 skipped (generalized goals can be closer together than the features can move).
 
@@ -181,7 +182,7 @@ class OetPlanner:
             target_index += 1  # no waypoint gets closer to this goal than staying: aim at the next one
         status.evaluations += evaluations
         last = j == self.n or (self.config.skip_unreachable and target_index == self.n)
-        if last and result.fitness >= current - 1e-12:
+        if last and result.fitness >= current - max(1e-12, self.config.goal_tolerance):  # no real gain left
             status.done, status.reason = True, "final goal, as close as reachable"
             status.last_planning_s = time.perf_counter() - began
             return None

@@ -35,13 +35,17 @@ def test_a_seeded_iron_oet_run_gives_the_recorded_evaluations_and_fitness(teo):
     planner = OetPlanner(MentalExecutor(bench.simulator, bench.task), action,
                          make_optimizer(bench.config.optimizer, "sst"), goal_stop, oet, rng)
     result = run_oet(planner, bench.world(action, teo.motion))
-    assert result.goal_evaluations == [130, 330, 230, 180, 300, 420, 260, 140, 90, 140, 270]
-    assert result.evaluations == 2580
-    assert [s.fitness for s in planner.history] == pytest.approx(
-        [0.029809000140628615, 0.03279922145274437, 0.015583032770406319, 0.08885664762524781,
-         0.04304610103784441, 0.06092021550174415, 0.03648325418521479, 0.06872865041545777,
-         0.06874650969384462, 0.06011372845096021, 0.016048135545971308], rel=1e-12)
-    assert result.discrepancy == pytest.approx(0.4832470274936327, rel=1e-12)
+    # Recorded with eleven waypoints; since the final goal ends once no candidate gets closer to it by more
+    # than the goal tolerance, the run stops after the seventh, its draws up to there unchanged.
+    recorded_evaluations = [130, 330, 230, 180, 300, 420, 260, 140, 90, 140, 270]
+    recorded_fitness = [0.029809000140628615, 0.03279922145274437, 0.015583032770406319, 0.08885664762524781,
+                        0.04304610103784441, 0.06092021550174415, 0.03648325418521479, 0.06872865041545777,
+                        0.06874650969384462, 0.06011372845096021, 0.016048135545971308]
+    assert result.goal_evaluations == recorded_evaluations[:7]
+    assert [s.fitness for s in planner.history] == pytest.approx(recorded_fitness[:7], rel=1e-12)
+    assert planner.status.reason == "final goal, as close as reachable"
+    assert result.evaluations == 1990
+    assert result.discrepancy == pytest.approx(0.3781763996185965, rel=1e-12)
 
 
 def test_a_seeded_paint_oet_run_gives_the_recorded_evaluations(teo):
