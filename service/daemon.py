@@ -13,6 +13,7 @@ write error) only stops the recording, with an error event: control goes on.
 
 from __future__ import annotations
 
+import itertools
 import logging
 import os
 import signal
@@ -55,6 +56,28 @@ def make_mode(config: DaemonConfig) -> DaemonMode:
     from service.teleop.mode import TeleopMode  # noqa: PLC0415 - a mode's modules load only when it runs
 
     return TeleopMode(config)
+
+
+class StopOnSignal:
+    """Signal handler: the first signal sets ``stop`` (a clean stop), any later one exits at once.
+
+    A second handler can run nested inside the first, between its bytecodes and before it sets ``stop``; ``next``
+    on the counter is one C call, so exactly one handler sees 0.
+    """
+
+    def __init__(self, stop: threading.Event, exit_now=os._exit) -> None:
+        self._stop = stop
+        self._seen = itertools.count()
+        self._exit_now = exit_now
+
+    def __call__(self, signum: int, _frame=None) -> None:
+        name = signal.Signals(signum).name
+        if next(self._seen) > 0 or self._stop.is_set():
+            log.error("second signal (%s), exiting without a clean stop", name)
+            self._exit_now(128 + signum)  # the shell's convention for a death by that signal
+            return
+        log.info("%s: stopping cleanly (a second signal exits at once)", name)
+        self._stop.set()
 
 
 class Daemon:
@@ -155,14 +178,7 @@ class Daemon:
     def wait(self, duration: float | None = None) -> None:
         """Block until SIGINT/SIGTERM (or ``duration`` seconds); a second signal exits at once."""
         stop = threading.Event()
-
-        def on_signal(signum: int, _frame) -> None:
-            if stop.is_set():
-                log.error("second signal (%s), exiting without a clean stop", signal.Signals(signum).name)
-                os._exit(128 + signum)  # the shell's convention for a death by that signal
-            log.info("%s: stopping cleanly (a second signal exits at once)", signal.Signals(signum).name)
-            stop.set()
-
+        on_signal = StopOnSignal(stop)
         for signum in (signal.SIGINT, signal.SIGTERM):
             signal.signal(signum, on_signal)
         deadline = None if duration is None else time.monotonic() + duration
@@ -248,3 +264,4 @@ def run_daemon(config: DaemonConfig, record_path: Path | None, viewer_url: str |
     if daemon.failure is not None:
         log.error("%s", daemon.failure)
     return daemon.exit_code
+
