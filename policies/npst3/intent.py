@@ -11,6 +11,11 @@ drawn afresh for every training episode and, online, run on by the policy itself
 differentiates the return through the rollout with the intent held as data, so the actor learns what
 to do with each intent: use it where varying the motion lowers the loss (a distribution of speeds),
 ignore it where it does not. Off by default; only the backprop trainer feeds it.
+
+With ``intent_source: window`` the intent is a learned code instead, one per training style window: each
+training episode is scored against one window, and the actor reads that window's code, so it can learn a
+motion per window rather than the one motion nearest all of them. Online :class:`WindowCodeSchedule` walks
+through the codes of windows drawn at random, holding each and blending linearly into the next.
 """
 
 from __future__ import annotations
@@ -65,3 +70,47 @@ class IntentProcess:
     def step(self) -> np.ndarray:
         self._value = next_intent(self._value, self.decay, self._rng.standard_normal(self.channels))
         return self._value.copy()
+
+
+class WindowCodeSchedule:
+    """Online intent of an actor with window codes: codes (K, C) of windows drawn at random, one after another,
+    each held ``hold_steps`` steps and then blended linearly into the next over ``blend_steps``; seeded once,
+    and after ``reset`` it starts again from a newly drawn window (the random stream goes on)."""
+
+    def __init__(self, codes: np.ndarray, hold_steps: int, blend_steps: int, seed: int = 0) -> None:
+        codes = np.asarray(codes, dtype=np.float64)
+        if codes.ndim != 2 or len(codes) < 1 or hold_steps < 0 or blend_steps < 0 or hold_steps + blend_steps < 1:
+            raise ValueError(f"a window code schedule needs a (windows, channels) table and a code that lasts at "
+                             f"least one step, got shape {codes.shape}, hold {hold_steps} and blend {blend_steps}")
+        self.codes = codes
+        self.channels = codes.shape[1]
+        self.hold_steps, self.blend_steps = int(hold_steps), int(blend_steps)
+        self._rng = np.random.default_rng(seed)
+        self._current = self._next = 0
+        self._step = -1  # -1: draw the first window at the next step
+
+    def reset(self) -> None:
+        self._step = -1
+
+    def _draw(self) -> int:
+        return int(self._rng.integers(len(self.codes)))
+
+    def step(self) -> np.ndarray:
+        if self._step < 0:
+            self._current, self._next, self._step = self._draw(), self._draw(), 0
+        elif self._step >= self.hold_steps + self.blend_steps:
+            self._current, self._next, self._step = self._next, self._draw(), 0
+        blended = 0.0 if self.blend_steps == 0 else min(1.0, max(0.0, (self._step - self.hold_steps) / self.blend_steps))
+        self._step += 1
+        return (1.0 - blended) * self.codes[self._current] + blended * self.codes[self._next]
+
+
+def online_intent(policy, seed: int) -> IntentProcess | WindowCodeSchedule | None:
+    """The intent an actor reads online: None without an intent input, else its process or its codes' schedule."""
+    channels = getattr(policy, "intent_channels", 0)
+    if not channels:
+        return None
+    codes = getattr(policy, "window_codes", None)
+    if codes is None:
+        return IntentProcess(channels, policy.intent_decay, seed)
+    return WindowCodeSchedule(codes.detach().cpu().numpy(), policy.intent_hold_steps, policy.intent_blend_steps, seed)

@@ -147,6 +147,15 @@ class Actor(_WindowNetwork):
         if preset.weight_init == "keras":
             keras_init_(self, self.output)
         self.info: dict = {}  # style name, preset, loss network: filled in by the loader, not saved as weights
+        # intent_source "window": a learned code per training style window (intent.py), made last so that the
+        # other layers start as they would without it
+        self.window_codes: nn.Parameter | None = None
+        self.intent_hold_steps = round(preset.intent_hold_s * preset.rate_hz)
+        self.intent_blend_steps = round(preset.intent_blend_s * preset.rate_hz)
+        if preset.intent_source == "window":
+            if preset.intent_windows < 1:
+                raise ValueError("an actor with window codes needs intent_windows, the number of training windows")
+            self.window_codes = nn.Parameter(torch.randn(preset.intent_windows, preset.intent_channels))
 
     def pre_tanh(self, content: torch.Tensor, generated: torch.Tensor,
                  intent: torch.Tensor | None = None) -> torch.Tensor:

@@ -35,7 +35,7 @@ import torch
 
 from policies.npst3.actions import next_generated_point, squash
 from policies.npst3.autoencoder import Autoencoder
-from policies.npst3.intent import IntentProcess
+from policies.npst3.intent import online_intent
 from policies.npst3.losses import LOSS_NAMES, LossForm, kinematic_target, step_losses
 from policies.npst3.networks import Actor
 from policies.npst3.policy_file import PolicyFileError, load_policy
@@ -143,7 +143,7 @@ class OnlineStyleTransfer:
         channels = getattr(policy, "intent_channels", 0)
         if channels and not self.sliding:
             raise ValueError("an actor with an intent input runs on sliding windows only")
-        self._intent = IntentProcess(channels, policy.intent_decay, intent_seed) if channels else None
+        self._intent = online_intent(policy, intent_seed)
 
     # -- logging views
     @property

@@ -126,6 +126,15 @@ class Preset:
     # each under this many intents: copies that move alike add nothing to the batch's spread, so the
     # distribution term pays the actor to make its intent matter
     intent_repeats: int = 1
+    # where the intent comes from: "process", the random process above; "window", a learned code per
+    # training style window (the code of the window an episode is scored against, held over the episode), so
+    # the actor can tell the windows apart instead of learning the one motion nearest all of them. Online the
+    # codes of windows drawn at random in turn, each held intent_hold_s, then blended linearly into the next
+    # over intent_blend_s (intent.py)
+    intent_source: str = "process"
+    intent_windows: int = 0  # "window": the code table's rows; the trainer sets it to its style windows' count
+    intent_hold_s: float = 0.0
+    intent_blend_s: float = 5.0
     # False: the actor is shown zeros for the Generated window, so its action depends on the content and the
     # intent only: its own motion cannot feed back through what it sees (not in the thesis, whose actor sees G)
     actor_reads_generated: bool = True
@@ -231,6 +240,14 @@ class Preset:
         if self.intent_repeats < 1 or self.backprop_batch_episodes % self.intent_repeats:
             raise ValueError(f"preset field intent_repeats must be at least 1 and divide backprop_batch_episodes "
                              f"({self.backprop_batch_episodes}), got {self.intent_repeats}")
+        if self.intent_source == "window" and (not self.intent_channels or self.intent_repeats != 1):
+            raise ValueError("preset field intent_source 'window' needs intent_channels and intent_repeats 1: "
+                             "an episode's intent is its window's code, the same for every copy")
+        if self.intent_windows < 0 or self.intent_hold_s < 0 or self.intent_blend_s < 0 \
+                or self.intent_hold_s + self.intent_blend_s <= 0:
+            raise ValueError(f"preset fields intent_windows, intent_hold_s and intent_blend_s must not be negative "
+                             f"and a code must last: got {self.intent_windows}, {self.intent_hold_s}, "
+                             f"{self.intent_blend_s}")
         if self.intent_repeats > 1 and not self.intent_channels:
             raise ValueError("preset field intent_repeats needs intent_channels: it repeats contents under other "
                              "intents")
@@ -298,6 +315,7 @@ CHOICES: dict[str, tuple[str, ...]] = {
     "content_process": ("walk", "thesis"), "style_sampling": ("resample", "every_tenth"),
     "gram_orientation": ("channels", "time"), "velocity_loss": ("speed", "axis", "quantiles"),
     "loss_network": ("project", "thesis"), "weight_init": ("torch", "keras"), "trainer": ("td3", "backprop"),
+    "intent_source": ("process", "window"),
 }
 
 

@@ -20,6 +20,7 @@ gives the same weights as one that never stopped. On another machine the float k
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import time
@@ -59,12 +60,14 @@ import rerun as rr
 @dataclass
 class EpisodeBatch:
     """B training episodes: content (B, T, 3), style windows (B, window_steps, 3), G's first point (B, 3), in mm;
-    and the actor's intent at each of its T - 1 steps (B, T - 1, intent_channels), or None if it reads none."""
+    the actor's intent at each of its T - 1 steps (B, T - 1, intent_channels), or None if it reads none or reads
+    window codes; and which training window each style is (B,), whose code such an actor reads."""
 
     content: torch.Tensor
     style: torch.Tensor
     start: torch.Tensor
     intent: torch.Tensor | None = None
+    window: torch.Tensor | None = None
 
 
 @dataclass
@@ -88,14 +91,16 @@ def sample_episodes(rng: np.random.Generator, preset: Preset, style_windows: np.
         raise ValueError(f"{count} episodes cannot hold each content {preset.intent_repeats} times")
     distinct = count // preset.intent_repeats
     content = np.stack([process(rng, preset, samples) for _ in range(distinct)])
-    style = style_windows[rng.integers(len(style_windows), size=distinct)]
+    window = rng.integers(len(style_windows), size=distinct)
+    style = style_windows[window]
     bound = preset.initial_offset_mm
     start = rng.uniform(-bound, bound, (distinct, 3)) if bound > 0 else np.zeros((distinct, 3))
     content, style, start = (np.repeat(x, preset.intent_repeats, axis=0) for x in (content, style, start))
     as_tensor = lambda x: torch.as_tensor(x, dtype=torch.float32)  # noqa: E731
     # drawn last, so that a preset without an intent draws exactly the episodes it drew before there was one
-    intent = as_tensor(intent_sequences(rng, preset, count, samples - 1)) if preset.intent_channels else None
-    return EpisodeBatch(as_tensor(content), as_tensor(style), as_tensor(start), intent)
+    reads_process = bool(preset.intent_channels) and preset.intent_source == "process"
+    intent = as_tensor(intent_sequences(rng, preset, count, samples - 1)) if reads_process else None
+    return EpisodeBatch(as_tensor(content), as_tensor(style), as_tensor(start), intent, torch.as_tensor(window))
 
 
 def _pad_right(samples: torch.Tensor, length: int) -> torch.Tensor:
@@ -122,8 +127,10 @@ def rollout(actor: Actor, preset: Preset, episodes: EpisodeBatch) -> tuple[torch
     content, limit = episodes.content, offset_limits(preset)[-1]
     generated = [episodes.start]
     overflow, saturation = [], []
+    # an actor with window codes reads its episode's window's code at every step, learnt with the actor
+    codes = None if actor.window_codes is None else actor.window_codes[episodes.window]
     for n in range(1, content.shape[1]):
-        intent = None if episodes.intent is None else episodes.intent[:, n - 1]
+        intent = codes if codes is not None else None if episodes.intent is None else episodes.intent[:, n - 1]
         pre_tanh = actor.pre_tanh(*sliding_observation(content, generated, preset.window_steps), intent)
         action = scale_action(pre_tanh, actor.max_action_mm, preset.action_mode)
         point = next_generated_point(preset.action_mode, generated[-1], content[:, n], action, content[:, n - 1], limit)
@@ -300,6 +307,8 @@ def train_backprop(config: TrainConfig, style_data: StyleData, loss_network: Aut
     # --- what the reward compares with, the actor, the optimiser
     loss_network = loss_network.eval().requires_grad_(False)
     style_windows = training_windows(style_data, preset)
+    if preset.intent_source == "window":  # one code per window, saved with the actor's preset
+        preset = dataclasses.replace(preset, intent_windows=len(style_windows))
     kinematic_reference = kinematic_target(torch.as_tensor(style_windows, dtype=torch.float32), preset.kinematic_span)
     demonstration_profiles = demonstration_profiles_of(style_windows, preset)
     actor = Actor(preset)

@@ -3,7 +3,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from policies.npst3.intent import IntentProcess, intent_decay, intent_sequences
+from policies.npst3.intent import IntentProcess, WindowCodeSchedule, intent_decay, intent_sequences
 from policies.npst3.presets import BACKPROP, SLIDING
 
 PRESET = dataclasses.replace(BACKPROP, intent_channels=3, intent_time_constant_s=0.5)
@@ -41,3 +41,24 @@ def test_the_intent_needs_the_backprop_trainer_and_sliding_windows():
         dataclasses.replace(PRESET, intent_time_constant_s=0.0)
     with pytest.raises(ValueError, match="at least one channel"):
         IntentProcess(0, 0.5)
+
+
+def test_the_window_schedule_holds_each_code_then_blends_it_linearly_into_the_next():
+    codes = np.array([[0.0, 0.0], [10.0, 0.0], [0.0, 10.0], [10.0, 10.0]])
+    schedule = WindowCodeSchedule(codes, hold_steps=3, blend_steps=4, seed=2)
+    steps = np.array([schedule.step() for _ in range(3 * 7)])
+    for start in range(0, 21, 7):  # each period: held for 3 steps, then 4 steps a quarter of the way further
+        held, blend = steps[start:start + 3], steps[start + 3:start + 7]
+        assert (held == held[0]).all() and any(np.array_equal(held[0], c) for c in codes)
+        nxt = steps[start + 7] if start + 7 < len(steps) else None
+        if nxt is not None:  # the blend ends one step short of the next code, which the next period holds
+            np.testing.assert_allclose(blend, held[0] + np.outer(np.arange(4) / 4, nxt - held[0]))
+    schedule.reset()
+    assert any(np.array_equal(schedule.step(), c) for c in codes)
+
+
+def test_a_window_schedule_needs_codes_and_a_code_that_lasts():
+    with pytest.raises(ValueError, match="window code schedule"):
+        WindowCodeSchedule(np.zeros((3, 2)), hold_steps=0, blend_steps=0)
+    with pytest.raises(ValueError, match="window code schedule"):
+        WindowCodeSchedule(np.zeros(3), hold_steps=1, blend_steps=0)

@@ -10,8 +10,11 @@ torch.set_num_threads(1)  # shared CI cores: no thread oversubscription
 
 from policies.npst3.autoencoder import Autoencoder
 from policies.npst3.environment import StyleEpisode
+from policies.npst3.intent import WindowCodeSchedule
 from policies.npst3.losses import kinematic_target
 from policies.npst3.networks import Actor
+from policies.npst3.online import OnlineStyleTransfer
+from policies.npst3.policy_file import load_policy
 from policies.npst3.presets import BACKPROP, with_overrides
 from policies.npst3.style_data import procedural_style_data
 from policies.npst3.train import TrainConfig
@@ -368,3 +371,42 @@ def test_intent_repeats_runs_each_content_under_other_intents():
         dataclasses.replace(preset, intent_repeats=3)
     with pytest.raises(ValueError, match="needs intent_channels"):
         dataclasses.replace(preset, intent_channels=0)
+
+
+def test_an_actor_with_window_codes_reads_its_episodes_window_code_and_learns_the_codes(tmp_path):
+    preset = dataclasses.replace(TINY, intent_channels=2, intent_source="window")
+    windows = procedural_style_data("happy", preset).windows[:, :preset.window_steps]
+    windows = windows - windows[:, :1]
+    episodes = sample_episodes(np.random.default_rng(1), preset, windows, 3)
+    assert episodes.intent is None and episodes.window is not None
+    np.testing.assert_array_equal(episodes.style.numpy(), windows[episodes.window.numpy()].astype(np.float32))
+    # the same seed draws the same episodes as an actor without an intent does
+    plain = sample_episodes(np.random.default_rng(1), TINY, windows, 3)
+    assert torch.equal(plain.content, episodes.content) and torch.equal(plain.style, episodes.style)
+
+    torch.manual_seed(0)
+    actor = Actor(dataclasses.replace(preset, intent_windows=len(windows))).eval()
+    generated = rollout(actor, preset, episodes)[0]
+    other = dataclasses.replace(episodes, window=(episodes.window + 1) % len(windows))  # other windows' codes
+    assert not torch.allclose(rollout(actor, preset, other)[0], generated)
+    generated.pow(2).mean().backward()
+    touched = actor.window_codes.grad.abs().sum(dim=1) > 0
+    assert set(np.flatnonzero(touched.numpy())) == set(episodes.window.tolist())  # only the episodes' codes
+
+    # trained: the policy file keeps one code per training window, and its online intent walks through them
+    result = train_backprop(_config(tmp_path, "codes", preset=preset), procedural_style_data("calm", preset),
+                            Autoencoder(channels=8))
+    loaded = load_policy(result.weights_path)
+    assert loaded.window_codes.shape == (len(procedural_style_data("calm", preset).windows), 2)
+    torch.testing.assert_close(loaded.window_codes, result.actor.window_codes)
+    online = OnlineStyleTransfer(loaded, window_steps=preset.window_steps)
+    assert isinstance(online._intent, WindowCodeSchedule)
+
+
+def test_window_codes_need_an_intent_and_one_copy_per_content():
+    with pytest.raises(ValueError, match="intent_source 'window' needs intent_channels"):
+        dataclasses.replace(TINY, intent_source="window")
+    with pytest.raises(ValueError, match="intent_source must be one of"):
+        dataclasses.replace(TINY, intent_channels=2, intent_source="noise")
+    with pytest.raises(ValueError, match="needs intent_windows"):
+        Actor(dataclasses.replace(TINY, intent_channels=2, intent_source="window"))
