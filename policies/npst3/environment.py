@@ -28,7 +28,14 @@ from policies.npst3.actions import (
 )
 from policies.npst3.autoencoder import Autoencoder
 from policies.npst3.content import thesis_content
-from policies.npst3.losses import LOSS_NAMES, LossForm, kinematic_target, reward, step_losses
+from policies.npst3.losses import (
+    LOSS_NAMES,
+    LossForm,
+    episode_kinematic_reference,
+    kinematic_target,
+    reward,
+    step_losses,
+)
 from policies.npst3.presets import Preset, offset_limits
 from policies.npst3.trajectories import pad
 
@@ -72,12 +79,17 @@ class StyleEpisode:
         self.loss_form = LossForm.of(preset)
         # samples of an episode's content: one window, or the whole sliding stream
         self.episode_samples = preset.episode_steps + 1 if self.sliding else preset.window_steps
-        self.kinematic_reference = kinematic_target(torch.as_tensor(style_windows, dtype=torch.float32),
-                                                     preset.kinematic_span)
+        self.pooled_kinematic_reference = kinematic_target(torch.as_tensor(style_windows, dtype=torch.float32),
+                                                           preset.kinematic_span)
         self.rng = np.random.default_rng(seed)
         self.content = np.zeros((preset.window_steps, 3))
         self.style = np.zeros((preset.window_steps, 3))
         self.generated = np.zeros((1, 3))
+
+    def kinematic_reference(self) -> torch.Tensor:
+        """What the kinematic term compares G with in this episode (preset field ``kinematic_reference``)."""
+        return episode_kinematic_reference(self.preset.kinematic_reference, self.pooled_kinematic_reference,
+                                           torch.as_tensor(self.style, dtype=torch.float32), self.preset.kinematic_span)
 
     def observation(self) -> tuple[np.ndarray, np.ndarray]:
         n = len(self.generated)
@@ -113,7 +125,7 @@ class StyleEpisode:
         content, generated, length = self._scored_windows(n)
         as_batch = lambda x: torch.as_tensor(pad(x, preset.window_steps), dtype=torch.float32)[None]  # noqa: E731
         losses = step_losses(self.loss_network, as_batch(content), as_batch(self.style), as_batch(generated),
-                             length, final=done, kinematic_reference=self.kinematic_reference,
+                             length, final=done, kinematic_reference=self.kinematic_reference(),
                              form=self.loss_form)
         value = float(reward(losses, preset.reward)[0])
         overflow = 0.0

@@ -153,6 +153,13 @@ def kinematic_target(style_windows: torch.Tensor, span: int = 1) -> torch.Tensor
     return target
 
 
+def episode_kinematic_reference(kinematic_reference: str, pooled: torch.Tensor, style_window: torch.Tensor,
+                                span: int) -> torch.Tensor:
+    """The kinematic target of one episode: ``pooled`` (:func:`kinematic_target` of every training window),
+    or with ``kinematic_reference`` "window" that of the episode's own (window_steps, 3) style window."""
+    return pooled if kinematic_reference == "pooled" else kinematic_target(style_window[None], span)
+
+
 def kinematic_loss(generated: torch.Tensor, length: int, target: torch.Tensor) -> torch.Tensor:
     """Squared log-scale distance of the mean and spread of G's speed, acceleration and jerk over its newest
     samples (up to ``target``'s span, (span, 3, 2) from :func:`kinematic_target`) from the demonstration's,

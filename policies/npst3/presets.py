@@ -135,6 +135,10 @@ class Preset:
     intent_windows: int = 0  # "window": the code table's rows; the trainer sets it to its style windows' count
     intent_hold_s: float = 0.0
     intent_blend_s: float = 5.0
+    # what the kinematic term compares G with: "pooled", the statistics of every training window together;
+    # "window", those of the episode's own style window. Pooled, a motion per window gains nothing over one
+    # motion for all (docs/experiments.md)
+    kinematic_reference: str = "pooled"
     # False: the actor is shown zeros for the Generated window, so its action depends on the content and the
     # intent only: its own motion cannot feed back through what it sees (not in the thesis, whose actor sees G)
     actor_reads_generated: bool = True
@@ -315,7 +319,7 @@ CHOICES: dict[str, tuple[str, ...]] = {
     "content_process": ("walk", "thesis"), "style_sampling": ("resample", "every_tenth"),
     "gram_orientation": ("channels", "time"), "velocity_loss": ("speed", "axis", "quantiles"),
     "loss_network": ("project", "thesis"), "weight_init": ("torch", "keras"), "trainer": ("td3", "backprop"),
-    "intent_source": ("process", "window"),
+    "intent_source": ("process", "window"), "kinematic_reference": ("pooled", "window"),
 }
 
 

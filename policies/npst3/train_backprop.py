@@ -37,7 +37,7 @@ from policies.npst3.content import thesis_content
 from policies.npst3.direct_optimization import WEIGHT_OF, EpisodeLosses
 from policies.npst3.environment import content_walk
 from policies.npst3.intent import intent_sequences
-from policies.npst3.losses import LOSS_NAMES, kinematic_target
+from policies.npst3.losses import LOSS_NAMES, episode_kinematic_reference, kinematic_target
 from policies.npst3.networks import Actor
 from policies.npst3.policy_file import save_policy
 from policies.npst3.presets import Preset, file_name_of, offset_limits
@@ -146,7 +146,9 @@ def episode_returns(loss_network: Autoencoder, preset: Preset, episodes: Episode
     """Each episode's return (B,), as StyleEpisode sums it, and the mean weighted total of each loss."""
     returns, totals = [], dict.fromkeys((*LOSS_NAMES, "overflow"), 0.0)
     for b in range(generated.shape[0]):
-        losses = EpisodeLosses(loss_network, episodes.content[b], episodes.style[b], preset, kinematic_reference)(
+        reference = episode_kinematic_reference(preset.kinematic_reference, kinematic_reference, episodes.style[b],
+                                                preset.kinematic_span)
+        losses = EpisodeLosses(loss_network, episodes.content[b], episodes.style[b], preset, reference)(
             generated[b], kinematic=preset.reward.kinematic > 0)
         weighted = {name: getattr(preset.reward, WEIGHT_OF[name]) * value.sum() for name, value in losses.items()}
         weighted["overflow"] = preset.reward.overflow * overflow[b].sum()

@@ -42,11 +42,13 @@ def _episode_of_environment(environment: StyleEpisode, episodes: EpisodeBatch, i
     environment.generated = episodes.start[index, None].double().numpy()
 
 
-@pytest.mark.parametrize("velocity_loss, action_mode", [("speed", "squashed_velocity"),
-                                                        ("quantiles", "squashed_velocity"),
-                                                        ("quantiles", "squashed_tempo")])
-def test_the_rollout_and_its_return_are_the_environments(velocity_loss, action_mode):
-    preset = dataclasses.replace(TINY, velocity_loss=velocity_loss, action_mode=action_mode)
+@pytest.mark.parametrize("velocity_loss, action_mode, kinematic_reference", [
+    ("speed", "squashed_velocity", "pooled"), ("quantiles", "squashed_velocity", "pooled"),
+    ("quantiles", "squashed_tempo", "pooled"), ("quantiles", "squashed_velocity", "window")])
+def test_the_rollout_and_its_return_are_the_environments(velocity_loss, action_mode, kinematic_reference):
+    preset = dataclasses.replace(TINY, velocity_loss=velocity_loss, action_mode=action_mode,
+                                 kinematic_reference=kinematic_reference,
+                                 reward=dataclasses.replace(TINY.reward, kinematic=1.0))
     torch.manual_seed(0)
     loss_network = Autoencoder(channels=8).eval()
     windows = procedural_style_data("happy", preset).windows[:, :preset.window_steps]
@@ -410,3 +412,25 @@ def test_window_codes_need_an_intent_and_one_copy_per_content():
         dataclasses.replace(TINY, intent_channels=2, intent_source="noise")
     with pytest.raises(ValueError, match="needs intent_windows"):
         Actor(dataclasses.replace(TINY, intent_channels=2, intent_source="window"))
+
+
+def test_a_per_window_kinematic_reference_scores_each_episode_against_its_own_window():
+    pooled_preset = dataclasses.replace(TINY, reward=dataclasses.replace(TINY.reward, kinematic=1.0))
+    window_preset = dataclasses.replace(pooled_preset, kinematic_reference="window")
+    windows = procedural_style_data("happy", TINY).windows[:, :TINY.window_steps]
+    windows = windows - windows[:, :1]
+    windows[1] *= 3.0  # a window three times as fast as the others
+    episodes = sample_episodes(np.random.default_rng(4), TINY, windows, 3)
+    episodes.style[:] = torch.as_tensor(windows[1])
+    pooled = kinematic_target(torch.as_tensor(windows, dtype=torch.float32), TINY.kinematic_span)
+    loss_network = Autoencoder(channels=8).eval().requires_grad_(False)
+    steps = torch.diff(episodes.style, dim=1)  # G repeats the fast window's steps over the whole episode
+    repeated = steps.repeat(1, TINY.episode_steps // steps.shape[1] + 1, 1)[:, :TINY.episode_steps]
+    generated = torch.cat([torch.zeros(3, 1, 3), torch.cumsum(repeated, dim=1)], dim=1)
+    totals = {p.kinematic_reference: episode_returns(loss_network, p, episodes, generated,
+                                                     torch.zeros(3, TINY.episode_steps), pooled)[1]["kinematic"]
+              for p in (pooled_preset, window_preset)}
+    # G moves as the fast window does: it meets that window's statistics, not the pool's
+    assert totals["window"] < 0.5 * totals["pooled"]
+    with pytest.raises(ValueError, match="kinematic_reference must be one of"):
+        dataclasses.replace(TINY, kinematic_reference="take")
