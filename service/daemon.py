@@ -264,4 +264,3 @@ def run_daemon(config: DaemonConfig, record_path: Path | None, viewer_url: str |
     if daemon.failure is not None:
         log.error("%s", daemon.failure)
     return daemon.exit_code
-
