@@ -85,11 +85,16 @@ class StyleEpisode:
         self.content = np.zeros((preset.window_steps, 3))
         self.style = np.zeros((preset.window_steps, 3))
         self.generated = np.zeros((1, 3))
+        self._reference_of: tuple[np.ndarray, torch.Tensor] | None = None  # (the style window, its reference)
 
     def kinematic_reference(self) -> torch.Tensor:
-        """What the kinematic term compares G with in this episode (preset field ``kinematic_reference``)."""
-        return episode_kinematic_reference(self.preset.kinematic_reference, self.pooled_kinematic_reference,
-                                           torch.as_tensor(self.style, dtype=torch.float32), self.preset.kinematic_span)
+        """What the kinematic term compares G with in this episode (preset field ``kinematic_reference``);
+        computed once per style window (about 2 ms), not at every step."""
+        if self._reference_of is None or self._reference_of[0] is not self.style:
+            self._reference_of = (self.style, episode_kinematic_reference(
+                self.preset.kinematic_reference, self.pooled_kinematic_reference,
+                torch.as_tensor(self.style, dtype=torch.float32), self.preset.kinematic_span))
+        return self._reference_of[1]
 
     def observation(self) -> tuple[np.ndarray, np.ndarray]:
         n = len(self.generated)

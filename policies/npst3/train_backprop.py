@@ -130,7 +130,9 @@ def rollout(actor: Actor, preset: Preset, episodes: EpisodeBatch) -> tuple[torch
     # an actor with window codes reads its episode's window's code at every step, learnt with the actor
     codes = None if actor.window_codes is None else actor.window_codes[episodes.window]
     for n in range(1, content.shape[1]):
-        intent = codes if codes is not None else None if episodes.intent is None else episodes.intent[:, n - 1]
+        intent = codes
+        if episodes.intent is not None:
+            intent = episodes.intent[:, n - 1]
         pre_tanh = actor.pre_tanh(*sliding_observation(content, generated, preset.window_steps), intent)
         action = scale_action(pre_tanh, actor.max_action_mm, preset.action_mode)
         point = next_generated_point(preset.action_mode, generated[-1], content[:, n], action, content[:, n - 1], limit)
