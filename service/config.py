@@ -25,6 +25,7 @@ from typing import Any, Literal
 import yaml
 
 from policies.cgda.config import CgdaConfig, IronModeConfig
+from policies.npst3.rest_fade import RestFadeConfig
 from service.config_schema import ConfigError, bounded, build
 from service.robots.teo import TeoConfig
 
@@ -208,6 +209,8 @@ class PolicyConfig:
     intent_seed: int = bounded(0, min=0, max=2**31 - 1)
     """Seed of the random intent a policy trained with one reads (policies/npst3/intent.py); each style its own
     stream, from this seed plus the style's place in ``styles``. Other policies ignore it."""
+    rest: RestFadeConfig = field(default_factory=RestFadeConfig)
+    """The style fades out while the operator holds still (policies/npst3/rest_fade.py)."""
 
 
 @dataclass
@@ -267,6 +270,8 @@ class DaemonConfig:
         if self.mode == "teleop":
             _check_panda(self)
             _check_placement(self.control)
+            if self.policy.rest.problem():
+                raise ConfigError(f"config section 'policy.rest': {self.policy.rest.problem()}")
 
 
 def _check_placement(control: ControlConfig) -> None:

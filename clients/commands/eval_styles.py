@@ -85,6 +85,9 @@ def register(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
     styles.add_argument("--validation", action="store_true",
                         help="on the validation shapes: choose between seeds or checkpoints there, report on the default")
     _add_path_argument(styles, "smoother")
+    styles.add_argument("--rest-fade", action="store_true",
+                        help="run the policies with the daemon's rest fade on (policy.rest.enabled: true; off by "
+                             "default, as in the daemon)")
     styles.add_argument("--sweep-path", choices=("ideal", "smoother", "daemon"), default="smoother",
                         help="the path for the lower strengths and the --policies seeds (default smoother)")
     styles.add_argument("--strengths", type=float, nargs="*", default=[0.25, 0.5, 0.75],
@@ -150,7 +153,7 @@ def run_eval_styles(args: argparse.Namespace) -> int:
         steps = args.steps if args.steps is not None else EVAL_STEPS
         settings = EvaluationSettings(steps=steps, path=args.path, sweep_path=args.sweep_path,
                                       strengths=tuple(args.strengths), validation=args.validation,
-                                      classifier=args.classifier, seed=args.seed)
+                                      classifier=args.classifier, seed=args.seed, rest_fade=args.rest_fade)
         if args.record is not None and args.record.suffix != ".rrd":
             raise ValueError(f"--record needs a .rrd file, got {args.record}")
         policies = load_style_policies(args.weights, list(args.styles))

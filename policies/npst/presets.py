@@ -120,8 +120,11 @@ FAST_CHANGES = {
 # A quarter of the content batch from the bank (half on the grid): more wins in both catch-ball NPST rows on
 # policy seeds 1-2 and NPST seeds 100-129; a batch from the bank alone or from the run alone won 3 and 4 of
 # the 60 fall runs (docs/experiments.md).
+# Four episodes of Algorithm 8 instead of the thesis' one (ours): one episode of content steps teaches G Content's
+# prevailing move, not where to stop; on 90 runs never used before (policy seeds 0-2, NPST seeds 200-229) four won
+# 80 / 77 against one's 69 / 37 (nervous / fall), L_content under the style's in both (docs/experiments.md).
 FAST_CATCH = THESIS_CATCH.replace(name="fast", training_epochs=1_000, lbfgs_step=0.02, npst_lr=0.02,
-                                  npst_bank_share=0.25, **FAST_CHANGES)
+                                  npst_bank_share=0.25, npst_episodes=4, **FAST_CHANGES)
 # On the grid the styles earn their reward on nearly every step, Content once, at the target: their
 # Q-values are about 1 / (1 - gamma) = 10 against Content's 0.2 at the start, and one episode of content
 # steps from G = S could not bring G's down to Content's scale, let alone to its 0.02 gaps between
@@ -135,7 +138,7 @@ FAST_GRID = THESIS_GRID.replace(name="fast", training_epochs=800, exploration_ep
     "double": True, "activation": "leaky_relu", "lbfgs_step": 0.03, "style_reward_scale": 0.1, "npst_lr": 0.05})
 # quick keeps the Algorithm 8 steps chosen with its own, less trained policies
 QUICK_CATCH = FAST_CATCH.replace(name="quick", training_epochs=300, exploration_epochs=30, npst_lr=0.01,
-                                 lbfgs_step=0.05, npst_bank_share=0.5)
+                                 lbfgs_step=0.05, npst_bank_share=0.5, npst_episodes=1)
 QUICK_GRID = FAST_GRID.replace(name="quick", training_epochs=225, exploration_epochs=30)
 
 PRESETS = {("thesis", "catch"): THESIS_CATCH, ("thesis", "grid"): THESIS_GRID,

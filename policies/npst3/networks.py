@@ -25,6 +25,8 @@ from policies.npst3.intent import intent_decay
 from policies.npst3.presets import Preset, offset_limits
 
 INPUT_FEATURES = ("positions", "kinematic")
+# the Generated window's "kinematic" features are its position, velocity and offset from the content, in that order
+VELOCITY_CHANNELS = slice(3, 6)
 
 
 def _velocity(window: torch.Tensor) -> torch.Tensor:
@@ -114,7 +116,7 @@ class _WindowNetwork(nn.Module):
 
     def trunk(self, content: torch.Tensor, generated: torch.Tensor,
               generated_seen: torch.Tensor | None = None) -> torch.Tensor:
-        """The encoded windows; ``generated_seen`` (1, 50, 1) multiplies the Generated window's features."""
+        """The encoded windows; ``generated_seen`` (1, 50, channels) multiplies the Generated window's features."""
         content_in, generated_in = self.inputs(content, generated)
         if generated_seen is not None:
             generated_in = generated_in * generated_seen
@@ -135,10 +137,12 @@ class Actor(_WindowNetwork):
         # which samples of the Generated window's features the actor sees (1) or is shown as zeros (0); None: all
         # of them, with nothing to multiply. Not saved with the weights: it follows from the preset
         seen = None
-        if not preset.actor_reads_generated or preset.actor_generated_recent:
-            seen = torch.zeros(1, preset.window_steps, 1)
+        if not (preset.actor_reads_generated and preset.actor_reads_generated_velocity) or preset.actor_generated_recent:
+            seen = torch.zeros(1, preset.window_steps, self.inputs.generated_channels)
             if preset.actor_reads_generated:
-                seen[:, -preset.actor_generated_recent:] = 1.0  # the newest samples are the last
+                seen[:, -preset.actor_generated_recent:] = 1.0  # the newest samples are the last (0: all of them)
+            if not preset.actor_reads_generated_velocity:
+                seen[:, :, VELOCITY_CHANNELS] = 0.0
         self.generated_seen: torch.Tensor | None
         self.register_buffer("generated_seen", seen, persistent=False)
         widths = (self.trunk_features + self.intent_channels, *preset.actor_hidden)

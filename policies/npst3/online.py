@@ -22,6 +22,8 @@ target among them, exactly as in training, and its offset from the operator carr
 step. G is the commanded points here, not the measured robot: the policy's offset is its own state,
 so the smoother's lag does not feed back into it (the daemon's smoother and safety layer bring the
 robot to the commanded points).
+
+Every policy's target is then faded towards the operator's while the operator holds still (rest_fade.py).
 """
 
 from __future__ import annotations
@@ -39,6 +41,7 @@ from policies.npst3.intent import online_intent
 from policies.npst3.losses import LOSS_NAMES, LossForm, kinematic_target, step_losses
 from policies.npst3.networks import Actor
 from policies.npst3.policy_file import PolicyFileError, load_policy
+from policies.npst3.rest_fade import RestFade, RestFadeConfig
 from policies.npst3.trajectories import pad
 
 __all__ = ["OnlineStyleTransfer", "load_style_policies", "blend", "inference_copy", "PolicyFileError"]
@@ -107,7 +110,8 @@ class OnlineStyleTransfer:
 
     def __init__(self, policy: Actor, window_steps: int = 50, robot_threshold_mm: float = 300.0,
                  loss_network: Autoencoder | None = None, style_window_mm: np.ndarray | None = None,
-                 anchor_steps: int | None = None, intent_seed: int = 0) -> None:
+                 anchor_steps: int | None = None, intent_seed: int = 0, rest: RestFadeConfig | None = None,
+                 rate_hz: float = 10.0) -> None:
         if window_steps < 2:
             raise ValueError(f"window_steps must be at least 2, got {window_steps}")
         self.policy = policy.eval()
@@ -144,6 +148,7 @@ class OnlineStyleTransfer:
         if channels and not self.sliding:
             raise ValueError("an actor with an intent input runs on sliding windows only")
         self._intent = online_intent(policy, intent_seed)
+        self.rest = RestFade(rest or RestFadeConfig(), rate_hz)  # the style fades while the operator holds still
 
     # -- logging views
     @property
@@ -181,6 +186,7 @@ class OnlineStyleTransfer:
         self.last_action_mm = np.zeros(3)
         if self._intent is not None:
             self._intent.reset()
+        self.rest.reset(operator_mm)
 
     def _start_window(self, robot_mm: np.ndarray) -> None:
         self._content_start = self._previous_operator.copy()
@@ -203,8 +209,13 @@ class OnlineStyleTransfer:
         """The styled target position (m, base frame) for the next 0.1 s."""
         operator_mm = np.asarray(operator_pos_m, dtype=np.float64) * 1000.0
         robot_mm = np.asarray(robot_pos_m, dtype=np.float64) * 1000.0
-        if self.sliding:
-            return self._sliding_step(operator_mm) / 1000.0
+        self.rest.step(operator_mm)
+        styled_mm = self._sliding_step(operator_mm) if self.sliding else self._window_step(operator_mm, robot_mm)
+        return self.rest.apply(operator_mm, styled_mm) / 1000.0
+
+    def _window_step(self, operator_mm: np.ndarray, robot_mm: np.ndarray) -> np.ndarray:
+        """The next target (mm) of a policy on 5 s windows; the robot it measured closes the loop (a faded
+        target included)."""
         window_full = len(self._generated) >= self.window_steps
         content_left_rt = np.max(np.abs(self._content[-1])) > self.robot_threshold_mm
         if self._start_pending or window_full or content_left_rt:
@@ -226,8 +237,7 @@ class OnlineStyleTransfer:
         self._generated = np.vstack([self._generated, next_point])
         self._steps_in_window += 1
         self._last_losses = None
-        target_mm = self._generated_start + next_point - self._removed(self._steps_in_window)
-        return target_mm / 1000.0
+        return self._generated_start + next_point - self._removed(self._steps_in_window)
 
     def _sliding_step(self, operator_mm: np.ndarray) -> np.ndarray:
         """The next commanded point (mm) of a sliding-window policy; see the module docstring."""

@@ -146,6 +146,10 @@ class Preset:
     # newest k samples only, the rest as zeros: where it stands and how it moves now, not the history of its own
     # motion that a cycle feeds back on; 0: the whole window (with actor_reads_generated)
     actor_generated_recent: int = 0
+    # False: G's velocity channels are shown as zeros too. With actor_generated_recent=1 the actor then sees where it
+    # stands relative to the operator but not how it moves: the closed loop has no velocity state of its own, so it
+    # cannot swing back and forth along one line (needs input_features "kinematic", whose channels it masks)
+    actor_reads_generated_velocity: bool = True
     # -- backprop trainer: times the energy distance between the batch's Generated windows (the last one of each
     # episode and every distribution_every samples before it) and as many demonstration windows, described by
     # their sorted speeds (window_distribution.py); 0: off
@@ -263,6 +267,10 @@ class Preset:
             raise ValueError(f"preset field actor_generated_recent must be within [0, window_steps {self.window_steps}] "
                              f"and needs actor_reads_generated, got {self.actor_generated_recent} with "
                              f"actor_reads_generated={self.actor_reads_generated}")
+        if not self.actor_reads_generated_velocity and (self.input_features != "kinematic"
+                                                        or not self.actor_reads_generated):
+            raise ValueError("preset field actor_reads_generated_velocity=false needs input_features 'kinematic' (the "
+                             "only inputs with a velocity channel) and actor_reads_generated")
         if self.distribution_short_steps and not (2 <= self.distribution_short_steps <= self.window_steps
                                                   and self.distribution_weight):
             raise ValueError(f"preset field distribution_short_steps must be 0 or within [2, window_steps "

@@ -38,6 +38,7 @@ POLICY_STEP_MS = "metrics/timing/policy_step_ms"  # one row per style policy ste
 ACCEPTED = "metrics/counters/accepted"
 REJECTED = "metrics/counters/rejected"
 STYLE_STRENGTH = "metrics/style/strength"
+STYLE_REST_FACTOR = "metrics/style/rest_factor"  # one row per policy step: 1 whole, 0 faded out at rest
 POLICY_WINDOW_CONTENT = "policy/window/content"
 POLICY_WINDOW_GENERATED = "policy/window/generated"
 
@@ -138,6 +139,7 @@ class TeleopRecording:
         for name, value in step.losses.items():
             recorder.scalar(style_loss(name), value)
         recorder.scalar(POLICY_STEP_MS, step.compute_ms)
+        recorder.scalar(STYLE_REST_FACTOR, step.rest_factor)
         recorder.log(POLICY_WINDOW_CONTENT, rr.LineStrips3D([np.asarray(step.content_window) / 1000.0],
                                                             colors=[(255, 140, 0)]))
         recorder.log(POLICY_WINDOW_GENERATED, rr.LineStrips3D([np.asarray(step.generated_window) / 1000.0],

@@ -38,6 +38,7 @@ class StepReply:
     target: np.ndarray  # the styled target, m
     content: np.ndarray  # the window the policy saw (mm), for the recording
     generated: np.ndarray  # the window it generated (mm)
+    rest_factor: float = 1.0  # how much of the style is left while the operator holds still (rest_fade.py)
 
 
 @dataclass(frozen=True)

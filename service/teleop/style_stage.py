@@ -62,6 +62,7 @@ class PolicyStep:
     content_window: np.ndarray
     generated_window: np.ndarray
     compute_ms: float
+    rest_factor: float = 1.0  # how much of the style was left (the operator holding still fades it)
 
 
 class PolicyStage:
@@ -225,7 +226,7 @@ class PolicyStage:
             self.steps += 1
             compute_ms = (time.perf_counter() - started) * 1e3
             self.latest_step = PolicyStep(snapshot.sim_time, style, target, self._losses_of(worker, reply, style),
-                                          reply.content, reply.generated, compute_ms)
+                                          reply.content, reply.generated, compute_ms, reply.rest_factor)
 
     def _losses_of(self, worker: PolicyWorker, reply: StepReply, style: str) -> dict[str, float]:
         """The losses the worker sends after ``reply`` (the target is already in use); {} when they fail."""

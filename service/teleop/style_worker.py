@@ -32,7 +32,8 @@ def serve(conn, weights_dir: str, styles: list[str], config: PolicyConfig) -> No
         try:  # the runner too: building it traces the actor (a second or so), which must not delay a step
             policy = load_style_policies(Path(weights_dir), [style])[style]
             runners[style] = OnlineStyleTransfer(policy, window_steps=window_steps,
-                                                 intent_seed=config.intent_seed + index)
+                                                 intent_seed=config.intent_seed + index, rest=config.rest,
+                                                 rate_hz=config.rate_hz)
         except Exception as error:  # noqa: BLE001 - reported to the daemon, which carries on without it
             problems.append(f"style {style!r} not loaded: {error}")
     conn.send(Ready(list(runners), problems))
@@ -49,7 +50,7 @@ def serve(conn, weights_dir: str, styles: list[str], config: PolicyConfig) -> No
                 runner.reset(request.operator, request.robot)
             target = runner.step(request.operator, request.robot)
             conn.send(StepReply(request.request_id, target, runner.window_content.copy(),
-                                runner.window_generated.copy()))
+                                runner.window_generated.copy(), runner.rest.factor))
             conn.send(StepLosses(request.request_id, dict(runner.last_losses)))
         except Exception as error:  # noqa: BLE001 - a failing step must not kill the worker
             conn.send(StepFailed(request.request_id, repr(error), traceback.format_exc(limit=TRACEBACK_FRAMES)))

@@ -157,3 +157,25 @@ def test_review_refuses_a_recording_of_an_unknown_mode(tmp_path):
     recorder.close()
     with pytest.raises(ValueError, match="unknown mode 'dance'"):
         summarise(path)
+
+
+def test_policy_steps_record_their_losses_time_and_how_much_of_the_style_was_left(tmp_path):
+    import numpy as np
+
+    from service.teleop.recording import POLICY_STEP_MS, STYLE_REST_FACTOR
+    from service.teleop.style_stage import PolicyStep
+
+    path = tmp_path / "steps.rrd"
+    schema = TeleopRecording(build_loop().robot.link_geometry(), Workspace(), 50.0)
+    recorder = Recorder(RecordingConfig(), path, None, teleop_blueprint(5.0), schema.log_static)
+    recorder.start()
+    for i, factor in enumerate((1.0, 0.9, 0.8)):
+        window = np.zeros((3, 3))
+        schema.policy_step(recorder, PolicyStep(0.1 * (i + 1), "happy", np.zeros(3), {"content": 0.5}, window, window,
+                                                2.0 + i, factor))
+    recorder.close()
+    verify(path)
+    recording = read_recording(path)
+    assert list(recording.values(STYLE_REST_FACTOR)) == pytest.approx([1.0, 0.9, 0.8])
+    assert list(recording.values(POLICY_STEP_MS)) == pytest.approx([2.0, 3.0, 4.0])
+    assert summarise(path)["policy_steps"] == 3

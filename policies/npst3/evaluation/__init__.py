@@ -12,7 +12,8 @@
 - ``rollout``: a policy or control driven online (ideal tracking, smoother, or the daemon's whole path)
 - ``motion_targets``: continuity, frozen and pinned shares, speed and acceleration distances, smoothness
 - ``evaluate`` / ``report``: ``npst eval styles`` and its text; ``selection``: ``npst eval select``;
-  ``gate``: ``npst eval gate``; ``intent_use``: whether an actor reads its intent input
+  ``gate``: ``npst eval gate``; ``intent_use``: whether an actor reads its intent input; ``operator_use``: whether
+  a style's offset follows the operator
 - ``seeds`` / ``recording`` / ``reward_share``: several files per style, the Rerun recording, the
   return as a share of the reward's direct optimum
 """

@@ -25,12 +25,14 @@ from policies.npst3.evaluation.controls import CONTROL_NAMES, make_control, offs
 from policies.npst3.evaluation.intent_use import IntentUse, intent_use
 from policies.npst3.evaluation.judges import FittedJudges, fit_judges
 from policies.npst3.evaluation.motion_targets import MotionFigures, RunFigures, limit_per_step, pool, run_figures
+from policies.npst3.evaluation.operator_use import OperatorUse, operator_use
 from policies.npst3.evaluation.parameters import JUDGE_PARAMETERS, JudgeParameters
 from policies.npst3.evaluation.rollout import MODES, Rollout, Stepper, roll_out
 from policies.npst3.evaluation.shapes import EVAL_STEPS, evaluation_shapes, validation_shapes
 from policies.npst3.losses import style_loss
 from policies.npst3.networks import Actor
 from policies.npst3.online import OnlineStyleTransfer
+from policies.npst3.rest_fade import RestFadeConfig
 from policies.npst3.style_data import StyleData
 from policies.npst3.trajectories import cut_windows
 
@@ -47,6 +49,11 @@ class EvaluationSettings:
     validation: bool = False  # on the validation shapes (for choosing) instead of the evaluation shapes
     classifier: bool = False  # also fit the kinematic classifier, a diagnostic (about half a minute)
     seed: int = 0  # the classifier's first seed
+    rest_fade: bool = False  # run the policies with the daemon's rest fade on (policies/npst3/rest_fade.py)
+
+    @property
+    def rest(self) -> RestFadeConfig:
+        return RestFadeConfig(enabled=self.rest_fade)
 
     def __post_init__(self) -> None:
         if self.steps < WINDOW:
@@ -87,8 +94,9 @@ def run_shapes(make_stepper: Callable[[int], Stepper], shapes: dict[str, np.ndar
     return ShapeRuns(rollouts, runs, np.concatenate(windows))
 
 
-def policy_runs(policy: Actor, shapes: dict[str, np.ndarray], path: str, strength: float = 1.0) -> ShapeRuns:
-    return run_shapes(lambda _: OnlineStyleTransfer(policy), shapes, path, strength, policy)
+def policy_runs(policy: Actor, shapes: dict[str, np.ndarray], path: str, strength: float = 1.0,
+                rest: RestFadeConfig | None = None) -> ShapeRuns:
+    return run_shapes(lambda _: OnlineStyleTransfer(policy, rest=rest), shapes, path, strength, policy)
 
 
 def velocity_profile_distance(windows_a: np.ndarray, windows_b: np.ndarray) -> float:
@@ -180,6 +188,7 @@ class StyleEvaluation:
     runs: dict[str, ShapeRuns] = field(default_factory=dict)  # per style, the policies' runs (strength 1)
     intent_use: dict[str, IntentUse] = field(default_factory=dict)  # the styles whose actor reads an intent
     judge_parameters: JudgeParameters = JUDGE_PARAMETERS  # what the judges were fitted with
+    operator_use: dict[str, OperatorUse] = field(default_factory=dict)  # whether each style's offset follows the operator
 
     def to_dict(self) -> dict:
         listed = lambda matrices: {k: v.tolist() for k, v in matrices.items()}  # noqa: E731
@@ -226,9 +235,10 @@ def judge_runs(runs: dict[str, ShapeRuns], style_data: dict[str, StyleData],
 
 
 def judge_policies(policies: dict[str, Actor], style_data: dict[str, StyleData], judges: FittedJudges,
-                   shapes: dict[str, np.ndarray], path: str,
-                   strength: float = 1.0) -> tuple[dict[str, ShapeRuns], dict[str, np.ndarray], dict[str, MotionFigures]]:
-    runs = {style: policy_runs(policy, shapes, path, strength) for style, policy in policies.items()}
+                   shapes: dict[str, np.ndarray], path: str, strength: float = 1.0,
+                   rest: RestFadeConfig | None = None) -> tuple[dict[str, ShapeRuns], dict[str, np.ndarray],
+                                                                dict[str, MotionFigures]]:
+    runs = {style: policy_runs(policy, shapes, path, strength, rest) for style, policy in policies.items()}
     return (runs, *judge_runs(runs, style_data, judges))
 
 
@@ -241,12 +251,12 @@ def evaluate_styles(policies: dict[str, Actor], style_data: dict[str, StyleData]
         raise ValueError(f"no demonstration for style(s) {', '.join(missing)}")
     judges = judges or fit_judges({s: d.windows for s, d in style_data.items()})
     shapes = settings.shapes()
-    runs, confusions, motion = judge_policies(policies, style_data, judges, shapes, settings.path)
+    runs, confusions, motion = judge_policies(policies, style_data, judges, shapes, settings.path, rest=settings.rest)
     controls = control_confusions(policies, judges, shapes, settings.path)
     strengths = []
     for strength in settings.strengths:
         if strength != 1.0:
-            _, c, m = judge_policies(policies, style_data, judges, shapes, settings.sweep_path, strength)
+            _, c, m = judge_policies(policies, style_data, judges, shapes, settings.sweep_path, strength, settings.rest)
             strengths.append(StrengthResult(strength, settings.sweep_path, c, m))
     figures = {s: figures_of(s, runs[s], list(shapes), style_data[s].windows, loss_network) for s in styles}
     operator_windows = np.concatenate([cut_windows(op, WINDOW, WINDOW) for op in shapes.values()])
@@ -266,7 +276,9 @@ def evaluate_styles(policies: dict[str, Actor], style_data: dict[str, StyleData]
         confusion = confusion_matrix(np.concatenate(true), np.concatenate(predicted), len(styles))
         operator_labels = np.bincount(classifier.predict(operator_windows), minlength=len(styles))
         baseline_confusion = np.tile(operator_labels, (len(styles), 1))
-    intent = {s: intent_use(policies[s], runs[s].rollouts, WINDOW) for s in styles}
+    intent = {s: intent_use(policies[s], runs[s].rollouts, WINDOW, settings.rest) for s in styles}
+    operator = {s: operator_use(runs[s].rollouts, WINDOW) for s in styles}
     return StyleEvaluation(styles, judges.styles, settings, list(shapes), judges.held_out, confusions, controls, motion,
                            strengths, figures, baseline, confusion, baseline_confusion, held_out_accuracy, runs,
-                           {s: use for s, use in intent.items() if use is not None}, judges.parameters)
+                           {s: use for s, use in intent.items() if use is not None}, judges.parameters,
+                           {s: use for s, use in operator.items() if use is not None})

@@ -16,6 +16,7 @@ import numpy as np
 from policies.npst3.evaluation.rollout import Rollout, roll_out
 from policies.npst3.networks import Actor
 from policies.npst3.online import OnlineStyleTransfer
+from policies.npst3.rest_fade import RestFadeConfig
 
 OTHER_INTENT_SEED = 1
 
@@ -26,14 +27,16 @@ class IntentUse:
     offset_sd_mm: float  # of the first run's offset from the operator, mean over shapes
 
 
-def intent_use(policy: Actor, runs: list[Rollout], skip_steps: int) -> IntentUse | None:
-    """``runs``: the policy's rollouts at strength 1 under the default intent; None for a policy without an
-    intent input."""
+def intent_use(policy: Actor, runs: list[Rollout], skip_steps: int,
+               rest: RestFadeConfig | None = None) -> IntentUse | None:
+    """``runs``: the policy's rollouts at strength 1 under the default intent (and ``rest``, the runs' rest
+    fade); None for a policy without an intent input."""
     if not getattr(policy, "intent_channels", 0):
         return None
     differences, offsets = [], []
     for run in runs:
-        again = roll_out(OnlineStyleTransfer(policy, intent_seed=OTHER_INTENT_SEED), run.operator_mm, run.mode)
+        again = roll_out(OnlineStyleTransfer(policy, intent_seed=OTHER_INTENT_SEED, rest=rest), run.operator_mm,
+                         run.mode)
         differences.append(float(np.std(run.targets_mm[skip_steps:] - again.targets_mm[skip_steps:])))
         offsets.append(float(np.std(run.targets_mm[skip_steps:] - run.operator_mm[skip_steps:])))
     return IntentUse(float(np.mean(differences)), float(np.mean(offsets)))

@@ -150,6 +150,10 @@ def format_diagnostics(evaluation: StyleEvaluation) -> str:
                      "the operator; 0: the intent is ignored): "
                      + ", ".join(f"{s} {u.difference_sd_mm:.1f}/{u.offset_sd_mm:.1f} mm"
                                  for s, u in evaluation.intent_use.items()))
+    if evaluation.operator_use:
+        lines.append("operator use (the offsets' correlation between shapes under one intent, mean over pairs (lowest); "
+                     "near 1: the same offset whatever the operator does): "
+                     + ", ".join(f"{s} {u.correlation:.2f} ({u.lowest:.2f})" for s, u in evaluation.operator_use.items()))
     if evaluation.confusion is not None:
         assert evaluation.baseline_confusion is not None  # the evaluation computes both or neither
         lines.append(f"kinematic classifier (a diagnostic: it reads the statistics the cpu reward reads), held out "

@@ -115,3 +115,23 @@ def test_an_actor_that_reads_the_newest_samples_of_g_ignores_its_older_motion_on
                 {"actor_generated_recent": 2, "actor_reads_generated": False}):
         with pytest.raises(ValueError, match="actor_generated_recent"):
             dataclasses.replace(CPU, **bad)
+
+
+def test_an_actor_that_does_not_read_g_s_velocity_reads_where_g_stands_only():
+    torch.manual_seed(0)
+    content, generated = torch.randn(2, 50, 3) * 10, torch.randn(2, 50, 3) * 10
+    moved_before = generated.clone()
+    moved_before[:, -2] += 7.0  # the newest sample kept, the velocity into it changed
+    newest = generated.clone()
+    newest[:, -1] += 5.0
+    preset = dataclasses.replace(CPU, actor_generated_recent=1, actor_reads_generated_velocity=False)
+    sighted = Actor(dataclasses.replace(CPU, actor_generated_recent=1)).eval()
+    offset_only = Actor(preset).eval()
+    offset_only.load_state_dict(sighted.state_dict())
+    with torch.no_grad():
+        assert not torch.allclose(sighted(content, generated), sighted(content, moved_before))
+        assert torch.equal(offset_only(content, generated), offset_only(content, moved_before))
+        assert not torch.allclose(offset_only(content, generated), offset_only(content, newest))
+    for bad in ({"input_features": "positions"}, {"actor_reads_generated": False, "actor_generated_recent": 0}):
+        with pytest.raises(ValueError, match="actor_reads_generated_velocity"):
+            dataclasses.replace(CPU, actor_reads_generated_velocity=False, **bad)

@@ -178,3 +178,24 @@ def test_the_worker_runs_an_intent_policy_on_the_configured_seed(tmp_path):
     first, again, other = (_worker_targets(tmp_path, seed) for seed in (3, 3, 4))
     np.testing.assert_allclose(first, again)
     assert np.abs(first - other).max() > 1e-5
+
+
+@pytest.mark.skipif(not (WEIGHTS / "happy.pt").exists(), reason="no shipped style weights in policies/weights")
+@pytest.mark.parametrize("enabled", [True, False])
+def test_the_worker_fades_the_style_out_on_a_still_operator_as_configured(enabled):
+    from policies.npst3.rest_fade import RestFadeConfig
+
+    config = PolicyConfig(styles=["happy"], weights_dir=str(WEIGHTS), rest=RestFadeConfig(enabled=enabled))
+    stage = PolicyStage(config, EventQueue())
+    stage.start(lambda: None)
+    operator = [0.5, 0.05, 0.45]
+    try:
+        replies = [stage._worker.step("happy", operator, operator, i == 0, timeout=10.0) for i in range(25)]
+    finally:
+        stage.stop()
+    assert all(isinstance(r, StepReply) for r in replies)
+    offsets = [np.linalg.norm(np.asarray(r.target) - operator) for r in replies]
+    if enabled:  # 1 s of fade, the operator still from the start
+        assert max(offsets[12:]) < 1e-9 and replies[-1].rest_factor == 0.0
+    else:  # the shipped happy keeps moving around a still operator
+        assert min(offsets[12:]) > 1e-3 and {r.rest_factor for r in replies} == {1.0}
