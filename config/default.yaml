@@ -100,7 +100,7 @@ policy:
   worker_stop_timeout_s: 5.0        # longest wait at shutdown for the policy thread, then the worker process
   intent_seed: 0                    # seed of the random intent of policies trained with one (plus each style's index)
   rest:                             # the style fades out while the operator holds still, back in when it moves
-    enabled: false                  # off by default (README: "At rest the style fades out"); true: on
+    enabled: false                  # off by default (README: "At rest the style can fade out"); true: on
     still_mm_s: 2.0                 # operator mean speed at or below which the style is gone
     moving_mm_s: 10.0               # ... at or above which it is whole (linear between)
     window_s: 0.5                   # the operator's speed is its mean over this long

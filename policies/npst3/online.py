@@ -23,7 +23,8 @@ step. G is the commanded points here, not the measured robot: the policy's offse
 so the smoother's lag does not feed back into it (the daemon's smoother and safety layer bring the
 robot to the commanded points).
 
-Every policy's target is then faded towards the operator's while the operator holds still (rest_fade.py).
+With a rest fade enabled (``rest``; the daemon's ``policy.rest``) every policy's target is then faded towards
+the operator's while the operator holds still (rest_fade.py).
 """
 
 from __future__ import annotations

@@ -8,8 +8,9 @@ styled target's offset from the operator is multiplied by a factor ``m`` in [0, 
     goal  = 0 at speed <= still_mm_s, 1 at speed >= moving_mm_s, linear between
     m     = goal, approached by at most dt / fade_s per step (no jump, whatever the operator does)
 
-``m`` starts at 1, so a moving operator sees the policy exactly as without the fade. Only the output is
-faded: the policy's own windows and offset run on, so the style returns where it would have been.
+``m`` starts at 1 (at a reset: a new style, or a fresh window), so a moving operator sees the policy exactly
+as without the fade, and a still one sees the style for up to ``window_s + fade_s`` before it is gone. Only
+the output is faded: the policy's own windows and offset run on, so the style returns where it would have been.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ class RestFadeConfig:
     """When the operator counts as still, and how fast the style fades (``policy.rest`` in the daemon's config)."""
 
     enabled: bool = False
-    """Off by default: the rule for turning it on failed (README, "At rest the style fades out")."""
+    """Off by default: the rule for turning it on failed (README, "At rest the style can fade out")."""
     still_mm_s: float = bounded(2.0, min=0.0, max=1e4)
     """At or below this mean operator speed the style fades out completely."""
     moving_mm_s: float = bounded(10.0, min=0.0, max=1e4)
