@@ -4,8 +4,8 @@ The evaluation runs each style on several shapes under one intent seed. A style 
 to the operator's motion draws the same offset (styled target minus operator) on every shape, whatever the
 operator does; a style that works on the operator's motion draws a different one on each. For every pair of
 shapes the two offset series (after ``skip_steps``, the first window, each centred) are correlated over time
-and the three axes together; the figure is the mean over the pairs. Near 1: the offset ignores the operator;
-near 0: it follows what the operator does (or the intent, which is the same on every shape).
+and the three axes together; the figure is the mean over the pairs. Near 1: the offset ignores the operator.
+A low figure is not proof of the opposite: one cycle in another phase on each shape reads low too.
 """
 
 from __future__ import annotations
