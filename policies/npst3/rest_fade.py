@@ -65,11 +65,13 @@ class RestFade:
 
     def step(self, operator_mm: np.ndarray) -> float:
         """``m`` after the operator's new target (mm)."""
+        if not self.config.enabled:
+            return self.factor
         operator_mm = np.asarray(operator_mm, dtype=np.float64)
         if self._previous is not None:
             self._steps.append(float(np.linalg.norm(operator_mm - self._previous)) / self.dt)
         self._previous = operator_mm.copy()
-        if not self.config.enabled or not self._steps:
+        if not self._steps:
             return self.factor
         speed = sum(self._steps) / len(self._steps)
         still, moving = self.config.still_mm_s, self.config.moving_mm_s

@@ -95,7 +95,7 @@ def sample_episodes(rng: np.random.Generator, preset: Preset, style_windows: np.
     style = style_windows[window]
     bound = preset.initial_offset_mm
     start = rng.uniform(-bound, bound, (distinct, 3)) if bound > 0 else np.zeros((distinct, 3))
-    content, style, start = (np.repeat(x, preset.intent_repeats, axis=0) for x in (content, style, start))
+    content, style, start, window = (np.repeat(x, preset.intent_repeats, axis=0) for x in (content, style, start, window))
     as_tensor = lambda x: torch.as_tensor(x, dtype=torch.float32)  # noqa: E731
     # drawn last, so that a preset without an intent draws exactly the episodes it drew before there was one
     reads_process = bool(preset.intent_channels) and preset.intent_source == "process"
@@ -130,9 +130,7 @@ def rollout(actor: Actor, preset: Preset, episodes: EpisodeBatch) -> tuple[torch
     # an actor with window codes reads its episode's window's code at every step, learnt with the actor
     codes = None if actor.window_codes is None else actor.window_codes[episodes.window]
     for n in range(1, content.shape[1]):
-        intent = codes
-        if episodes.intent is not None:
-            intent = episodes.intent[:, n - 1]
+        intent = codes if episodes.intent is None else episodes.intent[:, n - 1]
         pre_tanh = actor.pre_tanh(*sliding_observation(content, generated, preset.window_steps), intent)
         action = scale_action(pre_tanh, actor.max_action_mm, preset.action_mode)
         point = next_generated_point(preset.action_mode, generated[-1], content[:, n], action, content[:, n - 1], limit)
