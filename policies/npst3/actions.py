@@ -15,6 +15,11 @@ Action modes:
   a smooth squash: near zero an action moves the offset by itself, near the limit by less and less,
   and with no action the offset relaxes towards the operator. Holding an offset near L costs a
   steady push, and the largest offset a bounded action can hold is below L (:func:`held_offset_mm`).
+
+In the offset modes ``offset_leak_time_s`` (finite) also decays the offset before the action is added:
+G[t] - C[t] becomes λ·(G[t] - C[t]), λ = exp(-1 / (rate_hz · leak time)). The offset is then a leaky
+sum of the actions, so an actor that does not see its own motion (``actor_reads_generated`` false)
+still returns to the operator by itself instead of wandering off.
 """
 
 from __future__ import annotations
@@ -55,10 +60,18 @@ def scale_action(pre_tanh: torch.Tensor, max_action: float, action_mode: str) ->
     return torch.cat([bounded[:, :3] * max_action, bounded[:, 3:]], dim=1)
 
 
-def unlimited_offset(generated_last: Array, content_next: Array, action: Array, content_last: Array) -> Array:
-    """An offset mode's G[t] - C[t] + a, plus p·(C[t+1] - C[t]) for an action of four elements (the tempo p
-    last): the next offset before its limit."""
-    offset = generated_last - content_last + action[..., :3]
+def offset_leak(preset: Preset) -> float:
+    """λ: the share of the offset left one step later before the action is added (1: no leak)."""
+    if math.isinf(preset.offset_leak_time_s):
+        return 1.0
+    return math.exp(-1.0 / (preset.rate_hz * preset.offset_leak_time_s))
+
+
+def unlimited_offset(generated_last: Array, content_next: Array, action: Array, content_last: Array,
+                     leak: float = 1.0) -> Array:
+    """An offset mode's λ·(G[t] - C[t]) + a, plus p·(C[t+1] - C[t]) for an action of four elements (the tempo
+    p last): the next offset before its limit."""
+    offset = leak * (generated_last - content_last) + action[..., :3]
     if action.shape[-1] == 4:
         offset = offset + action[..., 3:] * (content_next - content_last)
     return offset
@@ -84,8 +97,8 @@ def held_offset_mm(limit_mm: float, action_mm: float) -> float:
 
 def next_generated_point(action_mode: str, generated_last: Array, content_next: Array,
                          action_mm: Array, content_last: Array | None = None,
-                         offset_limit_mm: float = float("inf")) -> Array:
-    """G[t+1] from G[t], C[t+1], the action and (offset modes) C[t]; see the module docstring. Numpy arrays
+                         offset_limit_mm: float = float("inf"), leak: float = 1.0) -> Array:
+    """G[t+1] from G[t], C[t+1], the action and (offset modes) C[t] and λ; see the module docstring. Numpy arrays
     or torch tensors (then batched over the first dimension, and differentiable but for the clip's walls)."""
     if action_mode == "velocity":
         return generated_last + action_mm
@@ -94,7 +107,7 @@ def next_generated_point(action_mode: str, generated_last: Array, content_next: 
     if action_mode in OFFSET_MODES:
         if content_last is None:
             raise ValueError(f"action_mode {action_mode!r} needs content_last")
-        unlimited = unlimited_offset(generated_last, content_next, action_mm, content_last)
+        unlimited = unlimited_offset(generated_last, content_next, action_mm, content_last, leak)
         if action_mode == "content_velocity":
             if isinstance(unlimited, torch.Tensor):
                 return content_next + unlimited.clamp(-offset_limit_mm, offset_limit_mm)
@@ -110,6 +123,9 @@ def check_modes(preset: Preset) -> None:
     if preset.action_mode in TEMPO_MODES and preset.trainer != "backprop":
         raise ValueError(f"action_mode {preset.action_mode!r} needs trainer 'backprop': TD3's critic, replay "
                          "buffer and exploration noise take three-dimensional actions")
+    if not math.isinf(preset.offset_leak_time_s) and preset.action_mode not in OFFSET_MODES:
+        raise ValueError(f"offset_leak_time_s needs an offset action mode ({', '.join(OFFSET_MODES)}), "
+                         f"got {preset.action_mode!r}")
     if preset.window_mode not in WINDOW_MODES:
         raise ValueError(f"window_mode must be one of {', '.join(WINDOW_MODES)}, got {preset.window_mode!r}")
     if preset.window_mode == "sliding":

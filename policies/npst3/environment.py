@@ -23,6 +23,7 @@ from policies.npst3.actions import (
     check_modes,
     max_action_mm,
     next_generated_point,
+    offset_leak,
     sliding_window,
     unlimited_offset,
 )
@@ -76,6 +77,7 @@ class StyleEpisode:
         self.loss_network = loss_network.eval()
         self.style_windows = style_windows
         self.offset_limits_mm = offset_limits(preset)
+        self.offset_leak = offset_leak(preset)
         self.loss_form = LossForm.of(preset)
         # samples of an episode's content: one window, or the whole sliding stream
         self.episode_samples = preset.episode_steps + 1 if self.sliding else preset.window_steps
@@ -124,7 +126,7 @@ class StyleEpisode:
         n = len(self.generated) + 1
         limit_index = min(n, preset.window_steps) - 1  # a sliding window's newest sample is its last
         point = next_generated_point(preset.action_mode, self.generated[-1], self.content[n - 1], action,
-                                     self.content[n - 2], self.offset_limits_mm[limit_index])
+                                     self.content[n - 2], self.offset_limits_mm[limit_index], self.offset_leak)
         self.generated = np.vstack([self.generated, point])
         done = n == len(self.content)
         content, generated, length = self._scored_windows(n)
@@ -136,7 +138,7 @@ class StyleEpisode:
         overflow = 0.0
         if preset.action_mode in OFFSET_MODES:
             unlimited = self.content[n - 1] + unlimited_offset(self.generated[-2], self.content[n - 1], action,
-                                                               self.content[n - 2])
+                                                               self.content[n - 2], self.offset_leak)
             overflow = float(np.mean(((unlimited - point) / preset.robot_threshold_mm) ** 2))
         value -= preset.reward.overflow * overflow
         return self.observation(), value, done, losses.as_floats() | {"overflow": overflow}

@@ -20,7 +20,7 @@ from __future__ import annotations
 import torch
 from torch import nn
 
-from policies.npst3.actions import action_size, scale_action
+from policies.npst3.actions import action_size, offset_leak, scale_action
 from policies.npst3.intent import intent_decay
 from policies.npst3.presets import Preset, offset_limits
 
@@ -130,6 +130,7 @@ class Actor(_WindowNetwork):
         self.alignment = preset.input_alignment
         self.action_mode = preset.action_mode
         self.offset_limits_mm = offset_limits(preset)
+        self.offset_leak = offset_leak(preset)
         self.kinematic_span = preset.kinematic_span
         self.window_steps = preset.window_steps
         self.intent_channels = preset.intent_channels

@@ -123,6 +123,7 @@ class OnlineStyleTransfer:
         self.alignment = getattr(policy, "alignment", "left")
         self.action_mode = getattr(policy, "action_mode", "velocity")
         self.offset_limits_mm = getattr(policy, "offset_limits_mm", (float("inf"),) * window_steps)
+        self.offset_leak = getattr(policy, "offset_leak", 1.0)
         info = getattr(policy, "info", {}) or {}
         self.loss_network = loss_network if loss_network is not None else info.get("loss_network")
         self.style_window_mm = style_window_mm if style_window_mm is not None else _reference_style_window(policy)
@@ -234,7 +235,8 @@ class OnlineStyleTransfer:
             action = self._actor(as_tensor(content), as_tensor(generated))[0].cpu().numpy().astype(np.float64)
         self.last_action_mm = action
         next_point = next_generated_point(self.action_mode, self._generated[-1], self._content[-1], action,
-                                          self._content[-2], self._offset_limit_at(len(self._generated)))
+                                          self._content[-2], self._offset_limit_at(len(self._generated)),
+                                          self.offset_leak)
         self._generated = np.vstack([self._generated, next_point])
         self._steps_in_window += 1
         self._last_losses = None
@@ -263,7 +265,7 @@ class OnlineStyleTransfer:
                 .astype(np.float64)
         self.last_action_mm = action
         next_point = next_generated_point(self.action_mode, generated[-1], content[-1], action, content[-2],
-                                          self.offset_limits_mm[-1])
+                                          self.offset_limits_mm[-1], self.offset_leak)
         self._commanded_history.append(next_point + origin)
         self._previous_operator = operator_mm
         self._content = content

@@ -87,6 +87,8 @@ class Preset:
     # so that a style may swing wide mid-window yet hand over to the next window close to the operator
     offset_limit_end_mm: float = float("inf")
     offset_taper_steps: int = 10
+    # offset modes: the offset decays with this time constant before each action is added (actions.py); inf: never
+    offset_leak_time_s: float = float("inf")
     initial_offset_mm: float = 0.0  # G[0] uniform in +-this per axis (C[0] = 0): online windows start off-content
     # -- TD3 (thesis Table 15)
     critic_lr: float = 1e-5
@@ -242,6 +244,9 @@ class Preset:
                                                                                    self.backprop_grad_clip) <= 0:
             raise ValueError("preset fields backprop_iterations, backprop_batch_episodes, backprop_lr and "
                              "backprop_grad_clip must be positive")
+        if self.offset_leak_time_s <= 0:
+            raise ValueError(f"preset field offset_leak_time_s must be positive (inf: no leak), got "
+                             f"{self.offset_leak_time_s}")
         if self.intent_channels < 0 or self.intent_time_constant_s <= 0:
             raise ValueError(f"preset field intent_channels must not be negative (got {self.intent_channels}) and "
                              f"intent_time_constant_s must be positive (got {self.intent_time_constant_s})")

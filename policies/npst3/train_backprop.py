@@ -31,7 +31,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
-from policies.npst3.actions import check_modes, next_generated_point, scale_action, unlimited_offset
+from policies.npst3.actions import check_modes, next_generated_point, offset_leak, scale_action, unlimited_offset
 from policies.npst3.autoencoder import Autoencoder
 from policies.npst3.content import thesis_content
 from policies.npst3.direct_optimization import WEIGHT_OF, EpisodeLosses
@@ -124,7 +124,7 @@ def rollout(actor: Actor, preset: Preset, episodes: EpisodeBatch) -> tuple[torch
     and the mean squared pre-tanh output (the actor's saturation), all differentiable in the actor's weights."""
     if preset.window_mode != "sliding":
         raise ValueError("the backprop trainer rolls out sliding windows only (window_mode 'sliding')")
-    content, limit = episodes.content, offset_limits(preset)[-1]
+    content, limit, leak = episodes.content, offset_limits(preset)[-1], offset_leak(preset)
     generated = [episodes.start]
     overflow, saturation = [], []
     # an actor with window codes reads its episode's window's code at every step, learnt with the actor
@@ -133,8 +133,9 @@ def rollout(actor: Actor, preset: Preset, episodes: EpisodeBatch) -> tuple[torch
         intent = codes if episodes.intent is None else episodes.intent[:, n - 1]
         pre_tanh = actor.pre_tanh(*sliding_observation(content, generated, preset.window_steps), intent)
         action = scale_action(pre_tanh, actor.max_action_mm, preset.action_mode)
-        point = next_generated_point(preset.action_mode, generated[-1], content[:, n], action, content[:, n - 1], limit)
-        unlimited = content[:, n] + unlimited_offset(generated[-1], content[:, n], action, content[:, n - 1])
+        point = next_generated_point(preset.action_mode, generated[-1], content[:, n], action, content[:, n - 1], limit,
+                                     leak)
+        unlimited = content[:, n] + unlimited_offset(generated[-1], content[:, n], action, content[:, n - 1], leak)
         overflow.append((((unlimited - point) / preset.robot_threshold_mm) ** 2).mean(dim=1))
         saturation.append((pre_tanh ** 2).mean())
         generated.append(point)

@@ -10,6 +10,7 @@ from policies.npst3.actions import (
     held_offset_mm,
     max_action_mm,
     next_generated_point,
+    offset_leak,
     scale_action,
     sliding_window,
     squash,
@@ -43,6 +44,32 @@ def test_squashed_offset_relaxes_without_action_and_cannot_be_held_at_the_limit(
         offset = next_generated_point("squashed_velocity", offset, content, np.full(3, max_action_mm(SLIDING)),
                                       content, 30.0)
     np.testing.assert_allclose(offset, held, atol=1e-6)
+
+
+def test_a_leaking_offset_decays_by_lambda_per_step_and_sums_its_actions():
+    """With offset_leak_time_s T the offset keeps exp(-1 / (rate_hz T)) of itself each step: with no action it
+    decays geometrically, under a constant action a it settles at a / (1 - lambda), a leaky sum."""
+    preset = dataclasses.replace(SLIDING, offset_leak_time_s=0.5)
+    leak = offset_leak(preset)
+    assert leak == pytest.approx(np.exp(-1.0 / (10.0 * 0.5)))
+    assert offset_leak(SLIDING) == 1.0
+    content_last, content_next = np.array([1.0, 2.0, 3.0]), np.array([2.0, 2.0, 5.0])
+    offset = np.array([8.0, -4.0, 0.0])
+    for n in range(1, 6):
+        point = next_generated_point("content_velocity", content_last + offset, content_next, np.zeros(3),
+                                     content_last, float("inf"), leak)
+        offset = point - content_next
+        np.testing.assert_allclose(offset, np.array([8.0, -4.0, 0.0]) * leak ** n)
+    offset = np.zeros(3)
+    for _ in range(300):
+        offset = next_generated_point("content_velocity", offset, np.zeros(3), np.full(3, 2.0), np.zeros(3),
+                                      float("inf"), leak)
+    np.testing.assert_allclose(offset, 2.0 / (1.0 - leak), rtol=1e-6)
+    unlimited = unlimited_offset(torch.tensor([[5.0, 0, 0]]), torch.zeros(1, 3), torch.tensor([[1.0, 0, 0]]),
+                                 torch.zeros(1, 3), leak)
+    assert float(unlimited[0, 0]) == pytest.approx(5.0 * leak + 1.0)
+    with pytest.raises(ValueError, match="offset_leak_time_s must be positive"):
+        dataclasses.replace(SLIDING, offset_leak_time_s=0.0)
 
 
 def test_clip_mode_is_absorbing_where_the_squash_is_not():
@@ -88,6 +115,7 @@ def test_sliding_window_takes_the_newest_samples():
     (dict(window_mode="tumbling"), "window_mode"),
     (dict(action_mode="teleport"), "action_mode"),
     (dict(action_mode="squashed_tempo"), "needs trainer 'backprop'"),
+    (dict(action_mode="content_offset", offset_leak_time_s=1.0), "offset_leak_time_s needs an offset action mode"),
 ])
 def test_check_modes_names_what_cannot_work(change, message):
     with pytest.raises(ValueError, match=message):

@@ -140,12 +140,14 @@ def test_load_style_policies_names_the_bad_file(tmp_path):
     np.testing.assert_allclose(blend(np.zeros(3), np.ones(3), 2.0), [1.0] * 3)
 
 
-def test_sliding_policy_online_is_exactly_its_training_environment():
-    """The daemon's runtime and the training episode turn the same operator stream into the same points."""
+@pytest.mark.parametrize("overrides", [{}, {"offset_leak_time_s": 0.5}])
+def test_sliding_policy_online_is_exactly_its_training_environment(overrides):
+    """The daemon's runtime and the training episode turn the same operator stream into the same points
+    (with a leaking offset too)."""
     from policies.npst3.environment import StyleEpisode, content_walk
     from policies.npst3.presets import SLIDING
 
-    preset = dataclasses.replace(SLIDING, initial_offset_mm=0.0, episode_steps=79)
+    preset = dataclasses.replace(SLIDING, initial_offset_mm=0.0, episode_steps=79, **overrides)
     torch.manual_seed(3)
     actor = Actor(preset).eval()
     actor.info = {"style": "calm", "preset": preset, "loss_network": Autoencoder(channels=8).eval()}
@@ -169,7 +171,8 @@ def test_sliding_policy_online_is_exactly_its_training_environment():
 
 
 @pytest.mark.parametrize("overrides", [{}, {"action_mode": "content_offset", "actor_reads_generated": False},
-                                       {"action_mode": "squashed_tempo"}])
+                                       {"action_mode": "squashed_tempo"},
+                                       {"actor_reads_generated": False, "offset_leak_time_s": 0.5}])
 def test_an_intent_policy_online_is_its_training_rollout_on_the_same_intent(overrides):
     """The runtime feeds the actor the intent it draws (seeded) exactly as the trainer's rollout does; a
     content_offset actor (the offset itself, no state of its own) too, and a tempo actor slowed to a crawl
