@@ -87,11 +87,14 @@ def squash(offset_mm: Array, limit_mm: float) -> Array:
     return limit_mm * np.tanh(offset_mm / limit_mm)
 
 
-def held_offset_mm(limit_mm: float, action_mm: float) -> float:
-    """The largest offset that ``action_mm`` per step can hold against the squash (its fixed point)."""
+def held_offset_mm(limit_mm: float, action_mm: float, leak: float = 1.0) -> float:
+    """The largest offset that ``action_mm`` per step can hold against the squash (and the leak λ): the fixed
+    point of x = L·tanh((λx + a) / L)."""
+    if math.isinf(limit_mm):
+        return action_mm / (1.0 - leak) if leak < 1.0 else float("inf")
     offset = 0.0
     for _ in range(200):
-        offset = float(squash(np.asarray(offset + action_mm), limit_mm))
+        offset = float(squash(np.asarray(leak * offset + action_mm), limit_mm))
     return offset
 
 

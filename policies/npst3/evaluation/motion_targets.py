@@ -11,7 +11,8 @@ For one run (a :class:`~policies.npst3.evaluation.rollout.Rollout`):
   still catches what a sliding policy could do there, such as a change when its window first fills.
   The largest step of all over the median is kept beside it as a diagnostic;
 - frozen share: the steps where the offset from the operator changes by less than ``frozen_mm``;
-- pinned share: the steps where the offset is within ``pinned_mm`` of the policy's limit on any axis;
+- pinned share: the steps where the offset is within ``pinned_mm`` of the limit the policy can reach on any axis
+  (for a squash, the largest offset its largest action holds, :func:`reachable_limits_mm`);
 - speed and acceleration: the Wasserstein-1 distance of their distributions at 10 Hz to the style
   take's, as a ratio to the unstyled operator's distance;
 - content: the mean distance to the operator, and the distance at window ends (endpoint);
@@ -35,6 +36,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 import torch
 
+from policies.npst3.actions import held_offset_mm
 from policies.npst3.evaluation.rollout import RATE_HZ, Rollout
 from policies.npst3.trajectories import cut_windows
 from policies.npst3.window_distribution import velocity_autocorrelation
@@ -128,13 +130,28 @@ def periodicity(windows_mm: np.ndarray, max_lag: int = PERIODICITY_MAX_LAG) -> n
     return np.where(after_first_negative, correlation, -np.inf).max(axis=1).clip(min=0.0)
 
 
-def limit_per_step(policy: object, rollout: Rollout, fallback_mm: float = float("inf")) -> np.ndarray:
-    """The per-axis offset limit in force at each step: the policy's ``offset_limits_mm`` (by the step's
-    place in its window), or ``fallback_mm`` where the policy has none (a control: its box)."""
+def reachable_limits_mm(policy: object) -> np.ndarray | None:
+    """The per-axis offset a policy can reach at each place in its window: its ``offset_limits_mm``, except
+    that a squash never reaches its limit L, so there it is the largest offset its largest action can hold
+    (:func:`~policies.npst3.actions.held_offset_mm`, 3 to 4 mm under L for the shipped settings). Resting there
+    is as pinned as resting at a clip's wall. None where the policy has no limits."""
     limits = getattr(policy, "offset_limits_mm", None)
     if not limits:
+        return None
+    # the tempo mode's own push adds to the action's, so its reachable offset depends on the operator: it keeps L
+    if getattr(policy, "action_mode", None) == "squashed_velocity":
+        action = float(policy.max_action_mm)  # type: ignore[attr-defined]  # an Actor, whose mode says it has one
+        leak = float(getattr(policy, "offset_leak", 1.0))
+        limits = [held_offset_mm(limit, action, leak) for limit in limits]
+    return np.asarray(limits, dtype=np.float64)
+
+
+def limit_per_step(policy: object, rollout: Rollout, fallback_mm: float = float("inf")) -> np.ndarray:
+    """The per-axis offset limit in force at each step: the policy's reachable limit (by the step's place in
+    its window, :func:`reachable_limits_mm`), or ``fallback_mm`` where the policy has none (a control: its box)."""
+    limits = reachable_limits_mm(policy)
+    if limits is None:
         return np.full(len(rollout.executed_mm), fallback_mm)
-    limits = np.asarray(limits, dtype=np.float64)
     return limits[np.minimum(rollout.window_steps_in, len(limits) - 1)]
 
 

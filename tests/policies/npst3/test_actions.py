@@ -65,6 +65,13 @@ def test_a_leaking_offset_decays_by_lambda_per_step_and_sums_its_actions():
         offset = next_generated_point("content_velocity", offset, np.zeros(3), np.full(3, 2.0), np.zeros(3),
                                       float("inf"), leak)
     np.testing.assert_allclose(offset, 2.0 / (1.0 - leak), rtol=1e-6)
+    assert held_offset_mm(float("inf"), 2.0, leak) == pytest.approx(2.0 / (1.0 - leak))
+    offset = np.zeros(3)
+    for _ in range(300):
+        offset = next_generated_point("squashed_velocity", offset, np.zeros(3), np.full(3, 18.0), np.zeros(3), 30.0,
+                                      leak)
+    np.testing.assert_allclose(offset, held_offset_mm(30.0, 18.0, leak), atol=1e-6)
+    assert held_offset_mm(30.0, 18.0, leak) < held_offset_mm(30.0, 18.0)
     unlimited = unlimited_offset(torch.tensor([[5.0, 0, 0]]), torch.zeros(1, 3), torch.tensor([[1.0, 0, 0]]),
                                  torch.zeros(1, 3), leak)
     assert float(unlimited[0, 0]) == pytest.approx(5.0 * leak + 1.0)

@@ -5,7 +5,9 @@ from policies.npst3.evaluation.motion_targets import (
     MotionTargets,
     log_dimensionless_jerk,
     periodicity,
+    limit_per_step,
     pool,
+    reachable_limits_mm,
     run_figures,
     tonality,
     wasserstein_1,
@@ -54,6 +56,31 @@ def test_a_frozen_offset_pinned_at_the_limit_and_a_jump_at_a_window_start():
     assert sliding.boundary_kind == "marks" and sliding.boundary_ratio > 2.0
     smooth = run_figures(_rollout(pinned, operator, [1]), np.full(100, 30.0))
     assert smooth.boundary_ratio == pytest.approx(1.0)
+
+
+def test_a_squashed_offset_resting_at_the_largest_it_can_hold_is_pinned():
+    """A squash never reaches its limit L, so the pinned share is measured against the largest offset the
+    policy's largest action holds (27.2 mm for L 30 and 18 mm actions; less with a leak); a clip keeps L."""
+    import dataclasses
+
+    from policies.npst3.actions import held_offset_mm
+    from policies.npst3.networks import Actor
+    from policies.npst3.presets import CPU, SLIDING
+
+    squashed = Actor(SLIDING)
+    held = held_offset_mm(30.0, 18.0)
+    assert 26.0 < held < 28.0
+    np.testing.assert_allclose(reachable_limits_mm(squashed), held)
+    leaky = Actor(dataclasses.replace(SLIDING, offset_leak_time_s=0.5))
+    assert reachable_limits_mm(leaky)[0] < held - 1.0
+    clipped = Actor(CPU)
+    np.testing.assert_allclose(reachable_limits_mm(clipped), CPU.offset_limit_mm)
+    assert reachable_limits_mm(object()) is None
+    operator = np.outer(np.arange(100.0), [4.0, 0.0, 0.0])
+    resting = operator + np.array([held - 0.5, 3.0, 0.0])
+    rollout = _rollout(resting, operator, [1])
+    assert run_figures(rollout, limit_per_step(squashed, rollout)).pinned_share == 1.0
+    assert run_figures(rollout, np.full(100, 30.0)).pinned_share == 0.0  # what the check read before
 
 
 def test_continuity_at_the_marks_asks_whether_they_differ_from_any_instant():
