@@ -133,7 +133,7 @@ def periodicity(windows_mm: np.ndarray, max_lag: int = PERIODICITY_MAX_LAG) -> n
 def reachable_limits_mm(policy: object) -> np.ndarray | None:
     """The per-axis offset a policy can reach at each place in its window: its ``offset_limits_mm``, except
     that a squash never reaches its limit L, so there it is the largest offset its largest action can hold
-    (:func:`~policies.npst3.actions.held_offset_mm`, 3 to 4 mm under L for the shipped settings). Resting there
+    (:func:`~policies.npst3.actions.held_offset_mm`, 2.8 mm under L for the shipped settings). Resting there
     is as pinned as resting at a clip's wall. None where the policy has no limits."""
     limits = getattr(policy, "offset_limits_mm", None)
     if not limits:

@@ -3,9 +3,9 @@ import pytest
 
 from policies.npst3.evaluation.motion_targets import (
     MotionTargets,
+    limit_per_step,
     log_dimensionless_jerk,
     periodicity,
-    limit_per_step,
     pool,
     reachable_limits_mm,
     run_figures,
