@@ -142,7 +142,8 @@ def reachable_limits_mm(policy: object) -> np.ndarray | None:
     if getattr(policy, "action_mode", None) == "squashed_velocity":
         action = float(policy.max_action_mm)  # type: ignore[attr-defined]  # an Actor, whose mode says it has one
         leak = float(getattr(policy, "offset_leak", 1.0))
-        limits = [held_offset_mm(limit, action, leak) for limit in limits]
+        held = {limit: held_offset_mm(limit, action, leak) for limit in set(limits)}  # a fixed point each, once
+        limits = [held[limit] for limit in limits]
     return np.asarray(limits, dtype=np.float64)
 
 
