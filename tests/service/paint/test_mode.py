@@ -38,7 +38,13 @@ def test_collaborator_cells_are_skipped_and_the_wall_is_finished(paint_daemon, t
         while time.monotonic() < deadline and state["status_name"] != "done":
             time.sleep(0.2)
             state = client.state()
+        # the state and the events arrive on separate keys: the final status event may come just after the state
         events = client.events()
+        settle = time.monotonic() + 5.0
+        while time.monotonic() < settle and not any(
+                e["kind"] == "status" and e["data"].get("status") == "done" for e in events):
+            time.sleep(0.1)
+            events += client.events()
     assert state["status_name"] == "done", state
     assert state["status"] == int(Status.DONE)
     assert state["painted_percentage"] == 100.0
