@@ -1,6 +1,9 @@
+import dataclasses
+
 import numpy as np
 import pytest
 
+from policies.npst3.actions import held_offset_mm
 from policies.npst3.evaluation.motion_targets import (
     MotionTargets,
     limit_per_step,
@@ -14,6 +17,8 @@ from policies.npst3.evaluation.motion_targets import (
     window_ends,
 )
 from policies.npst3.evaluation.rollout import Rollout
+from policies.npst3.networks import Actor
+from policies.npst3.presets import CPU, SLIDING
 
 
 def _rollout(executed: np.ndarray, operator: np.ndarray, starts: list[int]) -> Rollout:
@@ -61,12 +66,6 @@ def test_a_frozen_offset_pinned_at_the_limit_and_a_jump_at_a_window_start():
 def test_a_squashed_offset_resting_at_the_largest_it_can_hold_is_pinned():
     """A squash never reaches its limit L, so the pinned share is measured against the largest offset the
     policy's largest action holds (27.2 mm for L 30 and 18 mm actions; less with a leak); a clip keeps L."""
-    import dataclasses
-
-    from policies.npst3.actions import held_offset_mm
-    from policies.npst3.networks import Actor
-    from policies.npst3.presets import CPU, SLIDING
-
     squashed = Actor(SLIDING)
     held = held_offset_mm(30.0, 18.0)
     assert 26.0 < held < 28.0
