@@ -4,12 +4,13 @@ It drives the daemon's own style worker (a spawned process with the configured w
 at the policy rate along a 15 s operator circle, and times each step from the request to the
 :class:`~service.teleop.style_messages.StepReply` (the target: what the policy stage waits for) and to
 the :class:`~service.teleop.style_messages.StepLosses` that follows it (the losses for the recording).
-The second is the baseline, measured in the same run: before the worker answered the target first, its
-one reply came after the losses, so it is what the stage used to wait for.
+The baseline, measured in the same run and alternating with it style by style, is a second worker with
+``worker_prewarm_ms`` 0: one that blocks on its pipe between steps.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import time
 
 import numpy as np
@@ -63,35 +64,51 @@ def _line(name: str, values: np.ndarray) -> str:
     return f"    {name:<30} p50 {p50:6.2f}  p99 {p99:6.2f}  max {values.max():6.2f} ms  (n={len(values)})"
 
 
-def bench_policy(seconds: float, config_path: str | None) -> int:
-    policy = load_config(config_path).policy
-    styles = [s for s in policy.styles if s != NO_STYLE]
+def _start(policy, styles: list[str]) -> tuple[PolicyWorker, list[str]]:
     worker = PolicyWorker(policy, resolve_weights_dir(policy.weights_dir))
     loaded, problems = worker.start(styles, policy.worker_start_timeout_s)
     for problem in problems:
         print(f"  {problem}")
-    if not loaded:
+    return worker, loaded
+
+
+def bench_policy(seconds: float, config_path: str | None) -> int:
+    policy = load_config(config_path).policy
+    styles = [s for s in policy.styles if s != NO_STYLE]
+    worker, loaded = _start(policy, styles)
+    baseline, baseline_loaded = _start(dataclasses.replace(policy, worker_prewarm_ms=0.0), loaded)
+    if not loaded or baseline_loaded != loaded:
         worker.stop()
-        print("npst bench policy: no style policy loaded")
+        baseline.stop()
+        print("npst bench policy: no style policy loaded" if not loaded else
+              "npst bench policy: the baseline worker did not load the same styles")
         return 1
     print(f"policy step through the daemon's style worker: {', '.join(loaded)}; {seconds:g} s each at "
-          f"{policy.rate_hz:g} Hz along a {CIRCLE_PERIOD_S:g} s circle (target: p99 at most {STEP_TARGET_MS:g} ms)")
+          f"{policy.rate_hz:g} Hz along a {CIRCLE_PERIOD_S:g} s circle (target: p99 at most {STEP_TARGET_MS:g} ms);"
+          f" baseline: a worker that blocks between steps, timed alternately with the configured one "
+          f"(worker_prewarm_ms {policy.worker_prewarm_ms:g})")
     failures = []
     try:
-        for style in loaded:
-            to_target, to_losses, unanswered = time_style(worker, style, seconds, policy.rate_hz,
-                                                          policy.step_timeout_s)
+        for index, style in enumerate(loaded):
+            runs = {}
+            for name, which in (("baseline", baseline), ("configured", worker))[::1 if index % 2 == 0 else -1]:
+                runs[name] = time_style(which, style, seconds, policy.rate_hz, policy.step_timeout_s)
+            to_target, to_losses, unanswered = runs["configured"]
+            base_target, _, base_unanswered = runs["baseline"]
             print(f"  {style}")
             print(_line("target (the stage waits this)", to_target))
-            print(_line("then the losses (baseline)", to_losses))
-            if len(to_target):
+            print(_line("then the losses", to_losses))
+            print(_line("target, baseline worker", base_target))
+            if len(to_target) and len(base_target):
                 p99 = float(np.percentile(to_target, 99))
-                print(f"    p99 target / baseline: {p99 / np.percentile(to_losses, 99):.2f}x")
+                print(f"    target / baseline: p50 {np.median(to_target) / np.median(base_target):.2f}x, "
+                      f"p99 {p99 / np.percentile(base_target, 99):.2f}x")
                 if p99 > STEP_TARGET_MS:
                     failures.append(f"{style} p99 {p99:.2f} ms")
-            if unanswered:
-                failures.append(f"{style}: {unanswered} steps unanswered")
+            if unanswered or base_unanswered:
+                failures.append(f"{style}: {unanswered} + {base_unanswered} (baseline) steps unanswered")
     finally:
         worker.stop()
+        baseline.stop()
     print("  verdict: " + ("PASS" if not failures else "FAIL: " + "; ".join(failures)))
     return 0

@@ -98,6 +98,7 @@ policy:
   step_timeout_s: 1.0               # longest wait for one policy step; a later answer is dropped by its id
   worker_start_timeout_s: 120.0     # longest wait for the policy worker process to load; styles off after
   worker_stop_timeout_s: 5.0        # longest wait at shutdown for the policy thread, then the worker process
+  worker_prewarm_ms: 3.0            # the worker wakes this long before the step it expects, warms, polls; 0: off
   intent_seed: 0                    # seed of the random intent of policies trained with one (plus each style's index)
   rest:                             # the style fades out while the operator holds still, back in when it moves
     enabled: false                  # off by default (README: "At rest the style can fade out"); true: on

@@ -206,6 +206,12 @@ class PolicyConfig:
     """Longest wait for the worker process to load the style policies; styles are off if it takes longer."""
     worker_stop_timeout_s: float = bounded(5.0, min=0.1, max=120.0)
     """Longest wait at shutdown for the policy thread, then for the worker process before it is terminated."""
+    worker_prewarm_ms: float = bounded(3.0, min=0.0, max=50.0)
+    """The style worker wakes this long before the step it expects (one policy period after the last),
+    runs its actor once on zeros, then polls the pipe without sleeping until the request comes, or this
+    long past the expected time (then it blocks again). A step after a sleep runs several times slower
+    than one back to back; the price is up to twice this much of one CPU per period while a style is on.
+    0: the worker blocks on the pipe between steps."""
     intent_seed: int = bounded(0, min=0, max=2**31 - 1)
     """Seed of the random intent a policy trained with one reads (policies/npst3/intent.py); each style its own
     stream, from this seed plus the style's place in ``styles``. Other policies ignore it."""

@@ -273,6 +273,17 @@ class OnlineStyleTransfer:
         self._last_losses = None
         return next_point + origin
 
+    def warm(self) -> None:
+        """One actor pass on zeros, state untouched: run just before a step that follows a long idle, it
+        brings the actor's memory and the CPU back to speed (a step after 100 ms asleep takes about four
+        times one run back to back)."""
+        zeros = torch.zeros(1, self.window_steps, 3, device=self._device)
+        with torch.no_grad():
+            if self._intent is None:
+                self._actor(zeros, zeros)
+            else:
+                self._actor(zeros, zeros, torch.zeros(1, self.policy.intent_channels, device=self._device))
+
     def _offset_limit_at(self, index: int) -> float:
         return self.offset_limits_mm[min(index, len(self.offset_limits_mm) - 1)]
 

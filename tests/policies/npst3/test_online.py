@@ -170,6 +170,26 @@ def test_sliding_policy_online_is_exactly_its_training_environment(overrides):
     assert online.windows_started == 1  # a stream, never a window restart
 
 
+def test_a_warm_pass_changes_nothing_a_step_returns():
+    from policies.npst3.presets import BACKPROP
+
+    intent = dataclasses.replace(BACKPROP, initial_offset_mm=0.0, intent_channels=3)
+    operator = lambda t: np.array([0.4 + 0.1 * np.sin(t / 15), 0.05 * np.cos(t / 10), 0.3])
+    for preset in (CPU, intent):
+        torch.manual_seed(3)
+        actor = Actor(preset).eval()
+        actor.info = {"style": "calm", "preset": preset, "loss_network": None}
+        plain, warmed = OnlineStyleTransfer(actor, intent_seed=5), OnlineStyleTransfer(actor, intent_seed=5)
+        plain.reset(operator(0), operator(0))
+        warmed.reset(operator(0), operator(0))
+        robot = operator(0)
+        for t in range(1, 60):
+            warmed.warm()
+            target = plain.step(operator(t), robot)
+            np.testing.assert_array_equal(warmed.step(operator(t), robot), target)
+            robot = target
+
+
 @pytest.mark.parametrize("overrides", [{}, {"action_mode": "content_offset", "actor_reads_generated": False},
                                        {"action_mode": "squashed_tempo"},
                                        {"actor_reads_generated": False, "offset_leak_time_s": 0.5}])
