@@ -190,6 +190,9 @@ class ControlConfig:
         return self.wait == "spin"
 
 
+PREWARM_SHARE = 0.1  # most of a policy period the worker's prewarm may take (it polls up to twice that)
+
+
 @dataclass
 class PolicyConfig:
     style: str = "none"
@@ -278,6 +281,11 @@ class DaemonConfig:
             _check_placement(self.control)
             if self.policy.rest.problem():
                 raise ConfigError(f"config section 'policy.rest': {self.policy.rest.problem()}")
+            period_ms = 1000.0 / self.policy.rate_hz
+            if self.policy.worker_prewarm_ms > PREWARM_SHARE * period_ms:
+                raise ConfigError(f"config key 'policy.worker_prewarm_ms' = {self.policy.worker_prewarm_ms:g} is more "
+                                  f"than {PREWARM_SHARE:.0%} of the policy period ({period_ms:g} ms at policy.rate_hz "
+                                  f"{self.policy.rate_hz:g}): the worker would poll up to twice that each period")
 
 
 def _check_placement(control: ControlConfig) -> None:

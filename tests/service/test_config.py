@@ -46,6 +46,8 @@ def test_empty_file_gives_defaults(tmp_path):
     ("control:\n  cpus: [-1]\n", "control.cpus"),
     ("control:\n  cpus: [1]\n  isolation: thread\n", "control.cpus"),
     ("control:\n  wait: nap\n", "control.wait"),
+    ("policy:\n  rate_hz: 50\n", "policy.worker_prewarm_ms"),  # the default 3 ms is over a tenth of 20 ms
+    ("policy:\n  worker_prewarm_ms: -1\n", "policy.worker_prewarm_ms"),
 ])
 def test_bad_values_name_the_key(tmp_path, text, key):
     with pytest.raises(ConfigError) as error:
