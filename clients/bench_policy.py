@@ -11,7 +11,9 @@ The baseline, measured in the same run and alternating with it style by style, i
 from __future__ import annotations
 
 import dataclasses
+import os
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -28,6 +30,17 @@ CIRCLE_PERIOD_S = 15.0
 def _operator_at(t: float) -> np.ndarray:
     angle = 2.0 * np.pi * t / CIRCLE_PERIOD_S
     return CIRCLE_CENTRE_M + CIRCLE_RADIUS_M * np.array([np.cos(angle) - 1.0, np.sin(angle), 0.0])
+
+
+def cpu_seconds(pid: int | None) -> float:
+    """User plus system CPU time of process ``pid`` so far (Linux's /proc), NaN where it cannot be read."""
+    if pid is None:
+        return float("nan")
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except (OSError, IndexError):
+        return float("nan")
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")  # utime, stime: fields 14, 15 of stat
 
 
 def time_style(worker: PolicyWorker, style: str, seconds: float, rate_hz: float,
@@ -90,15 +103,18 @@ def bench_policy(seconds: float, config_path: str | None) -> int:
     failures = []
     try:
         for index, style in enumerate(loaded):
-            runs = {}
+            runs, busy = {}, {}
             for name, which in (("baseline", baseline), ("configured", worker))[::1 if index % 2 == 0 else -1]:
+                cpu_before, started = cpu_seconds(which.pid), time.monotonic()
                 runs[name] = time_style(which, style, seconds, policy.rate_hz, policy.step_timeout_s)
+                busy[name] = (cpu_seconds(which.pid) - cpu_before) / (time.monotonic() - started)
             to_target, to_losses, unanswered = runs["configured"]
             base_target, _, base_unanswered = runs["baseline"]
             print(f"  {style}")
             print(_line("target (the stage waits this)", to_target))
             print(_line("then the losses", to_losses))
             print(_line("target, baseline worker", base_target))
+            print(f"    worker CPU: {100 * busy['configured']:.1f} % of one core, baseline {100 * busy['baseline']:.1f} %")
             if len(to_target) and len(base_target):
                 p99 = float(np.percentile(to_target, 99))
                 print(f"    target / baseline: p50 {np.median(to_target) / np.median(base_target):.2f}x, "

@@ -213,8 +213,9 @@ class PolicyConfig:
     """The style worker wakes this long before the step it expects (one policy period after the last),
     runs its actor once on zeros, then polls the pipe without sleeping until the request comes, or this
     long past the expected time (then it blocks again). A step after a sleep runs several times slower
-    than one back to back; the price is up to twice this much of one CPU per period while a style is on.
-    0: the worker blocks on the pipe between steps."""
+    than one back to back; the price is the polling, up to twice this much of one CPU per period while a style
+    is on (at 10 Hz, 3 ms: 1.4-1.7 % of one core measured by ``npst bench policy``). At most a tenth of the
+    period. 0: the worker blocks on the pipe between steps."""
     intent_seed: int = bounded(0, min=0, max=2**31 - 1)
     """Seed of the random intent a policy trained with one reads (policies/npst3/intent.py); each style its own
     stream, from this seed plus the style's place in ``styles``. Other policies ignore it."""
