@@ -274,9 +274,9 @@ class OnlineStyleTransfer:
         return next_point + origin
 
     def warm(self) -> None:
-        """One actor pass on zeros, state untouched: run just before a step that follows a long idle, it
-        brings the actor's memory and the CPU back to speed (a step after 100 ms asleep takes about four
-        times one run back to back)."""
+        """One actor pass on zeros, state untouched. Run just before a step that follows an idle spell, it
+        brings the actor's code and weights back into the caches: after 100 ms asleep a step takes four to
+        five times one run back to back, and about three times after this (docs/experiments.md)."""
         zeros = torch.zeros(1, self.window_steps, 3, device=self._device)
         with torch.no_grad():
             if self._intent is None:

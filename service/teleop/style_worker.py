@@ -66,7 +66,7 @@ def serve(conn, weights_dir: str, styles: list[str], config: PolicyConfig) -> No
 def next_request(conn, expected_at: float | None, lead_s: float, warm) -> object:
     """The next message on ``conn``. A request expected at ``expected_at`` (monotonic s) is awaited
     asleep until ``lead_s`` before it, then with ``warm()`` run once and the pipe polled without
-    sleeping, so neither the wake-up from a blocked read nor a cold actor delays the step; if none has
+    sleeping, so that the wake-up from a blocked read and a cold actor delay the step less; if none has
     come ``lead_s`` after the expected time (the stage stopped stepping), it blocks again."""
     if expected_at is None or lead_s <= 0.0 or warm is None:
         return conn.recv()

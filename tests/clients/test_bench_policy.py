@@ -14,5 +14,7 @@ def test_times_the_target_and_the_losses_of_every_step(tmp_path, capsys):
     config.write_text(f"policy:\n  styles: [calm]\n  weights_dir: {WEIGHTS}\n")
     assert bench_policy(0.5, str(config)) == 0
     out = capsys.readouterr().out
-    assert "calm" in out and "(n=5)" in out and "target / baseline: p50" in out and "baseline worker" in out and "worker CPU:" in out and "nan" not in out and "verdict:" in out
+    assert "calm" in out and "(n=5)" in out and "verdict:" in out
+    assert "target, baseline worker" in out and "target / baseline: p50" in out
+    assert "worker CPU:" in out and "nan" not in out
     assert "unanswered" not in out
