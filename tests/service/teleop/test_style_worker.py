@@ -32,18 +32,30 @@ def test_a_request_that_comes_before_the_lead_is_answered_without_warming():
 def test_it_warms_once_then_waits_for_a_request_on_time_or_long_after():
     for delay_s in (0.002, 0.05):  # within the polling window, and after it (blocking again)
         ours, theirs = _pipe()
-        warms = []
-        sender = threading.Timer(delay_s, theirs.send, args=("request",))
+        warms, senders = [], []
+
+        def warm():  # the request is sent only once the worker has warmed, whatever the machine's load
+            warms.append(1)
+            senders.append(threading.Timer(delay_s, theirs.send, args=("request",)))
+            senders[-1].start()
+
+        fallback = threading.Timer(5.0, theirs.send, args=("never warmed",))  # fail rather than hang
+        fallback.start()
         started = time.monotonic()
-        sender.start()
-        assert next_request(ours, started, 0.005, lambda: warms.append(1)) == "request"
+        assert next_request(ours, started, 0.005, warm) == "request"
         assert warms == [1] and time.monotonic() - started >= delay_s
-        sender.join()
+        fallback.cancel()
+        senders[0].join()
 
 
 def test_a_failing_warm_pass_does_not_lose_the_request():
     ours, theirs = _pipe()
-    sender = threading.Timer(0.01, theirs.send, args=("request",))
-    sender.start()
-    assert next_request(ours, time.monotonic(), 0.005, lambda: 1 / 0) == "request"
-    sender.join()
+
+    def failing_warm():
+        theirs.send("request")
+        raise ZeroDivisionError("a warm pass that fails")
+
+    fallback = threading.Timer(5.0, theirs.send, args=("never warmed",))  # fail rather than hang
+    fallback.start()
+    assert next_request(ours, time.monotonic(), 0.005, failing_warm) == "request"
+    fallback.cancel()
